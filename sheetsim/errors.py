@@ -1,0 +1,13 @@
+"""User-facing errors: one line that says what is wrong and where; the CLI exits 2."""
+
+
+class SheetsimError(Exception):
+    """A mistake in the user's input (parameter, template, file, option)."""
+
+
+class ParamError(SheetsimError):
+    pass
+
+
+class SimulationError(SheetsimError):
+    """The run itself broke down (a non-finite value): names the column and time."""

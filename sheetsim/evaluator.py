@@ -1,0 +1,139 @@
+"""The evaluator: the model's columns, run row by row by a loop generated from the same
+expression tree the workbook formulas come from.
+
+``simulate(params)`` returns a DataFrame with the Simulation sheet's columns;
+``summarize(frame, model)`` the headline results (the Summary sheet's values).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import pandas as pd
+
+from .errors import SimulationError
+from .expr import ExprError, to_python
+from .expr.to_python import compile_loop, loop_source
+from .model import Model, build_model
+from .params import PARAMS, ParamSet, load_params
+
+
+@lru_cache(maxsize=None)
+def model_for(n_ramp_points: int, n_rear_points: int) -> Model:
+    return build_model(n_ramp_points, n_rear_points)
+
+
+def model_of(params: ParamSet) -> Model:
+    return model_for(len(params.tables["ramp_profile"]["distance"]), len(params.tables["rear_points"]["x"]))
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    rows: object
+    param_names: tuple[str, ...]
+    tables: tuple[tuple[str, str], ...]
+    derived_code: object
+
+
+@lru_cache(maxsize=None)
+def _compiled(model: Model, engine: str) -> _Compiled:
+    tables = tuple((t, f) for t, fields in model.tables.items() for f in fields)
+    param_names = tuple(p.name for p in PARAMS) + tuple(d.name for d in model.derived)
+    source = loop_source(model.columns, model.order, list(param_names), list(tables))
+    return _Compiled(compile_loop(source, engine), param_names, tables, _derived_code(model))
+
+
+class _DerivedNames:
+    def param(self, name):
+        return f"P[{name!r}]"
+
+    def column(self, name, lag):
+        raise ExprError(f"a derived parameter cannot read a column ({name})")
+
+    def table(self, table, field):
+        return f"T[{(table + '.' + field)!r}]"
+
+
+def _derived_code(model: Model):
+    names = _DerivedNames()
+    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in model.derived]
+    return compile("\n".join(lines) or "pass", "<sheetsim derived>", "exec")
+
+
+def derived_values(params: ParamSet, model: Model | None = None, engine: str = "auto") -> dict[str, float]:
+    """Inputs plus derived parameters (the Parameters sheet's formula cells)."""
+    model = model or model_of(params)
+    values = dict(params.values)
+    tables = {f"{t}.{f}": np.asarray(params.tables[t][f], dtype=float)
+              for t, fields in model.tables.items() for f in fields}
+    exec(_compiled(model, engine).derived_code, {"math": math}, {"P": values, "T": tables})
+    return values
+
+
+def n_rows(params: ParamSet) -> int:
+    """Rows from t = 0 to t_end inclusive (t is step * dt, so rows are counted, not summed)."""
+    return int(math.floor(params["t_end"] / params["dt"] + 1e-9)) + 1
+
+
+def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", vehicle: str | None = None,
+             ramp: str | None = None) -> pd.DataFrame:
+    """Run the model; one row per timestep, columns as on the Simulation sheet.
+
+    ``params`` is a ParamSet, or a dict of overrides on the template (vehicle, ramp)."""
+    params = _as_params(params, vehicle, ramp)
+    model = model_of(params)
+    values = run_array(params, model, engine)
+    frame = pd.DataFrame(values, columns=model.column_names())
+    frame.attrs["model"] = model
+    return frame
+
+
+def run_array(params: ParamSet, model: Model, engine: str = "auto") -> np.ndarray:
+    compiled = _compiled(model, engine)
+    values = derived_values(params, model, engine)
+    p_vec = np.array([values[n] for n in compiled.param_names], dtype=float)
+    t_arrays = tuple(np.asarray(params.tables[t][f], dtype=float) for t, f in compiled.tables)
+    out = np.empty((n_rows(params), len(model.columns)), dtype=float)
+    try:
+        compiled.rows(p_vec, t_arrays, out)
+    except (ZeroDivisionError, ValueError, OverflowError) as exc:
+        raise SimulationError(f"the run broke down ({exc}); check the parameters") from None
+    bad = ~np.isfinite(out)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise SimulationError(f"column {model.columns[col].name} is not finite at t = {row * params['dt']:.4g} s "
+                              f"(row {row}); check the parameters (dt, stiffnesses)")
+    return out
+
+
+def summarize(frame: pd.DataFrame, model: Model | None = None) -> dict:
+    """Headline results: plain numbers, None where an event did not happen."""
+    model = model or frame.attrs["model"]
+    t = frame["t"].to_numpy()
+    out: dict = {}
+    for item in model.summary:
+        if item.kind == "last":
+            out[item.key] = float(frame[item.value].iloc[-1])
+            continue
+        hits = np.flatnonzero(frame[item.flag].to_numpy() == 1.0)
+        if hits.size == 0:
+            out[item.key] = None
+        elif item.kind == "first_time":
+            out[item.key] = float(t[hits[0]])
+        else:
+            out[item.key] = float(frame[item.value].iloc[hits[0]])
+    if out.get("contact_point") is not None:
+        out["contact_point"] = int(out["contact_point"])
+    corners = [c for c in ("fl", "fr", "rl", "rr") if out.get(f"stop_time_{c}_s") is not None]
+    out["stops_reached"] = [{"corner": c, "time_s": out[f"stop_time_{c}_s"]}
+                            for c in sorted(corners, key=lambda c: out[f"stop_time_{c}_s"])]
+    return out
+
+
+def _as_params(params, vehicle, ramp) -> ParamSet:
+    if isinstance(params, ParamSet):
+        return params
+    kwargs = {k: v for k, v in (("vehicle", vehicle), ("ramp", ramp)) if v}
+    return load_params(sets=dict(params or {}), **kwargs)

@@ -1,0 +1,315 @@
+"""The paper's 9-degree-of-freedom corkscrew model, column by column.
+
+Body: c.g. x, y, z, roll, pitch.  Wheels: travel s of each corner along the body's
+vertical axis (+ = bump).  One row per timestep; the column groups follow the paper's
+procedure, steps 1-6 (plus our outputs and events, step 7).  docs/model.md states every
+equation written here; keep the two in step.
+
+Axes: ground X forward, Y left, Z up.  Roll + = left side up, pitch + = nose up.
+Body-to-ground rotation: roll about the body x axis, then pitch about the ground y axis:
+    y1 = by cos(roll) - bz sin(roll),  z1 = by sin(roll) + bz cos(roll)
+    X = x + bx cos(pitch) - z1 sin(pitch),  Y = y + y1,  Z = z + bx sin(pitch) + z1 cos(pitch)
+"""
+from __future__ import annotations
+
+import math
+
+from ..expr import Abs, And, Cos, If, Match, Max, Min, Param, Sin, TableAt, flag
+from .columns import Model, ModelBuilder
+
+CORNERS = ("fl", "fr", "rl", "rr")
+CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
+RAD_TO_DEG = 180.0 / math.pi
+
+P = Param
+
+
+def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
+    """The model for a ramp table and a rear-point table of the given lengths (the number
+    of table rows is structure: one column per rear point)."""
+    m = ModelBuilder()
+    m.table("ramp_profile", ("distance", "height"))
+    m.table("rear_points", ("x", "y", "z"))
+    d = _derived(m, n_ramp_points)
+
+    # -- step 1: previous state -----------------------------------------------------
+    m.step = 1
+    step = m.state("step", 0, m_prev("step") + 1, "-", "Step index (time is computed from it, never summed)")
+    t = m.col("t", step * P("dt"), "s", "Time since the front ramp-side wheel reached the ramp toe")
+
+    # -- step 2: advance one dt with the previous velocities --------------------------
+    m.step = 2
+    x = m.state("x", d["x_start"], m_prev("x") + m_prev("vx") * P("dt"), "m", "c.g. X (ground; ramp toe at X = 0)")
+    y = m.state("y", 0, m_prev("y") + m_prev("vy") * P("dt"), "m", "c.g. Y (ground, + left)")
+    z = m.state("z", d["z_start"], m_prev("z") + m_prev("vz") * P("dt"), "m", "c.g. height above ground")
+    roll = m.state("roll", 0, m_prev("roll") + m_prev("roll_rate") * P("dt"), "rad", "Roll angle (+ left side up)")
+    pitch = m.state("pitch", 0, m_prev("pitch") + m_prev("pitch_rate") * P("dt"), "rad", "Pitch angle (+ nose up)")
+    s = {}
+    for c in CORNERS:
+        s[c] = m.state(f"s_{c}", 0, m_prev(f"s_{c}") + m_prev(f"sv_{c}") * P("dt"), "m",
+                       f"Suspension travel {CORNER_NAMES[c]} (+ bump, 0 at ride height)")
+    sr = m.col("sin_roll", Sin(roll), "-", "sin(roll)")
+    cr = m.col("cos_roll", Cos(roll), "-", "cos(roll)")
+    sp = m.col("sin_pitch", Sin(pitch), "-", "sin(pitch)")
+    cp = m.col("cos_pitch", Cos(pitch), "-", "cos(pitch)")
+    ez_x = m.col("ez_x", -(cr * sp), "-", "Body vertical axis (suspension path), ground X component")
+    ez_y = m.col("ez_y", -sr, "-", "Body vertical axis, ground Y component")
+    ez_z = m.col("ez_z", cr * cp, "-", "Body vertical axis, ground Z component")
+    # previous-row rates move the body during this step (explicit scheme)
+    p_prev, q_prev = m_prev("roll_rate"), m_prev("pitch_rate")
+    wheel = {}
+    for c in CORNERS:
+        bx, by = d[f"bx_{c}"], d[f"by_{c}"]
+        bz = s[c] - P("h_cg")
+        z1 = m.col(f"z1_{c}", by * sr + bz * cr, "m", f"Wheel centre {c}: body-frame height after roll")
+        rx = m.col(f"rx_{c}", bx * cp - z1 * sp, "m", f"Wheel centre {c} from c.g., ground X")
+        ry = m.col(f"ry_{c}", by * cr - bz * sr, "m", f"Wheel centre {c} from c.g., ground Y")
+        rz = m.col(f"rz_{c}", bx * sp + z1 * cp, "m", f"Wheel centre {c} from c.g., ground Z")
+        wx = m.col(f"wx_{c}", x + rx, "m", f"Wheel centre {c}, ground X")
+        wy = m.col(f"wy_{c}", y + ry, "m", f"Wheel centre {c}, ground Y")
+        wz = m.col(f"wz_{c}", z + rz, "m", f"Wheel centre {c} height")
+        sv_prev = m_prev(f"sv_{c}")
+        # wheel velocity = c.g. velocity + omega x r + travel rate along the suspension path,
+        # with omega = (roll rate, -pitch rate, 0) in ground axes
+        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz, m_prev("vx") - q_prev * rz + sv_prev * ez_x, "m/s",
+                      f"Wheel centre {c} velocity, ground X")
+        vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
+                      m_prev("vz") + p_prev * ry + q_prev * rx + sv_prev * ez_z, "m/s",
+                      f"Wheel centre {c} velocity, vertical")
+        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz)
+
+    # -- step 3: contacts ------------------------------------------------------------
+    m.step = 3
+    contact = {}
+    for c in CORNERS:
+        w, axle = wheel[c], c[0]
+        on_ramp = m.col(f"on_ramp_{c}", flag(And(w["wx"] >= 0, w["wx"] <= P("ramp_length"),
+                                                  Abs(w["wy"] - P("ramp_y")) <= P("ramp_half_width"))),
+                        "-", f"1 when wheel {c} is over the ramp strip")
+        seg = m.col(f"seg_{c}", Match("ramp_profile", "distance", w["wx"]), "-",
+                    f"Ramp table segment under wheel {c}")
+        d0 = TableAt("ramp_profile", "distance", seg)
+        d1 = TableAt("ramp_profile", "distance", seg + 1)
+        h0 = TableAt("ramp_profile", "height", seg)
+        h1 = TableAt("ramp_profile", "height", seg + 1)
+        slope = m.col(f"slope_{c}", If(on_ramp > 0, (h1 - h0) / (d1 - d0), 0), "-",
+                      f"Surface slope dZ/dX under wheel {c} (0 on the ground)")
+        surface = m.col(f"surface_{c}", If(on_ramp > 0, h0 + (w["wx"] - d0) * slope, 0), "m",
+                        f"Surface height under wheel {c}")
+        pen = m.col(f"pen_{c}", surface + P(f"r_free_{axle}") - w["wz"], "m",
+                    f"Tyre compression {c} (+ into the surface)")
+        # Fig. 5: tyre stiffness up to p_max; at p_max, add the force that in one step gives
+        # the wheel the vertical velocity to travel parallel to the surface
+        k, pmax, mw = P(f"k_tyre_{axle}"), P(f"p_max_{axle}"), P(f"m_wheel_{axle}")
+        fz = m.col(f"tyre_fz_{c}",
+                   If(pen <= 0, 0,
+                      If(pen < pmax, k * pen,
+                         k * pmax + Max(0, mw * (slope * w["vwx"] - w["vwz"]) / P("dt")))),
+                   "N", f"Contact force {c}, vertical part (the surface normal force's Z component)")
+        # along the surface normal: horizontal part = -slope x vertical part
+        f_axial = m.col(f"tyre_fa_{c}", (-(slope * fz)) * ez_x + fz * ez_z, "N",
+                        f"Contact force {c}, component along the suspension path")
+        contact[c] = dict(fz=fz, fa=f_axial, slope=slope)
+
+    # -- step 4: suspension forces ---------------------------------------------------
+    m.step = 4
+    susp = {}
+    for c in CORNERS:
+        axle = c[0]
+        sc, sv_prev = s[c], m_prev(f"sv_{c}")
+        k_s = P("k_s_f") if axle == "f" else P("k_s_r_eff")
+        spring = m.col(f"spring_{c}",
+                       P(f"preload_{axle}") + k_s * sc
+                       + (P(f"k_e_{axle}") - k_s) * Min(sc + P(f"d_e_{axle}"), 0)
+                       + (P(f"k_t_{axle}") - k_s) * Max(sc - P(f"d_t_{axle}"), 0),
+                       "N", f"Spring force {c} (trilinear, Fig. 6; + pushes wheel and body apart)")
+        if axle == "f":
+            c_damp = If(sc > P("d_t_f"), P("c_t_f"), P("c_n_f"))
+        else:
+            c_damp = P("c_n_r")
+        damper = m.state(f"damper_{c}", 0, c_damp * sv_prev, "N", f"Damper force {c} (+ resists bump)")
+        force = m.col(f"susp_{c}", spring + damper, "N", f"Suspension force {c} between wheel and body")
+        susp[c] = force
+
+    # -- step 5: equations of motion -------------------------------------------------
+    m.step = 5
+    body_f = {}
+    for c in CORNERS:
+        fz, fa, slope = contact[c]["fz"], contact[c]["fa"], contact[c]["slope"]
+        # on the body: the suspension force along the path, and the part of the contact
+        # force across the path (the wheel is carried across it by the body)
+        net = susp[c] - fa
+        fbx = m.col(f"fbx_{c}", net * ez_x - slope * fz, "N", f"Force on body from corner {c}, X")
+        fby = m.col(f"fby_{c}", net * ez_y, "N", f"Force on body from corner {c}, Y")
+        fbz = m.col(f"fbz_{c}", net * ez_z + fz, "N", f"Force on body from corner {c}, Z")
+        body_f[c] = (fbx, fby, fbz)
+    f_axial = m.col("f_axial", _sum(susp[c] for c in CORNERS), "N", "Sum of suspension forces (along the body axis)")
+    fx = m.col("f_x", _sum(body_f[c][0] for c in CORNERS), "N", "Total force on body, X")
+    fy = m.col("f_y", _sum(body_f[c][1] for c in CORNERS), "N", "Total force on body, Y")
+    fz_tot = m.col("f_z", _sum(body_f[c][2] for c in CORNERS), "N", "Total force on body, Z")
+    # mass along the body axis: the body alone; across it: body and wheels (see docs)
+    across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
+    ax = m.col("ax", f_axial * ez_x / P("m_body") + across(fx, ez_x), "m/s^2", "c.g. acceleration, X")
+    ay = m.col("ay", f_axial * ez_y / P("m_body") + across(fy, ez_y), "m/s^2", "c.g. acceleration, Y")
+    az = m.col("az", f_axial * ez_z / P("m_body") + across(fz_tot, ez_z) - P("g"), "m/s^2",
+               "c.g. acceleration, vertical")
+    m_x = m.col("moment_x", _sum(wheel[c]["ry"] * body_f[c][2] - wheel[c]["rz"] * body_f[c][1] for c in CORNERS),
+                "N m", "Moment about the c.g., ground X (roll)")
+    m_y = m.col("moment_y", _sum(wheel[c]["rz"] * body_f[c][0] - wheel[c]["rx"] * body_f[c][2] for c in CORNERS),
+                "N m", "Moment about the c.g., ground Y (+ nose down)")
+    roll_acc = m.col("roll_acc", m_x / P("I_roll_body"), "rad/s^2", "Roll acceleration")
+    pitch_acc = m.col("pitch_acc", -m_y / P("I_pitch_body"), "rad/s^2", "Pitch acceleration (+ nose up)")
+    body_axial_acc = m.col("body_axial_acc", f_axial / P("m_body"), "m/s^2",
+                           "Body acceleration along its own axis, less gravity's part")
+    sa = {}
+    for c in CORNERS:
+        w, axle = wheel[c], c[0]
+        # attachment point acceleration along the axis from rotation: (alpha x r) . e_z,
+        # alpha = (roll_acc, -pitch_acc, 0); gravity cancels between wheel and body
+        rot = m.col(f"rot_acc_{c}",
+                    -(pitch_acc * w["rz"]) * ez_x - roll_acc * w["rz"] * ez_y
+                    + (roll_acc * w["ry"] + pitch_acc * w["rx"]) * ez_z,
+                    "m/s^2", f"Acceleration of corner {c}'s mount along the axis from roll and pitch")
+        sa[c] = m.col(f"sa_{c}", (contact[c]["fa"] - susp[c]) / P(f"m_wheel_{axle}") - body_axial_acc - rot,
+                      "m/s^2", f"Suspension travel acceleration {c} (wheel relative to body)")
+
+    # -- step 6: new velocities, angles and rates ------------------------------------
+    m.step = 6
+    m.state("vx", P("speed_ms"), m_prev("vx") + ax * P("dt"), "m/s", "c.g. velocity, X")
+    m.state("vy", 0, m_prev("vy") + ay * P("dt"), "m/s", "c.g. velocity, Y")
+    m.state("vz", 0, m_prev("vz") + az * P("dt"), "m/s", "c.g. velocity, vertical")
+    roll_rate = m.state("roll_rate", d["init_p"], m_prev("roll_rate") + roll_acc * P("dt"), "rad/s", "Roll rate")
+    pitch_rate = m.state("pitch_rate", d["init_q"], m_prev("pitch_rate") + pitch_acc * P("dt"), "rad/s",
+                         "Pitch rate (+ nose up)")
+    sv = {}
+    for c in CORNERS:
+        sv[c] = m.state(f"sv_{c}", 0, m_prev(f"sv_{c}") + sa[c] * P("dt"), "m/s",
+                        f"Suspension travel speed {c} (what the damper sees)")
+    roll_deg = m.col("roll_deg", roll * RAD_TO_DEG, "deg", "Roll angle")
+    pitch_deg = m.col("pitch_deg", pitch * RAD_TO_DEG, "deg", "Pitch angle")
+    roll_rate_deg = m.col("roll_rate_deg", roll_rate * RAD_TO_DEG, "deg/s", "Roll rate")
+    m.col("pitch_rate_deg", pitch_rate * RAD_TO_DEG, "deg/s", "Pitch rate")
+    m.col("az_g", az / P("g"), "g", "c.g. vertical acceleration in g")
+
+    # -- step 7: outputs and events (ours) ---------------------------------------------
+    m.step = 7
+    heights = []
+    for k in range(1, n_rear_points + 1):
+        bx = TableAt("rear_points", "x", k)
+        by = TableAt("rear_points", "y", k)
+        bz = TableAt("rear_points", "z", k)
+        z1 = by * sr + bz * cr
+        m.col(f"rear_y_{k}", y + (by * cr - bz * sr), "m", f"Rear point {k}, ground Y (cross-section)")
+        heights.append(m.col(f"rear_z_{k}", z + (bx * sp + z1 * cp), "m", f"Rear point {k} height"))
+    lowest_z = m.col("rear_min_z", Min(*heights), "m", "Lowest rear point height")
+    lowest = 1.0 * n_rear_points
+    for k in range(n_rear_points - 1, 0, -1):   # first point that reaches the minimum
+        lowest = If(heights[k - 1] <= lowest_z, float(k), lowest)
+    m.col("rear_lowest", lowest, "-", "Number of the lowest rear point")
+    side = P("ramp_side")
+    front_x = m.col("ramp_front_x", If(side > 0, wheel["fl"]["wx"], wheel["fr"]["wx"]), "m",
+                    "Front ramp-side wheel centre X")
+    rear_x = m.col("ramp_rear_x", If(side > 0, wheel["rl"]["wx"], wheel["rr"]["wx"]), "m",
+                   "Rear ramp-side wheel centre X")
+    exited = m.state("exited", flag(front_x > P("ramp_length")),
+                     Max(m_prev("exited"), flag(front_x > P("ramp_length"))), "-",
+                     "1 once the front ramp-side wheel has passed the launch lip")
+    m.state("rear_exited", flag(rear_x > P("ramp_length")),
+            Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))), "-",
+            "1 once the rear ramp-side wheel has passed the launch lip")
+    touched = m.state("ground_contact", 0,
+                      Max(m_prev("ground_contact"), flag(And(exited > 0, lowest_z <= 0))), "-",
+                      "1 from the first row a rear point touches the ground after leaving the ramp")
+    m.state("peak_roll_rate_ramp", roll_rate_deg,
+            If(exited > 0, m_prev("peak_roll_rate_ramp"), Max(m_prev("peak_roll_rate_ramp"), roll_rate_deg)),
+            "deg/s", "Highest roll rate while the front ramp-side wheel is on the ramp")
+    m.state("max_wheel_speed", 0,
+            If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
+               Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),
+            "m/s", "Largest suspension travel speed so far (until ground contact)")
+    for c in CORNERS:
+        axle = c[0]
+        m.state(f"stop_{c}", flag(s[c] >= P(f"d_t_{axle}")),
+                If(m_prev("ground_contact") > 0, m_prev(f"stop_{c}"),
+                   Max(m_prev(f"stop_{c}"), flag(s[c] >= P(f"d_t_{axle}")))),
+                "-", f"1 once the {CORNER_NAMES[c]} suspension has reached its stop (before ground contact)")
+
+    _summary(m)
+    return m.build()
+
+
+def m_prev(name):
+    from ..expr import Col
+
+    return Col(name, 1)
+
+
+def _sum(terms):
+    terms = list(terms)
+    total = terms[0]
+    for t in terms[1:]:
+        total = total + t
+    return total
+
+
+def _derived(m: ModelBuilder, n_ramp_points: int) -> dict:
+    """Parameters computed once from the inputs (formula cells on the Parameters sheet)."""
+    g = P("g")
+    b_cg = m.derive("b_cg", P("wheelbase") - P("a_cg"), "m", "c.g. ahead of the rear axle")
+    m.derive("m_body", P("mass") - 2 * P("m_wheel_f") - 2 * P("m_wheel_r"), "kg",
+             "Body (sprung) mass: vehicle less four wheels")
+    half_tf, half_tr = P("track_f") / 2, P("track_r") / 2
+    m.derive("I_roll_body", P("I_roll") - 2 * P("m_wheel_f") * half_tf ** 2 - 2 * P("m_wheel_r") * half_tr ** 2,
+             "kg m^2", "Roll inertia the body carries: whole vehicle less the wheels' motion along their paths")
+    m.derive("I_pitch_body", P("I_pitch") - 2 * P("m_wheel_f") * P("a_cg") ** 2 - 2 * P("m_wheel_r") * b_cg ** 2,
+             "kg m^2", "Pitch inertia the body carries: whole vehicle less the wheels' motion along their paths")
+    m.derive("preload_f", P("m_body") * g * b_cg / P("wheelbase") / 2, "N",
+             "Front spring force at ride height (static equilibrium)")
+    m.derive("preload_r", P("m_body") * g * P("a_cg") / P("wheelbase") / 2, "N",
+             "Rear spring force at ride height (static equilibrium)")
+    m.derive("k_s_r_eff", P("arb_factor_r") * P("k_s_r"), "N/m", "Rear ride stiffness with the anti-roll bar")
+    for axle in "fr":
+        m.derive(f"r_free_{axle}", P("tyre_radius") + (P(f"preload_{axle}") + P(f"m_wheel_{axle}") * g)
+                 / P(f"k_tyre_{axle}"), "m", f"Unloaded tyre radius, {'front' if axle == 'f' else 'rear'} "
+                 "(ride radius plus static compression)")
+    m.derive("speed_ms", P("speed_kmh") / 3.6, "m/s", "Entry speed")
+    m.derive("x_start", -P("a_cg") + TableAt("ramp_profile", "distance", 1.0), "m",
+             "c.g. X at t = 0: the front axle over the ramp toe")
+    m.derive("z_start", P("tyre_radius") + P("h_cg") + P("initial_height"), "m", "c.g. height at t = 0")
+    m.derive("init_p", P("initial_roll_rate") / RAD_TO_DEG, "rad/s", "Roll rate at t = 0")
+    m.derive("init_q", P("initial_pitch_rate") / RAD_TO_DEG, "rad/s", "Pitch rate at t = 0")
+    m.derive("ramp_length", TableAt("ramp_profile", "distance", float(n_ramp_points)), "m",
+             "Ramp length: distance of the launch lip (last table row)")
+    m.derive("ramp_y", P("ramp_side") * (P("track_f") / 2 + P("ramp_offset_y")), "m",
+             "Ramp strip centre, ground Y")
+    m.derive("ramp_half_width", P("ramp_width") / 2, "m", "Half the ramp width")
+    out = {"x_start": P("x_start"), "z_start": P("z_start"), "init_p": P("init_p"), "init_q": P("init_q")}
+    for c in CORNERS:
+        front = c[0] == "f"
+        out[f"bx_{c}"] = P("a_cg") if front else -b_cg
+        half = half_tf if front else half_tr
+        out[f"by_{c}"] = half if c[1] == "l" else -half
+    return out
+
+
+def _summary(m: ModelBuilder):
+    m.item("ramp_exit_time_s", "first_time", "s", "Front ramp-side wheel leaves the ramp", flag="exited")
+    m.item("rear_exit_time_s", "first_time", "s", "Rear ramp-side wheel leaves the ramp", flag="rear_exited")
+    m.item("roll_at_exit_deg", "at_first", "deg", "Roll angle at ramp exit", flag="exited", value="roll_deg")
+    m.item("roll_rate_at_exit_deg_s", "at_first", "deg/s", "Roll rate at ramp exit", flag="exited",
+           value="roll_rate_deg")
+    m.item("peak_roll_rate_on_ramp_deg_s", "last", "deg/s", "Peak roll rate on the ramp",
+           value="peak_roll_rate_ramp")
+    m.item("ground_contact_time_s", "first_time", "s", "First rear point touches the ground",
+           flag="ground_contact")
+    m.item("contact_point", "at_first", "-", "Rear point that touches first", flag="ground_contact",
+           value="rear_lowest")
+    m.item("roll_at_contact_deg", "at_first", "deg", "Roll angle at first ground contact",
+           flag="ground_contact", value="roll_deg")
+    m.item("pitch_at_contact_deg", "at_first", "deg", "Pitch angle at first ground contact",
+           flag="ground_contact", value="pitch_deg")
+    m.item("max_wheel_speed_m_s", "last", "m/s", "Largest suspension travel speed (wheel relative to body)",
+           value="max_wheel_speed")
+    for c in CORNERS:
+        m.item(f"stop_time_{c}_s", "first_time", "s", f"{CORNER_NAMES[c].capitalize()} suspension reaches its stop",
+               flag=f"stop_{c}")

@@ -1,0 +1,166 @@
+"""A complete set of inputs (scalars and tables) with where each value came from, and
+the checks that turn a wrong value into a one-line error naming it."""
+from __future__ import annotations
+
+import copy
+import difflib
+import math
+from dataclasses import dataclass, field
+
+from ..errors import ParamError
+from .schema import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME
+
+SIDE_WORDS = {"left": 1.0, "right": -1.0}
+
+
+@dataclass
+class ParamSet:
+    values: dict[str, float]
+    tables: dict[str, dict[str, list[float]]]
+    notes: dict[str, str] = field(default_factory=dict)       # name -> source / estimate note
+    origin: dict[str, str] = field(default_factory=dict)      # name -> "file:line" or "--set"
+    vehicle: str = ""
+    ramp: str = ""
+
+    def copy(self) -> "ParamSet":
+        return copy.deepcopy(self)
+
+    def __getitem__(self, name: str) -> float:
+        return self.values[name]
+
+    def with_values(self, **values) -> "ParamSet":
+        """A copy with some scalars changed (``ps.with_values(speed_kmh=70)``)."""
+        new = self.copy()
+        for name, value in values.items():
+            new.set(name, value, origin="python")
+        new.validate()
+        return new
+
+    def set(self, name: str, value, origin: str = "--set"):
+        if name in TABLE_BY_NAME:
+            raise ParamError(f"{name} is a table; edit its rows in the template or workbook ({origin})")
+        if name not in PARAM_BY_NAME:
+            raise ParamError(unknown_message("parameter", name, PARAM_BY_NAME) + f" ({origin})")
+        self.values[name] = parse_value(name, value, origin)
+        self.origin[name] = origin
+        self.notes[name] = f"set by {origin}" if origin in ("--set", "python") else self.notes.get(name, "")
+
+    def where(self, name: str) -> str:
+        return self.origin.get(name, "template")
+
+    def validate(self) -> "ParamSet":
+        for spec in PARAMS:
+            if spec.name not in self.values:
+                raise ParamError(f"parameter {spec.name} is missing ({spec.description}, {spec.unit})")
+            _check_rule(spec, self.values[spec.name], self.where(spec.name))
+        extra = sorted(set(self.values) - set(PARAM_BY_NAME))
+        if extra:
+            raise ParamError(unknown_message("parameter", extra[0], PARAM_BY_NAME) + f" ({self.where(extra[0])})")
+        _check_tables(self)
+        _check_physics(self)
+        return self
+
+
+def unknown_message(kind: str, name: str, known) -> str:
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    hint = f"; did you mean {close[0]}?" if close else ""
+    return f"unknown {kind} '{name}'{hint}"
+
+
+def parse_value(name: str, value, origin: str) -> float:
+    spec = PARAM_BY_NAME[name]
+    if spec.rule == "side" and isinstance(value, str) and value.strip().lower() in SIDE_WORDS:
+        return SIDE_WORDS[value.strip().lower()]
+    if isinstance(value, bool):
+        raise ParamError(f"{name} = {value!r} ({origin}): expected a number in {spec.unit}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        want = "left, right, 1 or -1" if spec.rule == "side" else f"a number in {spec.unit}"
+        raise ParamError(f"{name} = {value!r} ({origin}): expected {want}") from None
+    if not math.isfinite(number):
+        raise ParamError(f"{name} = {value!r} ({origin}): expected a finite number in {spec.unit}")
+    return number
+
+
+def _check_rule(spec, value, where):
+    bad = {
+        "positive": value <= 0,
+        "nonnegative": value < 0,
+        "finite": False,
+        "side": value not in (1.0, -1.0),
+        "factor": value <= 0,
+    }[spec.rule]
+    if not math.isfinite(value):
+        bad = True
+    if bad:
+        want = {"positive": "a number greater than 0", "nonnegative": "a number >= 0",
+                "finite": "a finite number", "side": "1 (left) or -1 (right)",
+                "factor": "a factor greater than 0"}[spec.rule]
+        raise ParamError(f"{spec.name} = {value:g} ({where}): expected {want} ({spec.unit}; {spec.description})")
+
+
+def _check_tables(ps: ParamSet):
+    for name, spec in TABLE_BY_NAME.items():
+        table = ps.tables.get(name)
+        where = ps.where(name)
+        if table is None:
+            raise ParamError(f"table {name} is missing ({spec.description})")
+        lengths = {f: len(table.get(f, [])) for f in spec.fields}
+        if len(set(lengths.values())) != 1:
+            raise ParamError(f"table {name} ({where}): columns {', '.join(spec.fields)} must have the same "
+                             f"number of rows, got {lengths}")
+        n = next(iter(lengths.values()))
+        if n < 2 if name == "ramp_profile" else n < 1:
+            raise ParamError(f"table {name} ({where}): needs at least {2 if name == 'ramp_profile' else 1} rows")
+        for f in spec.fields:
+            for i, v in enumerate(table[f], 1):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise ParamError(f"table {name} ({where}) row {i} {f} = {v!r}: expected a finite number")
+    dist = ps.tables["ramp_profile"]["distance"]
+    where = ps.where("ramp_profile")
+    if dist[0] != 0:
+        raise ParamError(f"table ramp_profile ({where}) row 1 distance = {dist[0]:g}: the toe must be at distance 0")
+    for i in range(1, len(dist)):
+        if not dist[i] > dist[i - 1]:
+            raise ParamError(f"table ramp_profile ({where}) row {i + 1} distance = {dist[i]:g}: distances must "
+                             f"increase (row {i} is {dist[i - 1]:g})")
+    if any(h < 0 for h in ps.tables["ramp_profile"]["height"]):
+        raise ParamError(f"table ramp_profile ({where}): heights must be >= 0")
+
+
+def _check_physics(ps: ParamSet):
+    v = ps.values
+    if not v["a_cg"] < v["wheelbase"]:
+        raise ParamError(f"a_cg = {v['a_cg']:g} ({ps.where('a_cg')}): expected less than wheelbase = {v['wheelbase']:g} m")
+    wheels = 2 * v["m_wheel_f"] + 2 * v["m_wheel_r"]
+    if not v["mass"] > wheels:
+        raise ParamError(f"mass = {v['mass']:g} ({ps.where('mass')}): expected more than the four wheels "
+                         f"({wheels:g} kg)")
+    i_roll_wheels = 2 * v["m_wheel_f"] * (v["track_f"] / 2) ** 2 + 2 * v["m_wheel_r"] * (v["track_r"] / 2) ** 2
+    if not v["I_roll"] > i_roll_wheels:
+        raise ParamError(f"I_roll = {v['I_roll']:g} ({ps.where('I_roll')}): expected more than the wheels' "
+                         f"share {i_roll_wheels:.4g} kg m^2")
+    b = v["wheelbase"] - v["a_cg"]
+    i_pitch_wheels = 2 * v["m_wheel_f"] * v["a_cg"] ** 2 + 2 * v["m_wheel_r"] * b ** 2
+    if not v["I_pitch"] > i_pitch_wheels:
+        raise ParamError(f"I_pitch = {v['I_pitch']:g} ({ps.where('I_pitch')}): expected more than the wheels' "
+                         f"share {i_pitch_wheels:.4g} kg m^2")
+    if v["t_end"] < v["dt"]:
+        raise ParamError(f"t_end = {v['t_end']:g} ({ps.where('t_end')}): expected at least one timestep dt = {v['dt']:g} s")
+    rows = int(v["t_end"] / v["dt"]) + 3
+    if rows > 1_048_576:
+        raise ParamError(f"t_end/dt = {rows - 3} rows ({ps.where('t_end')}): a worksheet holds at most 1048573 timesteps")
+    # explicit stability: a wheel on its stiffest spring line plus its tyre, dt < 2/omega
+    for axle, label in (("f", "front"), ("r", "rear")):
+        k_ride = v["k_s_f"] if axle == "f" else v["k_s_r"] * v["arb_factor_r"]
+        springs = {f"k_e_{axle}": v[f"k_e_{axle}"], f"k_t_{axle}": v[f"k_t_{axle}"],
+                   (f"k_s_{axle}"): k_ride}
+        stiff_name = max(springs, key=springs.get)
+        k_total = springs[stiff_name] + v[f"k_tyre_{axle}"]
+        limit = 2.0 / math.sqrt(k_total / v[f"m_wheel_{axle}"])
+        if not v["dt"] < limit:
+            raise ParamError(
+                f"dt = {v['dt']:g} s ({ps.where('dt')}) is beyond explicit stability for the {label} wheel: "
+                f"{stiff_name} = {springs[stiff_name]:g} N/m plus k_tyre_{axle} on m_wheel_{axle} = "
+                f"{v[f'm_wheel_{axle}']:g} kg needs dt < {limit:.4g} s (lower dt or {stiff_name})")

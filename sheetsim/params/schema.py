@@ -1,0 +1,89 @@
+"""Every input parameter: canonical name, unit, meaning and the rule its value must obey.
+
+The names are the same everywhere: templates, the workbook's defined names, ``--set``,
+and the Python API.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    unit: str
+    description: str
+    rule: str = "positive"     # positive | nonnegative | finite | side | factor
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    name: str
+    fields: tuple[str, ...]
+    units: tuple[str, ...]
+    description: str
+
+
+def _p(name, unit, description, rule="positive"):
+    return ParamSpec(name, unit, description, rule)
+
+
+PARAMS: list[ParamSpec] = [
+    # run
+    _p("speed_kmh", "km/h", "Entry speed (front ramp-side wheel at the ramp toe at t = 0)", "nonnegative"),
+    _p("dt", "s", "Timestep (one Simulation row per step)"),
+    _p("t_end", "s", "End time of the run"),
+    _p("g", "m/s^2", "Gravitational acceleration"),
+    # inertial (paper Table 1: whole vehicle)
+    _p("mass", "kg", "Vehicle mass, whole vehicle in test condition"),
+    _p("I_roll", "kg m^2", "Moment of inertia in roll about the c.g., whole vehicle"),
+    _p("I_pitch", "kg m^2", "Moment of inertia in pitch about the c.g., whole vehicle"),
+    _p("h_cg", "m", "Height of the c.g. above the axles (wheel centres) at ride height"),
+    _p("a_cg", "m", "Distance of the c.g. behind the front axle"),
+    # geometry
+    _p("wheelbase", "m", "Wheelbase"),
+    _p("track_f", "m", "Front track"),
+    _p("track_r", "m", "Rear track"),
+    _p("tyre_radius", "m", "Tyre radius at ride height (static loaded radius, wheel centre to ground)"),
+    # wheels and tyres
+    _p("m_wheel_f", "kg", "Wheel (unsprung) mass, each front corner"),
+    _p("m_wheel_r", "kg", "Wheel (unsprung) mass, each rear corner"),
+    _p("k_tyre_f", "N/m", "Tyre vertical (contact) stiffness, front"),
+    _p("k_tyre_r", "N/m", "Tyre vertical (contact) stiffness, rear"),
+    _p("p_max_f", "m", "Maximum tyre compression, front (beyond it the wheel is made to move parallel to the surface)"),
+    _p("p_max_r", "m", "Maximum tyre compression, rear"),
+    # springs: paper Figure 6, deflection zeroed at ride height, + = bump
+    _p("d_e_f", "m", "Front: extension from ride height to full extension (line 1 starts)"),
+    _p("d_t_f", "m", "Front: bump travel from ride height to the stop (line 3 starts)"),
+    _p("k_e_f", "N/m", "Front: stiffness beyond full extension (line 1)"),
+    _p("k_s_f", "N/m", "Front: ride stiffness (line 2)"),
+    _p("k_t_f", "N/m", "Front: stiffness of the suspension stop (line 3)"),
+    _p("d_e_r", "m", "Rear: extension from ride height to full extension"),
+    _p("d_t_r", "m", "Rear: bump travel from ride height to the stop"),
+    _p("k_e_r", "N/m", "Rear: stiffness beyond full extension"),
+    _p("k_s_r", "N/m", "Rear: ride stiffness of the spring alone (the anti-roll bar factor multiplies it)"),
+    _p("k_t_r", "N/m", "Rear: stiffness of the suspension stop"),
+    _p("arb_factor_r", "-", "Rear ride-rate factor for the anti-roll bar (paper: 2, stop unchanged)", "factor"),
+    # dampers
+    _p("c_n_f", "N s/m", "Front damping inside normal travel", "nonnegative"),
+    _p("c_t_f", "N s/m", "Front damping beyond normal travel (past d_t_f)", "nonnegative"),
+    _p("c_n_r", "N s/m", "Rear damping (linear)", "nonnegative"),
+    # ramp
+    _p("ramp_width", "m", "Width of the ramp strip"),
+    _p("ramp_side", "-", "Side of the car that meets the ramp: 1 = left (right-hand corkscrew), -1 = right", "side"),
+    _p("ramp_offset_y", "m", "Lateral offset of the ramp centre outward from the ramp-side front wheel track", "finite"),
+    # initial state (ours; 0 in every paper run)
+    _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
+    _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
+    _p("initial_pitch_rate", "deg/s", "Pitch rate at t = 0", "finite"),
+]
+
+TABLES: list[TableSpec] = [
+    TableSpec("ramp_profile", ("distance", "height"), ("m", "m"),
+              "Ramp height against distance from the toe (ascending distance; launch lip at the last row)"),
+    TableSpec("rear_points", ("x", "y", "z"), ("m", "m", "m"),
+              "Body points on the rear of the car, from the c.g. (x forward, y left, z up)"),
+]
+
+PARAM_BY_NAME = {p.name: p for p in PARAMS}
+TABLE_BY_NAME = {t.name: t for t in TABLES}

@@ -1,0 +1,224 @@
+"""The live-formula workbook: Parameters (inputs as defined names), Simulation (one row per
+timestep, every cell a formula), Summary (headline results as formulas), Columns (what
+each column means and computes).
+
+Cached values are the evaluator's, so viewers that do not recalculate still show numbers;
+LibreOffice and Excel recalculate every dependent cell when a parameter is edited.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xlsxwriter
+from xlsxwriter.utility import xl_rowcol_to_cell
+
+from ..errors import SheetsimError
+from ..evaluator import derived_values, model_of, n_rows, run_array, summarize
+from ..expr import to_excel
+from ..model import STEPS, Model
+from ..params import PARAMS, TABLE_BY_NAME, ParamSet
+from . import layout as L
+
+# fixed document time: the same inputs give the same bytes
+_FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
+_STEP_COLOURS = {1: "#D9D9D9", 2: "#DDEBF7", 3: "#FCE4D6", 4: "#E2EFDA", 5: "#FFF2CC", 6: "#EDE1F5", 7: "#F2F2F2"}
+
+
+def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool = True,
+                   sentinel: float | None = None) -> Path:
+    """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
+
+    ``sentinel`` replaces every cached value (tests use it to prove that values read back
+    were recalculated, not ours)."""
+    path = Path(path)
+    if not path.parent.exists():
+        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
+    if path.exists() and not force:
+        raise SheetsimError(f"{path} exists; use --force to overwrite it")
+    if path.suffix.lower() != ".xlsx":
+        raise SheetsimError(f"{path}: the workbook name must end in .xlsx")
+    model = model_of(params)
+    values = run_array(params, model) if cached else np.zeros((n_rows(params), len(model.columns)))
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".xlsx.tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        _write(params, model, values, tmp, sentinel)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel):
+    lay = L.Layout.plan(model, params, values.shape[0])
+    wb = xlsxwriter.Workbook(filename, {"constant_memory": False, "strings_to_formulas": False,
+                                        "strings_to_urls": False})
+    wb.set_properties({"title": f"sheetsim corkscrew model: {params.vehicle} on {params.ramp}",
+                       "subject": "Corkscrew rollover, 9-DOF explicit time-stepping model",
+                       "author": "sheetsim", "created": _FIXED_TIME,
+                       "comments": f"sheetsim schema {L.SCHEMA_VERSION}"})
+    wb.set_custom_property("sheetsim_schema", str(L.SCHEMA_VERSION))
+    fmt = _formats(wb)
+    derived = derived_values(params, model)
+    names = L.FormulaNames(lay)
+    _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
+    _simulation_sheet(wb, model, lay, values, names, fmt, sentinel)
+    _summary_sheet(wb, model, lay, values, fmt, sentinel)
+    _columns_sheet(wb, model, names, fmt)
+    wb.close()
+
+
+def _formats(wb):
+    return {
+        "title": wb.add_format({"bold": True, "font_size": 14}),
+        "header": wb.add_format({"bold": True, "bottom": 1}),
+        "section": wb.add_format({"bold": True, "font_color": "#1F4E78"}),
+        "input": wb.add_format({"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF"}),
+        "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2"}),
+        "unit": wb.add_format({"italic": True, "font_color": "#595959"}),
+        "wrap": wb.add_format({"text_wrap": False, "font_color": "#404040"}),
+        "steps": {s: wb.add_format({"bold": True, "bg_color": c, "bottom": 1}) for s, c in _STEP_COLOURS.items()},
+        "units": {s: wb.add_format({"italic": True, "bg_color": c}) for s, c in _STEP_COLOURS.items()},
+    }
+
+
+def _define(wb, name: str, ref: str):
+    # xlsxwriter warns and returns -1 for names Excel forbids (cell-like, R1C1); never let that pass
+    if wb.define_name(name, ref) == -1:
+        raise SheetsimError(f"internal: Excel refuses the defined name {name!r}")
+
+
+def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
+    ws = wb.add_worksheet(L.PARAM_SHEET)
+    ws.set_column(0, 0, 22)
+    ws.set_column(1, 1, 14)
+    ws.set_column(2, 2, 9)
+    ws.set_column(3, 3, 70)
+    ws.set_column(4, 4, 90)
+    ws.write(0, 0, f"Parameters: {params.vehicle} on {params.ramp}", fmt["title"])
+    ws.write(1, 0, "Yellow cells are inputs: edit them and the whole workbook recalculates. "
+                   "Each is a defined name used in the formulas.", fmt["wrap"])
+    for c, text in enumerate(("Name", "Value", "Unit", "Description", "Source / note")):
+        ws.write(L.PARAM_FIRST_ROW - 1, c, text, fmt["header"])
+    for spec in PARAMS:
+        r = lay.param_rows[spec.name]
+        ws.write_string(r, 0, spec.name)
+        ws.write_number(r, 1, params.values[spec.name], fmt["input"])
+        ws.write_string(r, 2, spec.unit, fmt["unit"])
+        ws.write_string(r, 3, spec.description)
+        ws.write_string(r, 4, params.notes.get(spec.name, ""))
+        _define(wb, spec.name, lay.param_cell(spec.name))
+    first = min(lay.derived_rows.values())
+    ws.write(first - 1, 0, "Derived (calculated from the inputs; do not edit)", fmt["section"])
+    for d in model.derived:
+        r = lay.derived_rows[d.name]
+        ws.write_string(r, 0, d.name)
+        text = "=" + to_excel(d.expr, names).replace("{r}", "").replace("{p}", "")
+        ws.write_formula(r, 1, text, fmt["calc"], derived[d.name] if sentinel is None else sentinel)
+        ws.write_string(r, 2, d.unit, fmt["unit"])
+        ws.write_string(r, 3, d.description)
+        _define(wb, d.name, lay.param_cell(d.name))
+    for table, fields in model.tables.items():
+        spec = TABLE_BY_NAME[table]
+        r0, c0, r1, c1 = lay.table_blocks[table]
+        ws.write(r0 - 2, 0, f"Table {table}: {spec.description}", fmt["section"])
+        ws.write_string(r0 - 1, 0, params.notes.get(table, ""), fmt["wrap"])
+        for k, (f, unit) in enumerate(zip(fields, spec.units)):
+            ws.write_string(r0 - 1, 1 + k, f"{f} ({unit})", fmt["header"])
+            col_values = params.tables[table][f]
+            for i, v in enumerate(col_values):
+                ws.write_number(r0 + i, 1 + k, float(v), fmt["input"])
+            _define(wb, L.table_name(table, f), lay.table_range(table, f))
+        _define(wb, table, f"={L.PARAM_SHEET}!{xl_rowcol_to_cell(r0, c0, True, True)}:"
+                           f"{xl_rowcol_to_cell(r1, c1, True, True)}")
+    ws.freeze_panes(L.PARAM_FIRST_ROW, 1)
+
+
+def _templates(model: Model, names) -> tuple[list[str], list[str]]:
+    """Per column: the formula for the first row and for every later row, as templates."""
+    first, later = [], []
+    for c in model.columns:
+        body = "=" + to_excel(c.expr, names)
+        later.append(body)
+        first.append(body if c.init is None else "=" + to_excel(c.init, names))
+    return first, later
+
+
+def _simulation_sheet(wb, model, lay, values, names, fmt, sentinel):
+    ws = wb.add_worksheet(L.SIM_SHEET)
+    first, later = _templates(model, names)
+    for k, c in enumerate(model.columns):
+        ws.write_string(L.SIM_HEADER_ROW, k, c.name, fmt["steps"][c.step])
+        ws.write_string(L.SIM_UNITS_ROW, k, c.unit, fmt["units"][c.step])
+    # column groups by the paper's step (outline level 1), collapsible in Excel and LibreOffice
+    for step in STEPS:
+        cols = [k for k, c in enumerate(model.columns) if c.step == step]
+        if cols and step not in (1,):
+            ws.set_column(cols[0], cols[-1], 11, None, {"level": 1})
+    ws.set_column(0, 1, 8)
+    ws.freeze_panes(L.SIM_FIRST_ROW, 2)
+    write = ws.write_formula
+    n_cols = len(model.columns)
+    for i in range(values.shape[0]):
+        row = L.SIM_FIRST_ROW + i
+        excel_row = row + 1
+        templates = first if i == 0 else later
+        cached = values[i]
+        for k in range(n_cols):
+            write(row, k, templates[k].format(r=excel_row, p=excel_row - 1), None,
+                  cached[k] if sentinel is None else sentinel)
+
+
+def summary_formula(item, lay) -> str:
+    if item.kind == "last":
+        letter = lay.col_letter(item.value)
+        return f"={L.SIM_SHEET}!${letter}${lay.last_row + 1}"
+    flag = lay.sim_range(item.flag)
+    target = lay.sim_range("t" if item.kind == "first_time" else item.value)
+    # "" when the event does not happen within t_end
+    return f'=IFERROR(INDEX({target},MATCH(1,{flag},0)),"")'
+
+
+def _summary_sheet(wb, model, lay, values, fmt, sentinel):
+    ws = wb.add_worksheet(L.SUMMARY_SHEET)
+    ws.set_column(0, 0, 32)
+    ws.set_column(1, 1, 16)
+    ws.set_column(3, 3, 60)
+    ws.write(0, 0, "Summary: headline results (formulas over the Simulation sheet)", fmt["title"])
+    for c, text in enumerate(("Key", "Value", "Unit", "Description")):
+        ws.write(2, c, text, fmt["header"])
+    import pandas as pd
+
+    results = summarize(pd.DataFrame(values, columns=model.column_names()), model)
+    for item in model.summary:
+        r = lay.summary_rows[item.key]
+        cached = results[item.key]
+        cached = "" if cached is None else cached
+        ws.write_string(r, 0, item.key)
+        ws.write_formula(r, 1, summary_formula(item, lay), None, cached if sentinel is None else sentinel)
+        ws.write_string(r, 2, item.unit, fmt["unit"])
+        ws.write_string(r, 3, item.description)
+
+
+def _columns_sheet(wb, model, names, fmt):
+    ws = wb.add_worksheet(L.COLUMNS_SHEET)
+    ws.set_column(0, 0, 20)
+    ws.set_column(1, 1, 34)
+    ws.set_column(2, 2, 9)
+    ws.set_column(3, 3, 70)
+    ws.set_column(4, 4, 100)
+    for c, text in enumerate(("Column", "Paper step", "Unit", "Description", "Formula (row n; {p} = row n-1)")):
+        ws.write(0, c, text, fmt["header"])
+    for k, c in enumerate(model.columns, 1):
+        ws.write_string(k, 0, c.name)
+        ws.write_string(k, 1, STEPS[c.step])
+        ws.write_string(k, 2, c.unit)
+        ws.write_string(k, 3, c.description)
+        ws.write_string(k, 4, to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)"))
+    ws.freeze_panes(1, 1)
