@@ -69,12 +69,14 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
         wy = m.col(f"wy_{c}", y + ry, "m", f"Wheel centre {c}, ground Y")
         wz = m.col(f"wz_{c}", z + rz, "m", f"Wheel centre {c} height")
         sv_prev = m_prev(f"sv_{c}")
-        # wheel velocity = c.g. velocity + omega x r + travel rate along the suspension path,
-        # with omega = (roll rate, -pitch rate, 0) in ground axes
-        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz, m_prev("vx") - q_prev * rz + sv_prev * ez_x, "m/s",
+        # wheel velocity = c.g. velocity + omega x r + travel rate along the suspension path;
+        # omega = roll rate about the pitched body x axis (cos pitch, 0, sin pitch) plus
+        # pitch rate about -Y: (p cos(pitch), -q, p sin(pitch)) in ground axes
+        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz,
+                      m_prev("vx") - q_prev * rz - p_prev * sp * ry + sv_prev * ez_x, "m/s",
                       f"Wheel centre {c} velocity, ground X")
         vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
-                      m_prev("vz") + p_prev * ry + q_prev * rx + sv_prev * ez_z, "m/s",
+                      m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z, "m/s",
                       f"Wheel centre {c} velocity, vertical")
         wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz)
 
@@ -157,7 +159,10 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
                 "N m", "Moment about the c.g., ground X (roll)")
     m_y = m.col("moment_y", _sum(wheel[c]["rz"] * body_f[c][0] - wheel[c]["rx"] * body_f[c][2] for c in CORNERS),
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
-    roll_acc = m.col("roll_acc", m_x / P("I_roll_body"), "rad/s^2", "Roll acceleration")
+    m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
+                "N m", "Moment about the c.g., ground Z")
+    # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
+    roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
     pitch_acc = m.col("pitch_acc", -m_y / P("I_pitch_body"), "rad/s^2", "Pitch acceleration (+ nose up)")
     body_axial_acc = m.col("body_axial_acc", f_axial / P("m_body"), "m/s^2",
                            "Body acceleration along its own axis, less gravity's part")
@@ -165,10 +170,12 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     for c in CORNERS:
         w, axle = wheel[c], c[0]
         # attachment point acceleration along the axis from rotation: (alpha x r) . e_z,
-        # alpha = (roll_acc, -pitch_acc, 0); gravity cancels between wheel and body
+        # alpha = (roll_acc cos(pitch), -pitch_acc, roll_acc sin(pitch)) (rate products
+        # neglected); gravity cancels between wheel and body
         rot = m.col(f"rot_acc_{c}",
-                    -(pitch_acc * w["rz"]) * ez_x - roll_acc * w["rz"] * ez_y
-                    + (roll_acc * w["ry"] + pitch_acc * w["rx"]) * ez_z,
+                    (-(pitch_acc * w["rz"]) - roll_acc * sp * w["ry"]) * ez_x
+                    + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
+                    + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z,
                     "m/s^2", f"Acceleration of corner {c}'s mount along the axis from roll and pitch")
         sa[c] = m.col(f"sa_{c}", (contact[c]["fa"] - susp[c]) / P(f"m_wheel_{axle}") - body_axial_acc - rot,
                       "m/s^2", f"Suspension travel acceleration {c} (wheel relative to body)")
@@ -217,12 +224,13 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     m.state("rear_exited", flag(rear_x > P("ramp_length")),
             Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))), "-",
             "1 once the rear ramp-side wheel has passed the launch lip")
-    touched = m.state("ground_contact", 0,
+    m.state("ground_contact", 0,
                       Max(m_prev("ground_contact"), flag(And(exited > 0, lowest_z <= 0))), "-",
                       "1 from the first row a rear point touches the ground after leaving the ramp")
-    m.state("peak_roll_rate_ramp", roll_rate_deg,
-            If(exited > 0, m_prev("peak_roll_rate_ramp"), Max(m_prev("peak_roll_rate_ramp"), roll_rate_deg)),
-            "deg/s", "Highest roll rate while the front ramp-side wheel is on the ramp")
+    # signed toward the ramp's roll direction, so a mirrored ramp reports the same peak
+    m.state("peak_roll_rate_ramp", side * roll_rate_deg,
+            If(exited > 0, m_prev("peak_roll_rate_ramp"), Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
+            "deg/s", "Highest roll rate (in the ramp's roll direction) while the front ramp-side wheel is on the ramp")
     m.state("max_wheel_speed", 0,
             If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
                Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),

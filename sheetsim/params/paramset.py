@@ -62,7 +62,8 @@ class ParamSet:
 
 
 def unknown_message(kind: str, name: str, known) -> str:
-    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    close = [k for k in known if k.startswith(name)] if name else []
+    close = close or difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
     hint = f"; did you mean {close[0]}?" if close else ""
     return f"unknown {kind} '{name}'{hint}"
 
@@ -151,16 +152,21 @@ def _check_physics(ps: ParamSet):
     rows = int(v["t_end"] / v["dt"]) + 3
     if rows > 1_048_576:
         raise ParamError(f"t_end/dt = {rows - 3} rows ({ps.where('t_end')}): a worksheet holds at most 1048573 timesteps")
-    # explicit stability: a wheel on its stiffest spring line plus its tyre, dt < 2/omega
+    # explicit stability of a wheel on its stiffest spring line plus its tyre, with its
+    # largest damping: the scheme is stable for k dt^2/m + 2 c dt/m < 4
     for axle, label in (("f", "front"), ("r", "rear")):
         k_ride = v["k_s_f"] if axle == "f" else v["k_s_r"] * v["arb_factor_r"]
-        springs = {f"k_e_{axle}": v[f"k_e_{axle}"], f"k_t_{axle}": v[f"k_t_{axle}"],
-                   (f"k_s_{axle}"): k_ride}
+        springs = {f"k_e_{axle}": v[f"k_e_{axle}"], f"k_t_{axle}": v[f"k_t_{axle}"], f"k_s_{axle}": k_ride}
         stiff_name = max(springs, key=springs.get)
+        dampers = {"c_n_f": v["c_n_f"], "c_t_f": v["c_t_f"]} if axle == "f" else {"c_n_r": v["c_n_r"]}
+        damp_name = max(dampers, key=dampers.get)
+        mass, dt = v[f"m_wheel_{axle}"], v["dt"]
         k_total = springs[stiff_name] + v[f"k_tyre_{axle}"]
-        limit = 2.0 / math.sqrt(k_total / v[f"m_wheel_{axle}"])
-        if not v["dt"] < limit:
+        c = dampers[damp_name]
+        if k_total * dt * dt / mass + 2 * c * dt / mass >= 4:
+            limit = 4 * mass / (c + math.sqrt(c * c + 4 * mass * k_total))   # root of the condition in dt
+            culprit = stiff_name if k_total * dt * dt / mass >= 2 * c * dt / mass else damp_name
             raise ParamError(
-                f"dt = {v['dt']:g} s ({ps.where('dt')}) is beyond explicit stability for the {label} wheel: "
-                f"{stiff_name} = {springs[stiff_name]:g} N/m plus k_tyre_{axle} on m_wheel_{axle} = "
-                f"{v[f'm_wheel_{axle}']:g} kg needs dt < {limit:.4g} s (lower dt or {stiff_name})")
+                f"dt = {dt:g} s ({ps.where('dt')}) is beyond explicit stability for the {label} wheel: "
+                f"{stiff_name} = {springs[stiff_name]:g} N/m plus k_tyre_{axle}, damping {damp_name} = {c:g} N s/m, "
+                f"on m_wheel_{axle} = {mass:g} kg need dt < {limit:.4g} s (lower dt or {culprit})")

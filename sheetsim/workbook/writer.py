@@ -22,6 +22,7 @@ from ..expr import to_excel
 from ..model import STEPS, Model
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import layout as L
+from . import sheetdata
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
@@ -68,10 +69,14 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     derived = derived_values(params, model)
     names = L.FormulaNames(lay)
     _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
-    _simulation_sheet(wb, model, lay, values, names, fmt, sentinel)
+    _simulation_sheet(wb, model, lay, names, fmt)
     _summary_sheet(wb, model, lay, values, fmt, sentinel)
     _columns_sheet(wb, model, names, fmt)
     wb.close()
+    first, later = _templates(model, names)
+    cached = values if sentinel is None else np.full_like(values, sentinel)
+    rows = sheetdata.rows_xml(first, later, cached, L.SIM_FIRST_ROW + 1)
+    sheetdata.inject_rows(filename, 2, rows, len(model.columns), lay.last_row + 1)
 
 
 def _formats(wb):
@@ -150,29 +155,20 @@ def _templates(model: Model, names) -> tuple[list[str], list[str]]:
     return first, later
 
 
-def _simulation_sheet(wb, model, lay, values, names, fmt, sentinel):
+def _simulation_sheet(wb, model, lay, names, fmt):
+    """Header and units rows; the timestep rows are added by ``sheetdata`` after close."""
     ws = wb.add_worksheet(L.SIM_SHEET)
-    first, later = _templates(model, names)
     for k, c in enumerate(model.columns):
         ws.write_string(L.SIM_HEADER_ROW, k, c.name, fmt["steps"][c.step])
         ws.write_string(L.SIM_UNITS_ROW, k, c.unit, fmt["units"][c.step])
-    # column groups by the paper's step (outline level 1), collapsible in Excel and LibreOffice
+    # column groups by the paper's step: each step collapses onto its first column
+    ws.set_column(0, 1, 8)
     for step in STEPS:
         cols = [k for k, c in enumerate(model.columns) if c.step == step]
-        if cols and step not in (1,):
-            ws.set_column(cols[0], cols[-1], 11, None, {"level": 1})
-    ws.set_column(0, 1, 8)
+        if len(cols) > 1 and step > 1:
+            ws.set_column(cols[0], cols[0], 11)
+            ws.set_column(cols[1], cols[-1], 11, None, {"level": 1})
     ws.freeze_panes(L.SIM_FIRST_ROW, 2)
-    write = ws.write_formula
-    n_cols = len(model.columns)
-    for i in range(values.shape[0]):
-        row = L.SIM_FIRST_ROW + i
-        excel_row = row + 1
-        templates = first if i == 0 else later
-        cached = values[i]
-        for k in range(n_cols):
-            write(row, k, templates[k].format(r=excel_row, p=excel_row - 1), None,
-                  cached[k] if sentinel is None else sentinel)
 
 
 def summary_formula(item, lay) -> str:

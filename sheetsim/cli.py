@@ -1,0 +1,199 @@
+"""The command line: a thin layer over the package's functions.
+
+Exit codes: 0 ok, 1 a check failed (verify), 2 bad input (one-line message, no traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from .errors import SheetsimError
+from .params import DEFAULT_RAMP, DEFAULT_VEHICLE, PARAMS, TABLES, available, load_params, parse_set
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):          # argparse's own errors: one line, exit 2
+        self.exit(EXIT_BAD_INPUT, f"sheetsim: error: {message} (see sheetsim {self.prog.split()[-1]} --help)\n")
+
+
+def _add_params_args(p):
+    p.add_argument("--vehicle", default=DEFAULT_VEHICLE, help=f"vehicle template (default {DEFAULT_VEHICLE})")
+    p.add_argument("--ramp", default=DEFAULT_RAMP, help=f"ramp template (default {DEFAULT_RAMP})")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a parameter (repeatable); ramp_side takes left/right")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="sheetsim", description="Corkscrew-rollover model: live-formula workbook and evaluator")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("templates", help="list bundled vehicles and ramps")
+    p = sub.add_parser("params", help="print parameters (name, value, unit, note)")
+    _add_params_args(p)
+    p = sub.add_parser("run", help="run the evaluator and print the summary")
+    _add_params_args(p)
+    p.add_argument("--csv", type=Path, help="write every column of every row to this CSV file")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --csv file")
+    p = sub.add_parser("workbook", help="write the live-formula workbook")
+    _add_params_args(p)
+    p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
+    p.add_argument("workbook", type=Path)
+    p.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except SheetsimError as exc:
+        print(f"sheetsim: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return 130
+
+
+def _params(args):
+    return load_params(args.vehicle, args.ramp, [parse_set(s) for s in args.sets])
+
+
+def cmd_templates(args) -> int:
+    for kind in ("vehicles", "ramps"):
+        print(f"{kind}:")
+        for name, description in available(kind).items():
+            print(f"  {name:<14} {description}")
+    return EXIT_OK
+
+
+def cmd_params(args) -> int:
+    ps = _params(args)
+    print(f"# {ps.vehicle} on {ps.ramp}")
+    print(f"{'name':<20} {'value':>14}  {'unit':<8} note")
+    for spec in PARAMS:
+        print(f"{spec.name:<20} {ps.values[spec.name]:>14.6g}  {spec.unit:<8} {ps.notes.get(spec.name, '')}")
+    for table in TABLES:
+        rows = ps.tables[table.name]
+        print(f"\n# table {table.name} ({', '.join(f'{f} {u}' for f, u in zip(table.fields, table.units))}): "
+              f"{ps.notes.get(table.name, '')}")
+        for i in range(len(rows[table.fields[0]])):
+            print("  " + "  ".join(f"{rows[f][i]:>10.4g}" for f in table.fields))
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from .evaluator import simulate, summarize
+
+    ps = _params(args)
+    if args.csv is not None:
+        _check_output(args.csv, args.force)
+    frame = simulate(ps)
+    summary = summarize(frame)
+    if args.csv is not None:
+        _atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
+    if args.json:
+        print(json.dumps(_public(summary), indent=2))
+    else:
+        print(format_summary(summary, ps))
+        if args.csv is not None:
+            print(f"wrote {args.csv} ({len(frame)} rows x {frame.shape[1]} columns)")
+    return EXIT_OK
+
+
+def cmd_workbook(args) -> int:
+    from .evaluator import model_of
+    from .workbook import write_workbook
+
+    ps = _params(args)
+    path = write_workbook(ps, args.output, force=args.force)
+    model = model_of(ps)
+    print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
+          f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula")
+    return EXIT_OK
+
+
+def cmd_verify(args) -> int:
+    from .evaluator import simulate, summarize
+    from .recalc import RecalcError, recalculate
+    from .verify import agrees, compare_frames, compare_summary
+    from .workbook.reader import read_params
+
+    ps = read_params(args.workbook)
+    try:
+        sheets = recalculate(args.workbook, sheets=("Simulation", "Summary"))
+    except RecalcError as exc:
+        raise SheetsimError(str(exc)) from None
+    frame = simulate(ps)
+    diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], summarize(frame))
+    ok = agrees(diffs, args.rtol)
+    print(f"{'column':<28} {'worst rel. diff':>16} {'abs diff':>12}  at t")
+    for d in diffs:
+        flag = "" if (d.worst <= args.rtol and not d.problem) else "  <-- DIFFERS"
+        extra = f"  {d.problem}" if d.problem else ""
+        t = d.row * ps["dt"]
+        print(f"{d.name:<28} {d.worst:>16.3e} {d.abs_diff:>12.3e}  {t:.3f}{flag}{extra}")
+    worst = max(diffs, key=lambda d: d.worst)
+    print(f"\n{'AGREE' if ok else 'DIFFER'}: {len(diffs)} columns and summary values; worst {worst.name} "
+          f"{worst.worst:.3e} (tolerance {args.rtol:g} relative)")
+    return EXIT_OK if ok else EXIT_FAILED
+
+
+_COMMANDS = {"templates": cmd_templates, "params": cmd_params, "run": cmd_run, "workbook": cmd_workbook,
+             "verify": cmd_verify}
+
+
+def _public(summary: dict) -> dict:
+    return {k: v for k, v in summary.items() if not k.startswith("stop_time_")}
+
+
+def format_summary(s: dict, ps) -> str:
+    def num(v, unit, fmt=".3f"):
+        return "not reached" if v is None else f"{v:{fmt}} {unit}"
+
+    stops = ", ".join(f"{x['corner'].upper()} at {x['time_s']:.3f} s" for x in s["stops_reached"]) or "none"
+    lines = [
+        f"{ps.vehicle} on {ps.ramp} at {ps['speed_kmh']:g} km/h (dt {ps['dt'] * 1000:g} ms, t_end {ps['t_end']:g} s)",
+        f"  ramp exit (front ramp-side wheel)  {num(s['ramp_exit_time_s'], 's')}",
+        f"  rear wheel leaves the ramp         {num(s['rear_exit_time_s'], 's')}",
+        f"  roll at exit                       {num(s['roll_at_exit_deg'], 'deg', '.1f')}",
+        f"  roll rate at exit                  {num(s['roll_rate_at_exit_deg_s'], 'deg/s', '.1f')}",
+        f"  peak roll rate on the ramp         {num(s['peak_roll_rate_on_ramp_deg_s'], 'deg/s', '.1f')}",
+        f"  first ground contact               {num(s['ground_contact_time_s'], 's')}"
+        + ("" if s["contact_point"] is None else f" (rear point {s['contact_point']})"),
+        f"  roll at contact                    {num(s['roll_at_contact_deg'], 'deg', '.1f')}",
+        f"  pitch at contact                   {num(s['pitch_at_contact_deg'], 'deg', '.1f')}",
+        f"  largest suspension travel speed    {num(s['max_wheel_speed_m_s'], 'm/s', '.2f')}",
+        f"  suspension stops reached           {stops}",
+    ]
+    return "\n".join(lines)
+
+
+def _check_output(path: Path, force: bool):
+    if not path.parent.exists():
+        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
+    if path.exists() and not force:
+        raise SheetsimError(f"{path} exists; use --force to overwrite it")
+
+
+def _atomic_write(path: Path, write):
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,80 @@
+"""Compare a workbook recalculated by a real spreadsheet application with the evaluator.
+
+The measure: per cell |a - b| / max(|b|, floor), where the floor of a column is 1e-6 of
+its largest magnitude (and at least 1e-6 in SI units), so values that pass through zero
+are judged against the column's scale.  Agreement is the worst cell within ``rtol``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+RTOL = 1e-9
+COLUMN_FLOOR = 1e-6
+ABS_FLOOR = 1e-6
+
+
+@dataclass
+class ColumnDiff:
+    name: str
+    worst: float          # worst scaled difference
+    abs_diff: float
+    row: int              # data row (0 = t = 0) of the worst cell
+    problem: str = ""     # non-numeric cell, missing column, ...
+
+
+def compare_frames(sheet_rows: list[list], frame: pd.DataFrame) -> list[ColumnDiff]:
+    """``sheet_rows``: the Simulation sheet as read back (header, units, then data)."""
+    header = [h for h in sheet_rows[0]]
+    data = sheet_rows[2:]
+    out = []
+    if len(data) != len(frame):
+        return [ColumnDiff("(rows)", np.inf, np.inf, 0, f"sheet has {len(data)} timestep rows, evaluator {len(frame)}")]
+    for name in frame.columns:
+        if name not in header:
+            out.append(ColumnDiff(name, np.inf, np.inf, 0, "column missing from the sheet"))
+            continue
+        k = header.index(name)
+        raw = [row[k] if k < len(row) else None for row in data]
+        bad = [i for i, v in enumerate(raw) if not isinstance(v, float)]
+        if bad:
+            out.append(ColumnDiff(name, np.inf, np.inf, bad[0], f"cell at t-row {bad[0]} is {raw[bad[0]]!r}"))
+            continue
+        out.append(_diff(name, np.array(raw), frame[name].to_numpy()))
+    return out
+
+
+def _diff(name, got: np.ndarray, want: np.ndarray) -> ColumnDiff:
+    scale = float(np.max(np.abs(want))) if want.size else 0.0
+    floor = max(COLUMN_FLOOR * scale, ABS_FLOOR)
+    diff = np.abs(got - want)
+    scaled = diff / np.maximum(np.abs(want), floor)
+    i = int(np.argmax(scaled))
+    return ColumnDiff(name, float(scaled[i]), float(diff[i]), i)
+
+
+def compare_summary(sheet_rows: list[list], summary: dict) -> list[ColumnDiff]:
+    """The Summary sheet (key in column A, value in column B) against ``summarize``."""
+    got = {row[0]: row[1] for row in sheet_rows if row and isinstance(row[0], str) and len(row) > 1}
+    out = []
+    for key, want in summary.items():
+        if key == "stops_reached":
+            continue
+        if key not in got:
+            out.append(ColumnDiff(key, np.inf, np.inf, 0, "missing from the Summary sheet"))
+            continue
+        value = got[key]
+        if want is None:
+            ok = value in ("", None)
+            out.append(ColumnDiff(key, 0.0 if ok else np.inf, 0.0, 0, "" if ok else f"sheet {value!r}, evaluator none"))
+        elif not isinstance(value, float):
+            out.append(ColumnDiff(key, np.inf, np.inf, 0, f"sheet {value!r}, evaluator {want!r}"))
+        else:
+            out.append(_diff(key, np.array([value]), np.array([float(want)])))
+    return out
+
+
+def agrees(diffs: list[ColumnDiff], rtol: float = RTOL) -> bool:
+    return all(d.worst <= rtol and not d.problem for d in diffs)
