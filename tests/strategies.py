@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 
 from sheetsim.expr import (Abs, And, Atan2, Const, Cos, Expr, If, Max, Min, Not, Or, Param, Sin,
                            Sqrt, to_python)
-from sheetsim.expr.nodes import BinOp, Col, Compare, Func, Match, Neg, TableAt
+from sheetsim.expr.nodes import BinOp, Compare, Func, Neg
 
 PARAMS = ("a", "b", "c")
 # Defined names for the parameters.  Excel forbids "c" and "r" as names (they are R1C1
@@ -261,7 +261,10 @@ CANCEL = 1e-7          # 0 < |x+y| < CANCEL * max(|x|, |y|)
 TIE = 1e-9             # 0 < |x-y| <= TIE * max(|x|, |y|) in a comparison
 BIG_TRIG = 1e6         # SIN/COS of an argument this large: its last bits decide
 
+# "big-trig" matters only for an engine whose sin/cos are not the C library's: LibreOffice
+# uses the C library like Python (bit-identical here), `formulas` uses numpy's.
 FRAGILE = frozenset({"cancel", "tie", "big-trig"})
+FRAGILE_LIBREOFFICE = frozenset({"cancel", "tie"})
 
 
 @dataclass
@@ -274,9 +277,8 @@ class Outcome:
     def ok(self) -> bool:
         return self.value is not None
 
-    @property
-    def fragile(self) -> bool:
-        return bool(self.events & FRAGILE)
+    def fragile(self, engine: str = "formulas") -> bool:
+        return bool(self.events & (FRAGILE_LIBREOFFICE if engine == "libreoffice" else FRAGILE))
 
 
 def evaluate(node: Expr, env: dict[str, float]) -> Outcome:
@@ -420,9 +422,13 @@ class ExcelNames:
 
 
 class InlineExcelNames(ExcelNames):
-    """Parameters inlined as number literals (negative ones without parentheses: in
-    Excel a leading minus binds tighter than every binary operator, so '-2.5^2' is
-    (-2.5)^2 and '3--2.5' is 5.5 -- trap 7)."""
+    """Parameters inlined as number literals, negative ones in parentheses.
+
+    Excel needs no parentheses: its leading minus binds tighter than every binary
+    operator, so '1+-2^2' is 1+(-2)^2 = 5 and '1--2^2' is 1-(-2)^2 = -3 (trap 7;
+    LibreOffice agrees, see RAW in test_expr_hypothesis.py).  The `formulas` package
+    folds a minus that follows + or - into that operator and gets -3 and 5
+    (test_formulas_package_semantics), so the literal is bracketed for it."""
 
     def __init__(self, env):
         self.env = env
@@ -430,7 +436,8 @@ class InlineExcelNames(ExcelNames):
     def param(self, name):
         from sheetsim.expr.to_excel import number_text
 
-        return number_text(self.env[name])
+        text = number_text(self.env[name])
+        return f"({text})" if text.startswith("-") else text
 
 
 PY_NAMES = PythonNames()
@@ -451,10 +458,40 @@ def run_python(node: Expr, env: dict[str, float]) -> Outcome:
     return Outcome(float(value))
 
 
+# -- the `formulas` package as an evaluator of formula text ---------------------------------
+
+_compiled: dict[str, object] = {}
+
+
+def formulas_value(text: str, env: dict[str, float]) -> Outcome:
+    """Evaluate '=text' with the `formulas` package.  Names in the text take the values
+    of ``env`` (keyed by parameter name; DEFINED maps it to its defined name)."""
+    import formulas
+    import numpy as np
+    from formulas.tokens.operand import XlError
+
+    fn = _compiled.get(text)
+    if fn is None:
+        fn = _compiled[text] = formulas.Parser().ast("=" + text)[1].compile()
+    by_name = {DEFINED.get(k, k).upper(): v for k, v in env.items()}  # formulas upper-cases
+    args = [by_name[name] for name in fn.inputs]
+    with np.errstate(all="ignore"):
+        result = fn(*args)
+    value = np.asarray(result, dtype=object).ravel()[0]
+    if isinstance(value, XlError):
+        return Outcome(None, str(value))
+    if isinstance(value, complex):    # formulas' ^ is Python's ** (test_formulas_package_semantics)
+        return Outcome(None, f"complex {value!r}")
+    value = float(value)              # numpy bools (AND, comparisons) become 1.0/0.0
+    if not math.isfinite(value):
+        return Outcome(None, f"non-finite {value!r}")
+    return Outcome(value)
+
+
 def close(x: float, y: float, rel: float = 1e-9, abs_floor: float = 1e-12) -> bool:
     return abs(x - y) <= max(rel * max(abs(x), abs(y)), abs_floor)
 
 
-__all__ = ["PARAMS", "DEFINED", "TRAPS", "expressions", "trap_expressions", "param_values",
-           "random_trees", "evaluate", "run_python", "close", "Outcome", "PY_NAMES", "XL_NAMES",
-           "ExcelNames", "InlineExcelNames", "PythonNames", "Col", "Match", "TableAt"]
+__all__ = ["PARAMS", "DEFINED", "CONSTANTS", "TRAPS", "expressions", "trap_expressions",
+           "param_values", "random_trees", "evaluate", "run_python", "formulas_value", "close",
+           "Outcome", "PY_NAMES", "XL_NAMES", "ExcelNames", "InlineExcelNames", "PythonNames"]

@@ -21,44 +21,19 @@ import formulas
 import numpy as np
 import pytest
 import xlsxwriter
-from formulas.tokens.operand import XlError
 from hypothesis import HealthCheck, assume, given, note, settings
 
-from sheetsim.expr import Abs, And, Atan2, Const, If, Max, Min, Not, Param, Sqrt, flag, to_excel, to_python
+from sheetsim.expr import (Abs, And, Atan2, Const, If, Max, Min, Not, Or, Param, Sqrt, flag,
+                          to_excel, to_python)
 from sheetsim.expr.to_excel import number_text
 from sheetsim.expr.to_python import compile_loop, loop_source
 from sheetsim.recalc import is_error, recalculate
 from strategies import (CONSTANTS, DEFINED, PARAMS, PY_NAMES, XL_NAMES, InlineExcelNames,
-                        Outcome, close, evaluate, expressions, param_values, random_trees,
-                        run_python, trap_expressions)
+                        Outcome, close, evaluate, expressions, formulas_value, param_values,
+                        random_trees, run_python, trap_expressions)
 
 a, b, c = Param("a"), Param("b"), Param("c")
 SENTINEL = -7777.25
-
-
-# -- the `formulas` package as an evaluator of formula text ---------------------------
-
-_UNDEFINE = {v.upper(): k for k, v in DEFINED.items()}   # formulas upper-cases names
-_compiled: dict[str, object] = {}
-
-
-def formulas_value(text: str, env: dict[str, float]) -> Outcome:
-    """Evaluate '=text' with the `formulas` package; defined names take env's values."""
-    fn = _compiled.get(text)
-    if fn is None:
-        fn = _compiled[text] = formulas.Parser().ast("=" + text)[1].compile()
-    args = [env[_UNDEFINE[name]] for name in fn.inputs]
-    with np.errstate(all="ignore"):
-        result = fn(*args)
-    value = np.asarray(result, dtype=object).ravel()[0]
-    if isinstance(value, XlError):
-        return Outcome(None, str(value))
-    if isinstance(value, complex):        # formulas' ^ is Python's ** (see the pinned test)
-        return Outcome(None, f"complex {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        return Outcome(None, f"non-finite {value!r}")
-    return Outcome(value)
 
 
 def _same(p: Outcome, q: Outcome) -> bool:
@@ -102,7 +77,7 @@ def test_excel_text_evaluates_like_python_text(tree, env):
     py = run_python(tree, env)
     note(f"tree={tree!r} env={env} python={to_python(tree, PY_NAMES)}")
     assert _same(py, ref), f"to_python text {to_python(tree, PY_NAMES)} gives {py}, tree {ref}"
-    assume(not ref.fragile)    # ill-conditioned: last-bit differences may be amplified
+    assume(not ref.fragile())    # ill-conditioned: last-bit differences may be amplified
     for names in (XL_NAMES, InlineExcelNames(env)):
         text = to_excel(tree, names)
         check_engine("formulas", formulas_value(text, env), py, ref.events, f"={text} {env}")
@@ -115,7 +90,7 @@ def test_trap_trees_evaluate_like_python(tree, env):
     py = run_python(tree, env)
     note(f"tree={tree!r} env={env} python={to_python(tree, PY_NAMES)}")
     assert _same(py, ref)
-    assume(not ref.fragile)
+    assume(not ref.fragile())
     text = to_excel(tree, XL_NAMES)
     check_engine("formulas", formulas_value(text, env), py, ref.events, f"={text} {env}")
 
@@ -137,6 +112,15 @@ def test_formulas_package_semantics():
     # ATAN2(0,0) is #DIV/0! as Excel documents (LibreOffice: 0; trap 8)  -> "atan2-00"
     assert ev("ATAN2(0,0)").error == "#DIV/0!"
     # Quirks (not Excel):
+    # * a minus right after a binary + or - is folded into that operator, so it binds
+    #   looser than ^: '1+-2^2' = -3 and '1--2^2' = 5, where Excel and LibreOffice give
+    #   1+(-2)^2 = 5 and 1-(-2)^2 = -3 (trap 7; LibreOffice checked in RAW below).  After
+    #   * / ^ or a comparison the precedence is right.  to_excel never prints '+-' or
+    #   '--' (a negation or negative constant operand is parenthesised); the test's
+    #   inlined parameters are parenthesised when negative (InlineExcelNames).
+    assert ev("1+-2^2").value == -3.0 and ev("1--2^2").value == 5.0
+    assert ev("1+-a^2", a=2.0).value == -3.0 and ev("1+(-a)^2", a=2.0).value == 5.0
+    assert ev("1*-2^2").value == 4.0 and ev("IF(1>-2^2,1,0)").value == 0.0
     # * ^ is Python's **: a negative base with a fractional exponent gives a complex
     #   number (Excel #NUM!, LibreOffice -2 for (-8)^(1/3)); formulas_value maps it to an
     #   error, and the random trees only raise negative bases to integer powers.
@@ -239,15 +223,16 @@ ENV2 = {**ENV, **OVERRIDES}
 # Rules of LibreOffice 7.4 the printer depends on (trap 7), checked on the naive text
 RAW = [("-a^2", lambda e: e["a"] ** 2), ("0-a^2", lambda e: -e["a"] ** 2),
        ("2^3^2", lambda e: 64.0), ("3*-2^2", lambda e: 12.0),
+       ("1+-2^2", lambda e: 5.0), ("1--2^2", lambda e: -3.0), ("1+-a^2", lambda e: 1 + e["a"] ** 2),
        ("ATAN2(1,2)", lambda e: math.atan2(2, 1)),
        ("IF(a>0,SQRT(a),SQRT(-a))", lambda e: math.sqrt(abs(e["a"])))]
 # Trees with error cells for sure, checked by the same rules as the random ones
 ERROR_TREES = [
     Sqrt(a - 10), a / (b - b), 1 / Min(a - a, 3),             # Err:502, #DIV/0!
     (1 + Abs(a)) ** Const(1e4),                                # overflow: Python raises, Err:503
-    1 / (Const(1e300) * (10 + b)),                             # inf, then 0 in Python; Err:503
-    If(And(a > 5, Sqrt(-a) > 1), 1.0, 2.0),                    # masked-error: AND is eager
-    If(Or(a < 5, Sqrt(-a) > 1), 1.0, 2.0),
+    1 / (Const(1e300) * (1e10 + b)),                           # inf, then 0 in Python; Err:503
+    If(And(a > 5, Sqrt(-a) > 1), 1.0, 2.0),                    # masked-error for a > 0:
+    If(Or(a < 5, Sqrt(-a) > 1), 1.0, 2.0),                     # AND/OR are eager
     If(a.ne(a), 1 / (a - a), Sqrt(-Abs(b))),                   # dead branch fine, live one not
 ]
 
@@ -289,18 +274,22 @@ def test_libreoffice_batch_matches_python(batch, run, env):
     assert len(rows) == 1 + len(texts) and rows[0] == ["formula"]
     cells = [row[0] for row in rows[1:]]
     assert SENTINEL not in cells, "a cached value survived the recalculation"
-    fragile = errors = 0
+    fragile = errors = exact = 0
     n_checked = N_TREES + len(ERROR_TREES)
     for tree, text, cell in zip(trees[:n_checked], texts, cells):
         ref, py = evaluate(tree, env), run_python(tree, env)
         assert _same(py, ref), (to_python(tree, PY_NAMES), py, ref)
-        if ref.fragile:
+        if ref.fragile("libreoffice"):
             fragile += 1
             continue
         errors += is_error(cell)
+        exact += py.ok and cell == py.value
         check_engine("libreoffice", _lo_outcome(cell), py, ref.events, f"={text} {env}")
     assert fragile <= 0.05 * len(trees), f"{fragile} ill-conditioned trees: the filter is too wide"
-    assert errors >= len(ERROR_TREES), "error cells not exercised"
+    assert errors >= len(ERROR_TREES) - 2, "error cells not exercised"
+    # with the C library's functions and IEEE arithmetic LibreOffice is bit-identical to
+    # Python except after near-cancellations (trap 2): so a re-associating printer shows
+    assert exact >= 0.9 * N_TREES, f"only {exact} cells bit-identical to Python"
     for g, cell in zip(GOLDEN, cells[n_checked:]):
         want = g.intended(env["a"], env["b"], env["c"])
         assert isinstance(cell, float) and close(cell, want), (g.excel, cell, want)

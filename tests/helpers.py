@@ -1,0 +1,15 @@
+"""Parameter-set helpers shared by the tests."""
+
+
+def flat_ground(ps, **values):
+    """The vehicle parked or rolling on flat ground: the ramp moved far to the side."""
+    return ps.with_values(ramp_offset_y=50.0, **values)
+
+
+def symmetric(ps, **values):
+    """Front and rear identical and the c.g. mid-wheelbase, so pitch and roll decouple."""
+    same = {f"{k}_r": ps[f"{k}_f"] for k in ("m_wheel", "k_tyre", "p_max", "d_e", "d_t", "k_e", "k_s", "k_t")}
+    same.update(track_r=ps["track_f"], a_cg=ps["wheelbase"] / 2, arb_factor_r=1.0, c_t_f=ps["c_n_f"],
+                c_n_r=ps["c_n_f"])
+    same.update(values)
+    return ps.with_values(**same)
