@@ -25,8 +25,8 @@ def printed(convertible):
 
 
 GOLDEN = {
-    "step": "=A9+1",
-    "t": "=A10*dt",
+    "t": "=B10*dt",
+    "step": "=B9+1",
     "x": "=C9+DX9*dt",
     "ez_x": "=-(M10*N10)",
     "pen_fl": "=BF10+r_free_f-Y10",
@@ -52,14 +52,14 @@ def test_first_row_holds_the_initial_state(printed):
     assert formula("step", row=3, first_row=True) == "=0"
     assert formula("x", row=3, first_row=True) == "=x_start"
     assert formula("vx", row=3, first_row=True) == "=speed_ms"
-    assert formula("t", row=3, first_row=True) == "=A3*dt"      # time from the step, never summed
+    assert formula("t", row=3, first_row=True) == "=B3*dt"      # time from the step, never summed
 
 
 def test_summary_and_derived_formulas(printed):
     model, lay, names, _ = printed
     items = {i.key: i for i in model.summary}
     assert summary_formula(items["ramp_exit_time_s"], lay) == \
-        '=IFERROR(INDEX(Simulation!$B$3:$B$1503,MATCH(1,Simulation!$FB$3:$FB$1503,0)),"")'
+        '=IFERROR(INDEX(Simulation!$A$3:$A$1503,MATCH(1,Simulation!$FB$3:$FB$1503,0)),"")'
     assert summary_formula(items["max_wheel_speed_m_s"], lay).startswith("=Simulation!$")
     derived = {d.name: to_excel(d.expr, names) for d in model.derived}
     assert derived["preload_f"] == "m_body*g*b_cg/wheelbase/2"

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from ..expr import Abs, And, Cos, If, Match, Max, Min, Param, Sin, TableAt, flag
+from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Param, Sin, TableAt, flag
 from .columns import Model, ModelBuilder
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -34,8 +34,10 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
 
     # -- step 1: previous state -----------------------------------------------------
     m.step = 1
-    step = m.state("step", 0, m_prev("step") + 1, "-", "Step index (time is computed from it, never summed)")
-    t = m.col("t", step * P("dt"), "s", "Time since the front ramp-side wheel reached the ramp toe")
+    # t is the first column (CSV and sheet alike); it is computed from the step index, never
+    # summed, so every row's time is exact in both back ends
+    m.col("t", Col("step") * P("dt"), "s", "Time since the front ramp-side wheel reached the ramp toe")
+    m.state("step", 0, m_prev("step") + 1, "-", "Step index")
 
     # -- step 2: advance one dt with the previous velocities --------------------------
     m.step = 2
