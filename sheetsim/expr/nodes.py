@@ -81,6 +81,10 @@ class Expr:
 
     __hash__ = object.__hash__
 
+    def __bool__(self):
+        # `a < b < c` or max(node, 0) would silently drop a term: refuse to be a Python bool
+        raise ExprError(f"{self!r} has no truth value in Python; use If, And, Or, Min or Max")
+
     def children(self) -> tuple["Expr", ...]:
         return ()
 

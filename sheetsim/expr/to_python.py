@@ -49,7 +49,7 @@ def _fmt(node: Expr, names) -> tuple[str, int]:
         v = node.value
         if not math.isfinite(v):
             raise ExprError(f"{v} cannot be evaluated as a constant")
-        return repr(float(v)), (_ATOM if v >= 0 else 0)
+        return repr(float(v)), (_ATOM if math.copysign(1.0, v) > 0 else 0)   # -0.0 too
     if isinstance(node, Param):
         return names.param(node.name), _ATOM
     if isinstance(node, Col):
@@ -59,8 +59,10 @@ def _fmt(node: Expr, names) -> tuple[str, int]:
     if isinstance(node, BinOp):
         p = _PREC[node.op]
         op = "**" if node.op == "^" else node.op
-        if node.op == "^":   # Excel's ^ is left-associative, Python's right: parenthesise both
-            return f"{_wrap(node.left, names, _ATOM)}{op}{_wrap(node.right, names, _ATOM)}", p
+        if node.op == "^":
+            # math.pow, not **: a negative base with a fractional exponent is an error (as
+            # Excel's #NUM!), never a complex number; both call the C library's pow
+            return f"math.pow({to_python(node.left, names)}, {to_python(node.right, names)})", _ATOM
         return f"{_wrap(node.left, names, p)} {op} {_wrap(node.right, names, p + 1)}", p
     if isinstance(node, Compare):
         p = _PREC["cmp"]
@@ -70,12 +72,13 @@ def _fmt(node: Expr, names) -> tuple[str, int]:
         if node.name == "IF":
             return f"({to_python(a[1], names)} if {to_python(a[0], names)} else {to_python(a[2], names)})", _ATOM
         if node.name in ("AND", "OR"):
-            word = node.name.lower()
-            return "(" + f" {word} ".join(_wrap(x, names, _PREC[word] + 1) for x in a) + ")", _ATOM
+            # & and | evaluate every argument, as Excel does (no short-circuit)
+            op = " & " if node.name == "AND" else " | "
+            return "(" + op.join(f"({to_python(x, names)})" for x in a) + ")", _ATOM
         if node.name == "NOT":
             return f"(not {_wrap(a[0], names, _PREC['not'])})", _ATOM
         if node.name in ("MIN", "MAX") and len(a) == 1:
-            return to_python(a[0], names), _ATOM
+            return _fmt(a[0], names)
         fname = _SCALAR_NAME.get(node.name)
         if fname is None or node.name not in FUNCTIONS:
             raise ExprError(f"the Python back end has no scalar form of {node.name}")

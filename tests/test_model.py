@@ -1,0 +1,81 @@
+"""The model as data: build-time checks, column metadata, and the two evaluator engines."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import sheetsim
+from sheetsim.evaluator import model_of
+from sheetsim.expr import Col, ExprError, Param
+from sheetsim.model import STEPS
+from sheetsim.model.columns import ModelBuilder
+from sheetsim.params import PARAMS
+
+
+def test_same_row_cycle_is_an_error_naming_the_cycle():
+    m = ModelBuilder()
+    m.col("a", Col("c") + 1, "-", "")
+    m.col("b", Col("a") * 2, "-", "")
+    m.col("c", Col("b") - Param("dt"), "-", "")
+    with pytest.raises(ExprError, match=r"same-row cycle: a -> c -> b -> a"):
+        m.build()
+
+
+def test_previous_row_reference_needs_a_first_row_value():
+    m = ModelBuilder()
+    m.col("x", Col("x", 1) + 1, "-", "")
+    with pytest.raises(ExprError, match="x reads the previous row"):
+        m.build()
+
+
+def test_previous_row_references_do_not_constrain_order():
+    m = ModelBuilder()
+    m.state("x", 0, Col("v", 1), "m", "")
+    m.state("v", 1, Col("v", 1) - Col("x"), "m/s", "")
+    model = m.build()
+    assert [model.columns[i].name for i in model.order] == ["x", "v"]
+
+
+def test_unknown_column_reference_is_an_error():
+    m = ModelBuilder()
+    m.col("a", Col("nope") + 1, "-", "")
+    with pytest.raises(ExprError, match="unknown column"):
+        m.build()
+
+
+def test_every_column_has_unit_description_and_a_paper_step(convertible):
+    model = model_of(convertible)
+    names = model.column_names()
+    assert len(names) == len(set(names))
+    assert names[0] == "t"
+    for c in model.columns:
+        assert c.unit and c.description and c.step in STEPS
+    steps = [c.step for c in model.columns]
+    assert steps == sorted(steps)              # the groups run left to right, steps 1..7
+    assert set(steps) == set(STEPS)
+
+
+def test_model_uses_only_declared_parameters(convertible):
+    model = model_of(convertible)
+    known = {p.name for p in PARAMS} | {d.name for d in model.derived}
+    assert model.params_used() <= known
+
+
+def test_python_and_numba_engines_are_bit_identical(convertible):
+    a = sheetsim.simulate(convertible, engine="python")
+    b = sheetsim.simulate(convertible, engine="numba")
+    assert np.array_equal(a.to_numpy(), b.to_numpy())
+
+
+def test_simulate_accepts_overrides_dict_and_template_names():
+    a = sheetsim.simulate({"speed_kmh": 70.0}, vehicle="suv")
+    b = sheetsim.simulate(sheetsim.load_params("suv", sets={"speed_kmh": 70.0}))
+    assert np.array_equal(a.to_numpy(), b.to_numpy())
+    assert a.vx.iloc[0] == pytest.approx(70 / 3.6)
+
+
+def test_rear_point_table_size_sets_the_columns(convertible):
+    ps = convertible.copy()
+    ps.tables["rear_points"] = {"x": [-2.3, -2.3], "y": [0.8, -0.8], "z": [0.4, 0.4]}
+    df = sheetsim.simulate(ps.validate(), engine="python")     # a new structure: skip the numba compile
+    assert "rear_z_2" in df.columns and "rear_z_3" not in df.columns
