@@ -76,8 +76,8 @@ def _pick(ch, options):
 
 
 def _no_negative_zero(v: float) -> float:
-    # Const(-0.0) is mis-printed by both back ends (see test_negative_zero_constant in
-    # test_expr_hypothesis.py); keep it out of the random trees so they test the rest.
+    # to_excel prints Const(-0.0) as "0", losing the sign that ATAN2 sees (see
+    # test_negative_zero_constant_in_excel); keep it out of the random trees.
     return v + 0.0
 
 
@@ -106,12 +106,7 @@ def _bounded_base(ch, depth) -> Expr:
 
 def _min_max(ch, depth) -> Expr:
     fn = _pick(ch, (Min, Max))
-    n = ch.integer(1, 3)
-    if n == 1:
-        # a one-argument MIN/MAX of a compound argument is mis-printed by to_python
-        # (test_single_argument_min_max_keeps_grouping); only leaves here
-        return fn(leaf(ch))
-    return fn(*(number(ch, depth) for _ in range(n)))
+    return fn(*(number(ch, depth) for _ in range(ch.integer(1, 3))))
 
 
 def _power_positive_base(ch, depth) -> Expr:
@@ -173,8 +168,8 @@ TRAPS = [
 
 
 def _guarded_sqrt(ch, x: Expr, y: Expr, z: Expr) -> Expr:
-    """IF(AND(x>0,SQRT(x)>1),y,z): for x<=0 Python's `and` never reaches SQRT(x), but
-    Excel's AND evaluates every argument, so the cell is an error ("masked-error")."""
+    """IF(AND(x>0,SQRT(x)>1),y,z) is *not* guarded: Excel's AND/OR evaluate every
+    argument, so for x<=0 the cell is an error -- and the Python back end must agree."""
     if ch.integer(0, 1) == 0:
         return If(And(x > 0, Sqrt(x) > 1), y, z)
     return If(Or(x <= 0, Sqrt(x) < 1), y, z)
@@ -290,9 +285,9 @@ def evaluate(node: Expr, env: dict[str, float]) -> Outcome:
       "cancel", "tie", "big-trig": ill-conditioned (see CANCEL, TIE, BIG_TRIG);
       "non-finite": an intermediate inf/nan.  Python carries on (1/inf = 0) where a
         spreadsheet stops with #NUM! (LibreOffice: Err:503);
-      "atan2-00": ATAN2 of (0, 0) -- 0 in Python and LibreOffice, #DIV/0! in Excel;
-      "masked-error": an argument of AND/OR that Python's short-circuit skips would be
-        an error; Excel and LibreOffice evaluate every argument, so the cell is an error.
+      "atan2-00": ATAN2 of (0, 0) -- 0 in Python and LibreOffice, #DIV/0! in Excel.
+    AND/OR evaluate every argument (as Excel does), IF only its live branch, and ^ is
+    math.pow (a negative base with a fractional exponent is an error, like #NUM!).
     """
     events: set = set()
     try:
@@ -346,7 +341,7 @@ def _ev(node, env, events):
             elif node.op == "/":
                 r = x / y
             else:
-                r = x ** y
+                r = math.pow(x, y)
         except (ArithmeticError, ValueError) as e:
             raise EvalError(f"{what}: {e}") from None
         return _num(r, what, events)
@@ -361,21 +356,8 @@ def _ev(node, env, events):
         if name == "IF":
             return _ev(args[1] if _ev(args[0], env, events) else args[2], env, events)
         if name in ("AND", "OR"):
-            decided = None
-            for arg in args:
-                if decided is None:
-                    v = _ev(arg, env, events)
-                    if v == (name == "OR"):        # Python's `and`/`or` stop here
-                        decided = v
-                else:                              # ... Excel goes on
-                    skipped = set()
-                    try:
-                        _ev(arg, env, skipped)
-                    except EvalError:
-                        skipped.add("non-finite")
-                    if "non-finite" in skipped or "masked-error" in skipped:
-                        events.add("masked-error")
-            return (name == "AND") if decided is None else decided
+            vals = [_ev(a, env, events) for a in args]     # every argument, no short-circuit
+            return all(vals) if name == "AND" else any(vals)
         if name == "NOT":
             return not _ev(args[0], env, events)
         vals = [_ev(a, env, events) for a in args]

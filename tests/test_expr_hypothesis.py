@@ -9,7 +9,7 @@ Python text must in turn compute bit for bit what a direct interpreter of the tr
 Where the engines legitimately differ (reference/spreadsheet-clients.md traps 2, 7, 8)
 the comparison is told so by the *events* ``strategies.evaluate`` records; where the
 `formulas` package differs from Excel it is pinned in ``test_formulas_package_semantics``.
-Known back-end bugs are the strict xfails at the end (they fail loudly once fixed).
+Back-end bugs these tests found are regression tests at the end.
 """
 from __future__ import annotations
 
@@ -44,14 +44,12 @@ def check_engine(engine: str, got: Outcome, py: Outcome, events: set, what: str)
     """The spreadsheet engine's result `got` against the Python back end's `py`.
 
     events (from strategies.evaluate) that change the expectation:
-      masked-error -- Excel's AND/OR evaluate every argument: the cell is an error
-                      (the Python back end short-circuits: test_and_or_propagate_errors);
       atan2-00     -- ATAN2(0,0): #DIV/0! in Excel and `formulas`, 0 in LibreOffice/Python;
       non-finite   -- an intermediate inf: LibreOffice stops with Err:503 (#NUM!);
                       `formulas` carries on with IEEE inf like Python, or errors (#VALUE!
                       for x^y overflow), so it is not constrained.
     """
-    if "masked-error" in events or (engine == "formulas" and "atan2-00" in events):
+    if engine == "formulas" and "atan2-00" in events:
         assert not got.ok, f"{engine}: expected an error, got {got.value!r} for {what}"
         return
     if "non-finite" in events:
@@ -89,7 +87,7 @@ def test_trap_trees_evaluate_like_python(tree, env):
     ref = evaluate(tree, env)
     py = run_python(tree, env)
     note(f"tree={tree!r} env={env} python={to_python(tree, PY_NAMES)}")
-    assert _same(py, ref)
+    assert _same(py, ref), f"to_python text {to_python(tree, PY_NAMES)} gives {py}, tree {ref}"
     assume(not ref.fragile())
     text = to_excel(tree, XL_NAMES)
     check_engine("formulas", formulas_value(text, env), py, ref.events, f"={text} {env}")
@@ -107,7 +105,7 @@ def test_formulas_package_semantics():
     assert ev("2^3^2").value == 64.0 and ev("2^-3^2").value == 1 / 64
     assert ev("ATAN2(1,2)").value == pytest.approx(math.atan2(2, 1), rel=1e-15)
     assert ev("IF(1>0,1,SQRT(-1))").value == 1.0 and ev("IF(1<0,1/0,2)").value == 2.0
-    # AND/OR evaluate every argument, like Excel and LibreOffice (masked-error)
+    # AND/OR evaluate every argument, like Excel and LibreOffice
     assert not ev("IF(AND(1<0,SQRT(-1)>0),1,2)").ok and not ev("IF(OR(1>0,1/0>0),1,2)").ok
     # ATAN2(0,0) is #DIV/0! as Excel documents (LibreOffice: 0; trap 8)  -> "atan2-00"
     assert ev("ATAN2(0,0)").error == "#DIV/0!"
@@ -146,58 +144,58 @@ def test_formulas_package_semantics():
 class Golden:
     tree: object
     excel: str
-    python: str
     intended: object        # the intended value as plain Python, from (a, b, c)
 
 
 GOLDEN = [
-    Golden((-a) ** 2, "(-a)^2", "(-a)**2.0", lambda a, b, c: (-a) ** 2),
-    Golden(-(a ** 2), "-(a^2)", "-(a**2.0)", lambda a, b, c: -(a * a)),
-    Golden(b * (-a) ** 2, "b*(-a)^2", "b * (-a)**2.0", lambda a, b, c: b * a * a),
-    Golden(-(-a), "-(-a)", "-(-a)", lambda a, b, c: a),
-    Golden(-(a + b), "-(a+b)", "-(a + b)", lambda a, b, c: -a - b),
-    Golden((-a) * b, "(-a)*b", "(-a) * b", lambda a, b, c: -(a * b)),
-    Golden(a - (b - c), "a-(b-c_)", "a - (b - c)", lambda a, b, c: a - (b - c)),
-    Golden((a - b) - c, "a-b-c_", "a - b - c", lambda a, b, c: (a - b) - c),
-    Golden(a - b + c, "a-b+c_", "a - b + c", lambda a, b, c: (a - b) + c),
-    Golden(a + (b + c), "a+(b+c_)", "a + (b + c)", lambda a, b, c: a + (b + c)),
-    Golden(a / (b * c), "a/(b*c_)", "a / (b * c)", lambda a, b, c: a / (b * c)),
-    Golden((a / b) * c, "a/b*c_", "a / b * c", lambda a, b, c: (a / b) * c),
-    Golden(a * (b / c), "a*(b/c_)", "a * (b / c)", lambda a, b, c: a * (b / c)),
-    Golden((Const(2) ** 3) ** 2, "2^3^2", "(2.0**3.0)**2.0", lambda a, b, c: 64.0),
-    Golden(Const(2) ** (Const(3) ** 2), "2^(3^2)", "2.0**(3.0**2.0)", lambda a, b, c: 512.0),
-    Golden((1 + Abs(a)) ** 2 ** -b, "(1+ABS(a))^(2^(-b))", "(1.0 + abs(a))**(2.0**(-b))",
-           lambda a, b, c: (1 + abs(a)) ** (2 ** -b)),      # Python's ** groups right
-    Golden(Atan2(b, a), "ATAN2(a,b)", "math.atan2(b, a)", lambda a, b, c: math.atan2(b, a)),
-    Golden(Const(-2.0) * a, "(-2)*a", "(-2.0) * a", lambda a, b, c: -2 * a),
-    Golden(a * -2.0, "a*(-2)", "a * (-2.0)", lambda a, b, c: -2 * a),
-    Golden(a - Const(-2.0), "a-(-2)", "a - (-2.0)", lambda a, b, c: a + 2),
-    Golden(Const(-2.0) ** 3, "(-2)^3", "(-2.0)**3.0", lambda a, b, c: -8.0),
-    Golden(a ** -1, "a^(-1)", "a**(-1.0)", lambda a, b, c: 1 / a),
-    Golden(Const(-2.5), "-2.5", "-2.5", lambda a, b, c: -2.5),
-    Golden(Min(Const(-2.0), a), "MIN(-2,a)", "min(-2.0, a)", lambda a, b, c: min(-2.0, a)),
+    Golden((-a) ** 2, "(-a)^2", lambda a, b, c: (-a) ** 2),
+    Golden(-(a ** 2), "-(a^2)", lambda a, b, c: -(a * a)),
+    Golden(b * (-a) ** 2, "b*(-a)^2", lambda a, b, c: b * a * a),
+    Golden(-(-a), "-(-a)", lambda a, b, c: a),
+    Golden(-(a + b), "-(a+b)", lambda a, b, c: -a - b),
+    Golden((-a) * b, "(-a)*b", lambda a, b, c: -(a * b)),
+    Golden(a - (b - c), "a-(b-c_)", lambda a, b, c: a - (b - c)),
+    Golden((a - b) - c, "a-b-c_", lambda a, b, c: (a - b) - c),
+    Golden(a - b + c, "a-b+c_", lambda a, b, c: (a - b) + c),
+    Golden(a + (b + c), "a+(b+c_)", lambda a, b, c: a + (b + c)),
+    Golden(a / (b * c), "a/(b*c_)", lambda a, b, c: a / (b * c)),
+    Golden((a / b) * c, "a/b*c_", lambda a, b, c: (a / b) * c),
+    Golden(a * (b / c), "a*(b/c_)", lambda a, b, c: a * (b / c)),
+    Golden((Const(2) ** 3) ** 2, "2^3^2", lambda a, b, c: 64.0),
+    Golden(Const(2) ** (Const(3) ** 2), "2^(3^2)", lambda a, b, c: 512.0),
+    Golden((1 + Abs(a)) ** 2 ** -b, "(1+ABS(a))^(2^(-b))",
+           lambda a, b, c: (1 + abs(a)) ** (2 ** -b)),
+    Golden(Atan2(b, a), "ATAN2(a,b)", lambda a, b, c: math.atan2(b, a)),
+    Golden(Const(-2.0) * a, "(-2)*a", lambda a, b, c: -2 * a),
+    Golden(a * -2.0, "a*(-2)", lambda a, b, c: -2 * a),
+    Golden(a - Const(-2.0), "a-(-2)", lambda a, b, c: a + 2),
+    Golden(Const(-2.0) ** 3, "(-2)^3", lambda a, b, c: -8.0),
+    Golden(a ** -1, "a^(-1)", lambda a, b, c: 1 / a),
+    Golden(Const(-2.5), "-2.5", lambda a, b, c: -2.5),
+    Golden(Min(Const(-2.0), a), "MIN(-2,a)", lambda a, b, c: min(-2.0, a)),
+    Golden(Min(a + b) * c, "MIN(a+b)*c_", lambda a, b, c: (a + b) * c),
+    Golden(Max(-a) ** 2, "MAX(-a)^2", lambda a, b, c: a * a),
     Golden(If(a + b > c, Sqrt(a + b - c), Sqrt(c - a - b)),
            "IF(a+b>c_,SQRT(a+b-c_),SQRT(c_-a-b))",
-           "(math.sqrt(a + b - c) if a + b > c else math.sqrt(c - a - b))",
            lambda a, b, c: math.sqrt(abs(a + b - c))),
     Golden(flag(And(a > b, Not(b.eq(c)))), "IF(AND(a>b,NOT(b=c_)),1,0)",
-           "(1.0 if (a > b and (not b == c)) else 0.0)",
            lambda a, b, c: float(a > b and b != c)),
-    Golden(Max(a, b, c) - Min(a, b, c), "MAX(a,b,c_)-MIN(a,b,c_)", "max(a, b, c) - min(a, b, c)",
+    Golden(Max(a, b, c) - Min(a, b, c), "MAX(a,b,c_)-MIN(a,b,c_)",
            lambda a, b, c: max(a, b, c) - min(a, b, c)),
-    Golden(Const(1e-07) * a + Const(2.5e16), "1e-07*a+2.5e+16", "1e-07 * a + 2.5e+16",
+    Golden(Const(1e-07) * a + Const(2.5e16), "1e-07*a+2.5e+16",
            lambda a, b, c: a * 1e-07 + 2.5e16),
 ]
 
 
 @pytest.mark.parametrize("g", GOLDEN, ids=[g.excel for g in GOLDEN])
 def test_golden_precedence(g):
+    """Excel text exactly; the Python text (whose spelling is its own business) and the
+    Excel text through `formulas` by value, against the intended plain-Python value."""
     assert to_excel(g.tree, XL_NAMES) == g.excel
-    assert to_python(g.tree, PY_NAMES) == g.python
     for env in ({"a": 1.7, "b": -2.3, "c": 0.45}, {"a": -0.8, "b": 3.0, "c": -1.25}):
         want = g.intended(env["a"], env["b"], env["c"])
         py = run_python(g.tree, env)
-        assert py.ok and close(py.value, want), (g.python, env, py, want)
+        assert py.ok and close(py.value, want), (to_python(g.tree, PY_NAMES), env, py, want)
         got = formulas_value(g.excel, env)
         assert got.ok and close(got.value, want), (g.excel, env, got, want)
 
@@ -225,13 +223,16 @@ RAW = [("-a^2", lambda e: e["a"] ** 2), ("0-a^2", lambda e: -e["a"] ** 2),
        ("2^3^2", lambda e: 64.0), ("3*-2^2", lambda e: 12.0),
        ("1+-2^2", lambda e: 5.0), ("1--2^2", lambda e: -3.0), ("1+-a^2", lambda e: 1 + e["a"] ** 2),
        ("ATAN2(1,2)", lambda e: math.atan2(2, 1)),
-       ("IF(a>0,SQRT(a),SQRT(-a))", lambda e: math.sqrt(abs(e["a"])))]
+       ("IF(a>0,SQRT(a),SQRT(-a))", lambda e: math.sqrt(abs(e["a"]))),
+       # LibreOffice only: an odd root of a negative base is real (Excel: #NUM!; the Python
+       # back end's math.pow raises), so models must not rely on it either way
+       ("(-8)^(1/3)", lambda e: -2.0)]
 # Trees with error cells for sure, checked by the same rules as the random ones
 ERROR_TREES = [
     Sqrt(a - 10), a / (b - b), 1 / Min(a - a, 3),             # Err:502, #DIV/0!
     (1 + Abs(a)) ** Const(1e4),                                # overflow: Python raises, Err:503
     1 / (Const(1e300) * (1e10 + b)),                           # inf, then 0 in Python; Err:503
-    If(And(a > 5, Sqrt(-a) > 1), 1.0, 2.0),                    # masked-error for a > 0:
+    If(And(a > 5, Sqrt(-a) > 1), 1.0, 2.0),                    # errors for a > 0:
     If(Or(a < 5, Sqrt(-a) > 1), 1.0, 2.0),                     # AND/OR are eager
     If(a.ne(a), 1 / (a - a), Sqrt(-Abs(b))),                   # dead branch fine, live one not
 ]
@@ -285,7 +286,7 @@ def test_libreoffice_batch_matches_python(batch, run, env):
         errors += is_error(cell)
         exact += py.ok and cell == py.value
         check_engine("libreoffice", _lo_outcome(cell), py, ref.events, f"={text} {env}")
-    assert fragile <= 0.05 * len(trees), f"{fragile} ill-conditioned trees: the filter is too wide"
+    assert fragile <= 0.05 * n_checked, f"{fragile} ill-conditioned trees: the filter is too wide"
     assert errors >= len(ERROR_TREES) - 2, "error cells not exercised"
     # with the C library's functions and IEEE arithmetic LibreOffice is bit-identical to
     # Python except after near-cancellations (trap 2): so a re-associating printer shows
@@ -317,44 +318,52 @@ def test_row_loop_matches_python_text(batch):
     rows = compile_loop(loop_source(columns, list(range(len(columns))), list(PARAMS), []),
                         engine="python")
     for env in (ENV, ENV2):
-        out = rows(np.array([env[p] for p in PARAMS]), (), np.zeros((2, len(columns))))
+        with np.errstate(all="ignore"):     # P is a float64 array: numpy scalars overflow to inf
+            out = rows(np.array([env[p] for p in PARAMS]), (), np.zeros((2, len(columns))))
         want = [run_python(t, env).value for t in trees]
         assert out[0].tolist() == want and out[1].tolist() == want
 
 
-# -- known back-end bugs (strict xfails: they fail once the bug is fixed) --------------------
+# -- regressions: back-end bugs found by these tests --------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="to_python prints one-argument MIN/MAX as its bare "
-                   "argument but claims atom precedence: Min(a+b)*c -> 'a + b * c'")
 def test_single_argument_min_max_keeps_grouping():
+    """to_python printed MIN(x) as bare x with atom precedence: Min(a+b)*c -> a + b * c."""
     env = {"a": 3.0, "b": 2.0, "c": 5.0}
-    for tree in (Min(a + b) * c, Max(a - b) ** 2, -Min(a - b), Min(-a) ** 2):
-        assert _same(run_python(tree, env), evaluate(tree, env)), to_python(tree, PY_NAMES)
+    cases = [(Min(a + b) * c, 25.0), (Max(a - b) ** 2, 1.0), (-Min(a - b), -1.0),
+             (Min(-a) ** 2, 9.0), (c - Max(a - b), 4.0)]
+    for tree, want in cases:
+        assert run_python(tree, env).value == want, to_python(tree, PY_NAMES)
+        assert formulas_value(to_excel(tree, XL_NAMES), env).value == want
 
 
-@pytest.mark.xfail(strict=True, reason="to_python prints Const(-0.0) as the atom '-0.0': "
-                   "Const(-0.0)**Const(0.0) -> '-0.0**0.0' = -1.0 (LibreOffice 0^0 = 1)")
-def test_negative_zero_constant():
-    tree = Const(-0.0) ** Const(0.0)
-    assert run_python(tree, {}).value == 1.0, to_python(tree, PY_NAMES)
+def test_negative_zero_constant_in_python():
+    """to_python printed Const(-0.0) as the atom '-0.0': '-0.0**0.0' is -(0.0**0.0) = -1."""
+    assert run_python(Const(-0.0) ** Const(0.0), {}).value == 1.0
+    assert run_python(Const(-0.0) ** a, {"a": 0.0}).value == 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="to_python prints AND/OR as Python's short-circuit "
-                   "and/or; Excel/LibreOffice evaluate every argument, so the cell is an error")
+def test_negative_zero_constant_in_excel():
+    """A formula cannot spell -0.0 (it printed as '0': ATAN2(-1,0) = +pi in the spreadsheet,
+    math.atan2(-0.0, -1.0) = -pi in Python), so Const normalises it to +0.0."""
+    tree = Atan2(Const(-0.0), Const(-1.0))
+    assert run_python(tree, {}).value == formulas_value(to_excel(tree, XL_NAMES), {}).value
+
+
 def test_and_or_propagate_errors():
-    tree = If(And(a > 0, Sqrt(a) > 1), 1.0, 2.0)
-    env = {"a": -4.0}
-    assert not formulas_value(to_excel(tree, XL_NAMES), env).ok       # the spreadsheet
-    assert not run_python(tree, env).ok, run_python(tree, env)        # the Python back end
+    """Excel's AND/OR evaluate every argument; to_python printed short-circuit and/or, so
+    IF(AND(a>0,SQRT(a)>1),1,2) was 2 in Python where the spreadsheet shows an error."""
+    for tree in (If(And(a > 0, Sqrt(a) > 1), 1.0, 2.0), If(Or(a < 0, Sqrt(a) > 1), 1.0, 2.0)):
+        env = {"a": -4.0}
+        assert not formulas_value(to_excel(tree, XL_NAMES), env).ok       # the spreadsheet
+        assert not run_python(tree, env).ok, to_python(tree, PY_NAMES)    # the Python back end
+        assert run_python(tree, {"a": 4.0}).value == 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="to_python's ** of a negative base and a fractional "
-                   "exponent is a complex number, not an error (Excel #NUM!)")
 def test_negative_base_fractional_power_is_an_error():
-    text = to_python(Const(-8.0) ** (Const(1.0) / 3), PY_NAMES)
-    try:
-        value = eval(text, {"math": math})
-    except (ArithmeticError, ValueError):
-        return
-    assert isinstance(value, float), f"{text} = {value!r}"
+    """Python's ** gave a complex number for (-8)^(1/3); Excel gives #NUM!."""
+    tree = Const(-8.0) ** (Const(1.0) / 3)
+    assert not run_python(tree, {}).ok
+    with pytest.raises((ArithmeticError, ValueError)):
+        eval(to_python(tree, PY_NAMES), {"math": math})
+    assert run_python(Const(-8.0) ** Const(3.0), {}).value == -512.0

@@ -69,8 +69,6 @@ def intended(spec, vals):
         return any(vals)
     if spec.name == "NOT":
         return not vals[0]
-    if spec.name in ("MIN", "MAX") and len(vals) == 1:
-        return vals[0]                      # spec.scalar cannot take one float: see below
     return spec.scalar(*vals)
 
 
@@ -154,8 +152,6 @@ def test_scalar_and_array_callables_agree(spec):
     rng = np.random.default_rng(7)
     exact = spec.name in ("MIN", "MAX", "ABS", "SQRT")      # correctly rounded everywhere
     for n in arities(spec):
-        if spec.name in ("MIN", "MAX") and n == 1:
-            continue                                      # test_min_max_scalar_one_argument
         cols = [rng.uniform(-5, 5, 64) for _ in range(n)]
         cols[0][:3] = [0.0, 1.0, -2.0]                    # a few round values
         with np.errstate(invalid="ignore"):
@@ -180,10 +176,10 @@ def test_condition_callables(spec):
             assert got[i] == intended(spec, [bool(c[i]) for c in cols])
 
 
-@pytest.mark.xfail(strict=True, reason="FUNCTIONS['MIN'/'MAX'].scalar is the builtin min/max, "
-                   "which cannot take a single float although min_args is 1")
 def test_min_max_scalar_one_argument():
-    assert FUNCTIONS["MIN"].scalar(2.0) == 2.0 and FUNCTIONS["MAX"].scalar(2.0) == 2.0
+    """The scalar callables were the builtins min/max, which reject a single float."""
+    assert FUNCTIONS["MIN"].scalar(2.0) == 2.0 and FUNCTIONS["MAX"].scalar(-2.0) == -2.0
+    assert FUNCTIONS["MIN"].scalar(2.0, -1.0, 3.0) == -1.0
 
 
 # -- arity and kind errors -----------------------------------------------------------------
@@ -268,14 +264,15 @@ def test_python_bool_in_an_expression_raises():
     assert lift(2).value == 2.0 and isinstance(lift(np.float64(0.5)), Const)
 
 
-@pytest.mark.xfail(strict=True, reason="Expr has no __bool__: `u < v < w` silently becomes "
-                   "`v < w`, and builtin max(u, 0) silently picks an operand")
 def test_python_truth_value_of_a_condition_raises():
+    """Without it `u < v < w` silently became `v < w` and max(u, 0) picked an operand."""
     u, v, w = Param("u"), Param("v"), Param("w")
-    with pytest.raises((ExprError, TypeError)):
+    with pytest.raises(ExprError):
         u < v < w
-    with pytest.raises((ExprError, TypeError)):
+    with pytest.raises(ExprError):
         max(u, 0.0)
+    with pytest.raises(ExprError):
+        bool(u)
 
 
 # -- LibreOffice: every row, every arity, the sample values inlined --------------------------

@@ -111,6 +111,11 @@ def _need(node: Expr, kind: str, where: str) -> Expr:
 class Const(Expr):
     value: float
 
+    def __post_init__(self):
+        # a formula cannot spell -0.0, so neither back end may see one (ATAN2 tells them apart)
+        if self.value == 0:
+            object.__setattr__(self, "value", 0.0)
+
     def __repr__(self):
         return repr(self.value)
 

@@ -22,7 +22,7 @@ from ..expr import to_excel
 from ..model import STEPS, Model
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import layout as L
-from . import sheetdata
+from . import charts, sheetdata
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
@@ -71,6 +71,8 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
     _simulation_sheet(wb, model, lay, names, fmt)
     _summary_sheet(wb, model, lay, values, fmt, sentinel)
+    summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
+    charts.add_charts(wb, model, lay, summary_cells, fmt)
     _columns_sheet(wb, model, names, fmt)
     wb.close()
     first, later = _templates(model, names)
