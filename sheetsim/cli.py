@@ -23,9 +23,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"sheetsim: error: {message} (see sheetsim {self.prog.split()[-1]} --help)\n")
 
 
-def _add_params_args(p):
-    p.add_argument("--vehicle", default=DEFAULT_VEHICLE, help=f"vehicle template (default {DEFAULT_VEHICLE})")
-    p.add_argument("--ramp", default=DEFAULT_RAMP, help=f"ramp template (default {DEFAULT_RAMP})")
+def _add_params_args(p, params_file=True):
+    p.add_argument("--vehicle", default=None, help=f"vehicle template (default {DEFAULT_VEHICLE})")
+    p.add_argument("--ramp", default=None, help=f"ramp template (default {DEFAULT_RAMP})")
+    if params_file:
+        p.add_argument("--params", type=Path, metavar="FILE",
+                       help="parameter set from a TOML file (see 'params --toml') or a sheetsim workbook")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                    help="override a parameter (repeatable); ramp_side takes left/right")
 
@@ -36,15 +39,26 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("templates", help="list bundled vehicles and ramps")
     p = sub.add_parser("params", help="print parameters (name, value, unit, note)")
     _add_params_args(p)
+    p.add_argument("--toml", action="store_true", help="print a template-shaped TOML to edit and pass to --params")
     p = sub.add_parser("run", help="run the evaluator and print the summary")
+    p.add_argument("workbook", nargs="?", type=Path, help="an (edited) sheetsim workbook to run instead of a template")
     _add_params_args(p)
+    p.add_argument("--test-data", type=Path, metavar="CSV", help="measurements to compare (t plus Simulation columns)")
     p.add_argument("--csv", type=Path, help="write every column of every row to this CSV file")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--force", action="store_true", help="overwrite an existing --csv file")
+    p.add_argument("--ignore-edits", action="store_true",
+                   help="run an edited workbook even if Simulation formulas were overwritten")
     p = sub.add_parser("workbook", help="write the live-formula workbook")
     _add_params_args(p)
+    p.add_argument("--test-data", type=Path, metavar="CSV", help="measurements to add (TestData sheet, overlays, errors)")
     p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p = sub.add_parser("regen", help="write a fresh workbook from an edited one (parameters, notes, TestData kept)")
+    p.add_argument("workbook", type=Path, help="the edited sheetsim workbook")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE")
+    p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx (never the input)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
     p.add_argument("workbook", type=Path)
     p.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
@@ -62,8 +76,29 @@ def main(argv=None) -> int:
         return 130
 
 
-def _params(args):
-    return load_params(args.vehicle, args.ramp, [parse_set(s) for s in args.sets])
+def _params(args, workbook=None):
+    """Parameters from a workbook, --params FILE, or the templates; then --set on top."""
+    sets = [parse_set(s) for s in args.sets]
+    source = workbook or getattr(args, "params", None)
+    if source is None:
+        return load_params(args.vehicle or DEFAULT_VEHICLE, args.ramp or DEFAULT_RAMP, sets)
+    if getattr(args, "vehicle", None) or getattr(args, "ramp", None):
+        raise SheetsimError(f"{source}: give either a parameter file/workbook or --vehicle/--ramp, not both")
+    ps = load_param_file(source)
+    for name, value in sets:
+        ps.set(name, value)
+    return ps.validate()
+
+
+def load_param_file(path: Path):
+    from .params.templates import load_toml_params
+    from .workbook.reader import read_params
+
+    if path.suffix.lower() == ".toml":
+        return load_toml_params(path)
+    if path.suffix.lower() in (".xlsx", ".xlsm"):
+        return read_params(path)
+    raise SheetsimError(f"{path}: expected a .toml parameter file or a .xlsx sheetsim workbook")
 
 
 def cmd_templates(args) -> int:
@@ -76,6 +111,11 @@ def cmd_templates(args) -> int:
 
 def cmd_params(args) -> int:
     ps = _params(args)
+    if args.toml:
+        from .params.templates import to_toml
+
+        sys.stdout.write(to_toml(ps))
+        return EXIT_OK
     print(f"# {ps.vehicle} on {ps.ramp}")
     print(f"{'name':<20} {'value':>14}  {'unit':<8} note")
     for spec in PARAMS:
@@ -92,17 +132,46 @@ def cmd_params(args) -> int:
 def cmd_run(args) -> int:
     from .evaluator import simulate, summarize
 
-    ps = _params(args)
+    test = None
+    if args.workbook is not None:
+        from .workbook.reader import find_edits, read_workbook
+
+        contents = read_workbook(args.workbook)
+        ps = _params(args, workbook=args.workbook) if args.sets else contents.params
+        test = contents.test_data
+        if not args.ignore_edits:
+            edits = find_edits(args.workbook, contents.params, limit=50)
+            if edits:
+                raise SheetsimError(f"{args.workbook}: {describe_edits(edits)}; the evaluator runs the model's "
+                                    "formulas, so it would not match this workbook (use --ignore-edits to run anyway, "
+                                    "or 'sheetsim regen' to restore them)")
+    else:
+        ps = _params(args)
+    if args.test_data is not None:
+        from .evaluator import model_of
+        from .testdata import load_test_data
+
+        test = load_test_data(args.test_data, model_of(ps).column_names())
     if args.csv is not None:
         _check_output(args.csv, args.force)
     frame = simulate(ps)
     summary = summarize(frame)
+    if test is not None:
+        from .testdata import errors
+
+        for ch, e in errors(frame, test).items():
+            summary[f"test_rms_{ch}"], summary[f"test_peak_{ch}"] = e["rms"], e["peak"]
     if args.csv is not None:
         _atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
     if args.json:
         print(json.dumps(_public(summary), indent=2))
     else:
         print(format_summary(summary, ps))
+        for key in (k for k in summary if k.startswith("test_rms_")):
+            ch = key[len("test_rms_"):]
+            rms, peak = summary[key], summary[f"test_peak_{ch}"]
+            print(f"  test {ch:<28} " + ("no overlap with the run" if rms is None else
+                                         f"RMS error {rms:.4g}, peak error {peak:.4g}"))
         if args.csv is not None:
             print(f"wrote {args.csv} ({len(frame)} rows x {frame.shape[1]} columns)")
     return EXIT_OK
@@ -113,7 +182,12 @@ def cmd_workbook(args) -> int:
     from .workbook import write_workbook
 
     ps = _params(args)
-    path = write_workbook(ps, args.output, force=args.force)
+    test = None
+    if args.test_data is not None:
+        from .testdata import load_test_data
+
+        test = load_test_data(args.test_data, model_of(ps).column_names())
+    path = write_workbook(ps, args.output, force=args.force, test_data=test)
     model = model_of(ps)
     print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
           f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula")
@@ -146,8 +220,66 @@ def cmd_verify(args) -> int:
     return EXIT_OK if ok else EXIT_FAILED
 
 
+def cmd_regen(args) -> int:
+    from .params import load_params as _load
+    from .workbook import write_workbook
+    from .workbook.reader import find_edits, read_workbook
+
+    if args.output.resolve() == args.workbook.resolve():
+        raise SheetsimError(f"{args.output}: regen never overwrites the workbook it reads; choose another -o")
+    contents = read_workbook(args.workbook)
+    ps = contents.params
+    for name, value in (parse_set(s) for s in args.sets):
+        ps.set(name, value)
+    ps.validate()
+    edits = find_edits(args.workbook, contents.params)
+    write_workbook(ps, args.output, force=args.force, test_data=contents.test_data)
+    print(f"wrote {args.output} from {args.workbook}")
+    try:
+        template = _load(ps.vehicle, ps.ramp)
+        changes = changed_params(template, ps)
+        label = f"template {ps.vehicle} on {ps.ramp}"
+    except SheetsimError:
+        changes, label = None, "a template (its names are not bundled)"
+    if changes is None:
+        print(f"  parameters: not compared with {label}")
+    elif changes:
+        print(f"  changed versus {label}:")
+        for line in changes:
+            print(f"    {line}")
+    else:
+        print(f"  parameters: as {label}")
+    if contents.test_data is not None:
+        print(f"  TestData carried over: {', '.join(contents.test_data.columns[1:])} "
+              f"({len(contents.test_data)} rows)")
+    if edits:
+        print(f"  restored {len(edits)} Simulation cell(s) to the model's formulas: "
+              + ", ".join(f"{e.cell} ({e.column}, was {'a value' if e.kind == 'value' else 'another formula'})"
+                          for e in edits[:20]) + (" ..." if len(edits) > 20 else ""))
+    return EXIT_OK
+
+
+def changed_params(template, ps) -> list[str]:
+    lines = []
+    for spec in PARAMS:
+        a, b = template.values[spec.name], ps.values[spec.name]
+        if a != b:
+            lines.append(f"{spec.name}: {a:g} -> {b:g} {spec.unit}")
+    for table in TABLES:
+        if template.tables[table.name] != ps.tables[table.name]:
+            lines.append(f"table {table.name}: edited")
+    return lines
+
+
+def describe_edits(edits) -> str:
+    shown = ", ".join(f"{e.sheet}!{e.cell} ({e.column}) holds "
+                      + (f"the value {e.found!r}" if e.kind == "value" else f"{e.found}") for e in edits[:3])
+    more = f" and {len(edits) - 3} more" if len(edits) > 3 else ""
+    return f"Simulation formulas were overwritten: {shown}{more}"
+
+
 _COMMANDS = {"templates": cmd_templates, "params": cmd_params, "run": cmd_run, "workbook": cmd_workbook,
-             "verify": cmd_verify}
+             "verify": cmd_verify, "regen": cmd_regen}
 
 
 def _public(summary: dict) -> dict:

@@ -194,10 +194,11 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     for c in CORNERS:
         sv[c] = m.state(f"sv_{c}", 0, m_prev(f"sv_{c}") + sa[c] * P("dt"), "m/s",
                         f"Suspension travel speed {c} (what the damper sees)")
-    roll_deg = m.col("roll_deg", roll * RAD_TO_DEG, "deg", "Roll angle")
-    pitch_deg = m.col("pitch_deg", pitch * RAD_TO_DEG, "deg", "Pitch angle")
-    roll_rate_deg = m.col("roll_rate_deg", roll_rate * RAD_TO_DEG, "deg/s", "Roll rate")
-    m.col("pitch_rate_deg", pitch_rate * RAD_TO_DEG, "deg/s", "Pitch rate")
+    deg = P("deg_per_rad")
+    roll_deg = m.col("roll_deg", roll * deg, "deg", "Roll angle")
+    pitch_deg = m.col("pitch_deg", pitch * deg, "deg", "Pitch angle")
+    roll_rate_deg = m.col("roll_rate_deg", roll_rate * deg, "deg/s", "Roll rate")
+    m.col("pitch_rate_deg", pitch_rate * deg, "deg/s", "Pitch rate")
     m.col("az_g", az / P("g"), "g", "c.g. vertical acceleration in g")
 
     # -- step 7: outputs and events (ours) ---------------------------------------------
@@ -286,8 +287,10 @@ def _derived(m: ModelBuilder, n_ramp_points: int) -> dict:
     m.derive("x_start", -P("a_cg") + TableAt("ramp_profile", "distance", 1.0), "m",
              "c.g. X at t = 0: the front axle over the ramp toe")
     m.derive("z_start", P("tyre_radius") + P("h_cg") + P("initial_height"), "m", "c.g. height at t = 0")
-    m.derive("init_p", P("initial_roll_rate") / RAD_TO_DEG, "rad/s", "Roll rate at t = 0")
-    m.derive("init_q", P("initial_pitch_rate") / RAD_TO_DEG, "rad/s", "Pitch rate at t = 0")
+    # a named constant, so no long literal sits in the Simulation formulas
+    m.derive("deg_per_rad", RAD_TO_DEG, "deg/rad", "Degrees per radian, 180/pi")
+    m.derive("init_p", P("initial_roll_rate") / P("deg_per_rad"), "rad/s", "Roll rate at t = 0")
+    m.derive("init_q", P("initial_pitch_rate") / P("deg_per_rad"), "rad/s", "Pitch rate at t = 0")
     m.derive("ramp_length", TableAt("ramp_profile", "distance", float(n_ramp_points)), "m",
              "Ramp length: distance of the launch lip (last table row)")
     m.derive("ramp_y", P("ramp_side") * (P("track_f") / 2 + P("ramp_offset_y")), "m",

@@ -6,6 +6,7 @@ field.  A template file may only name canonical parameters.
 """
 from __future__ import annotations
 
+import json
 import os
 import re
 import tomllib
@@ -102,3 +103,43 @@ def _apply_file(ps: ParamSet, path: Path):
 def _note(entry: dict) -> str:
     source = entry.get("source", "")
     return f"Estimate: {source}" if entry.get("estimate") else source
+
+
+def load_toml_params(path) -> ParamSet:
+    """A complete parameter set from one TOML file (what ``sheetsim params --toml`` writes)."""
+    path = Path(path)
+    if not path.exists():
+        raise ParamError(f"{path}: no such file")
+    data = _read(path)
+    ps = ParamSet(values={}, tables={}, vehicle=str(data.get("vehicle", path.stem)), ramp=str(data.get("ramp", "")))
+    _apply_file(ps, path)
+    return ps.validate()
+
+
+def to_toml(ps: ParamSet) -> str:
+    """A template-shaped TOML of the whole parameter set, notes kept as sources."""
+    from .schema import PARAMS as _PARAMS, TABLES as _TABLES
+
+    def q(text: str) -> str:
+        return json.dumps(text, ensure_ascii=False)     # a JSON string is a TOML basic string
+
+    lines = [f"# sheetsim parameter set: {ps.vehicle} on {ps.ramp}. Edit the values, then",
+             "#   sheetsim run --params THIS.toml    or    sheetsim workbook --params THIS.toml -o OUT.xlsx",
+             f"vehicle = {q(ps.vehicle)}", f"ramp = {q(ps.ramp)}", "", "[params]"]
+    for spec in _PARAMS:
+        note = ps.notes.get(spec.name, "")
+        estimate = note.startswith("Estimate: ")
+        source = note[len("Estimate: "):] if estimate else note
+        extra = ", estimate = true" if estimate else ""
+        lines.append(f"{spec.name} = {{ value = {ps.values[spec.name]!r}{extra}, source = {q(source)} }}"
+                     f"   # {spec.unit}")
+    for table in _TABLES:
+        note = ps.notes.get(table.name, "")
+        estimate = note.startswith("Estimate: ")
+        lines += ["", f"[tables.{table.name}]", f"# {', '.join(f'{f} ({u})' for f, u in zip(table.fields, table.units))}"]
+        for f in table.fields:
+            lines.append(f"{f} = [{', '.join(repr(float(v)) for v in ps.tables[table.name][f])}]")
+        if estimate:
+            lines.append("estimate = true")
+        lines.append(f"source = {q(note[len('Estimate: '):] if estimate else note)}")
+    return "\n".join(lines) + "\n"

@@ -37,8 +37,10 @@ def chart_specs(model):
     return TIME_CHARTS + [("Rear point heights", "Height (m)", [(f"rear_z_{k}", f"point {k}") for k in range(1, n + 1)])]
 
 
-def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt):
-    """summary_cells: summary key -> absolute reference of its value cell on Summary."""
+def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None):
+    """summary_cells: summary key -> absolute reference of its value cell on Summary;
+    overlays: Simulation column -> (t range, values range) of measured test data."""
+    overlays = overlays or {}
     sheet = wb.add_worksheet(CHARTS_SHEET)
     data = wb.add_worksheet(CHART_DATA_SHEET)
     sheet.write(0, 0, "Charts: the paper's figure set (they follow the Simulation sheet when a parameter changes)",
@@ -52,6 +54,10 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt):
         for column, name in series:
             chart.add_series({"name": name, "categories": _range(lay, column="t"), "values": _range(lay, column),
                               "line": {"width": 1.25}})
+            if column in overlays:
+                t_ref, y_ref = overlays[column]
+                chart.add_series({"name": f"{name} (test)", "categories": t_ref, "values": y_ref,
+                                  "line": {"width": 1.25, "dash_type": "round_dot"}})
         ranges = ",".join(lay.sim_range(c) for c, _ in series)
         for key, label, colour in (("ramp_exit_time_s", "ramp exit", "#7F7F7F"),
                                    ("ground_contact_time_s", "ground contact", "#C00000")):

@@ -1,9 +1,18 @@
-"""Read the parameters back out of a sheetsim workbook, by defined name (wherever the
-analyst has moved the rows), with errors that name the sheet and cell."""
+"""Read a sheetsim workbook back: the parameters an analyst edited (by defined name,
+wherever the row now sits), their notes, any TestData, and any Simulation cell that no
+longer holds the model's formula.
+
+Reading is defensive: the package is checked before openpyxl sees it (zip structure,
+uncompressed size, compression ratio), openpyxl parses with defusedxml (no entity
+expansion), and every problem is a one-line error naming the sheet and cell.
+"""
 from __future__ import annotations
 
+import ast
+import operator
 import re
 import zipfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import SheetsimError
@@ -11,81 +20,270 @@ from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from ..params.paramset import parse_value
 from . import layout as L
 
+MAX_UNCOMPRESSED = 2 * 1024 ** 3       # bytes, whole package
+MAX_RATIO = 200                        # uncompressed/compressed, any member over 1 MB
 _REF = re.compile(r"^'?(?P<sheet>[^'!]+)'?!\$?(?P<c0>[A-Z]+)\$?(?P<r0>\d+)(?::\$?(?P<c1>[A-Z]+)\$?(?P<r1>\d+))?$")
 
 
-def read_params(path) -> ParamSet:
-    """The ParamSet a workbook holds (inputs and tables; derived cells are recomputed)."""
-    from openpyxl import load_workbook
-    from openpyxl.utils import column_index_from_string
+@dataclass
+class Edit:
+    sheet: str
+    cell: str
+    column: str
+    kind: str          # "value" (formula overwritten by a value) or "formula" (a different formula)
+    found: object
 
+
+@dataclass
+class WorkbookContents:
+    path: Path
+    params: ParamSet
+    schema: int
+    notes: dict[str, str] = field(default_factory=dict)     # parameter -> note column text
+    test_data: object = None                               # pandas DataFrame or None
+
+
+def check_package(path) -> Path:
+    """Refuse anything that is not a sound, reasonably sized xlsx package."""
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file")
     if not zipfile.is_zipfile(path):
-        raise SheetsimError(f"{path}: not an .xlsx workbook (not a zip package)")
+        raise SheetsimError(f"{path}: not an .xlsx workbook (not a zip package; truncated or another format)")
     try:
-        wb = load_workbook(path, read_only=True, data_only=False)
-    except Exception as exc:  # openpyxl raises many types for broken packages
-        raise SheetsimError(f"{path}: cannot read the workbook ({type(exc).__name__}: {exc})") from None
+        with zipfile.ZipFile(path) as z:
+            infos = z.infolist()
+            names = {i.filename for i in infos}
+            if "xl/workbook.xml" not in names or "[Content_Types].xml" not in names:
+                raise SheetsimError(f"{path}: not an .xlsx workbook (no xl/workbook.xml)")
+            total = sum(i.file_size for i in infos)
+            if total > MAX_UNCOMPRESSED:
+                raise SheetsimError(f"{path}: refused: it unpacks to {total / 1e9:.1f} GB (limit "
+                                    f"{MAX_UNCOMPRESSED / 1e9:.0f} GB)")
+            for i in infos:
+                if i.file_size > 1_000_000 and i.file_size > MAX_RATIO * max(i.compress_size, 1):
+                    raise SheetsimError(f"{path}: refused: {i.filename} expands {i.file_size // max(i.compress_size, 1)}"
+                                        f"-fold (a zip bomb?)")
+            bad = z.testzip()
+            if bad is not None:
+                raise SheetsimError(f"{path}: damaged package: {bad} fails its checksum")
+            for member in ("xl/workbook.xml", "docProps/custom.xml"):
+                if member in names and b"<!ENTITY" in z.read(member)[:4096]:
+                    raise SheetsimError(f"{path}: refused: {member} declares XML entities")
+    except zipfile.BadZipFile as exc:
+        raise SheetsimError(f"{path}: damaged package ({exc})") from None
+    return path
+
+
+def schema_version(path: Path) -> int:
+    with zipfile.ZipFile(path) as z:
+        try:
+            xml = z.read("docProps/custom.xml").decode("utf-8", "replace")
+        except KeyError:
+            xml = ""
+    m = re.search(r'name="sheetsim_schema"[^>]*>\s*<vt:lpwstr>([^<]*)</vt:lpwstr>', xml)
+    if not m:
+        raise SheetsimError(f"{path}: not a sheetsim workbook (no sheetsim schema version); write one with "
+                            f"'sheetsim workbook'")
+    try:
+        version = int(m.group(1))
+    except ValueError:
+        raise SheetsimError(f"{path}: unknown sheetsim schema version {m.group(1)!r}") from None
+    if version != L.SCHEMA_VERSION:
+        older = "an older" if version < L.SCHEMA_VERSION else "a newer"
+        raise SheetsimError(f"{path}: written with {older} sheetsim (schema {version}; this one reads "
+                            f"{L.SCHEMA_VERSION}); regenerate it from its parameters with that version's "
+                            f"'sheetsim params --toml', then 'sheetsim workbook --params'")
+    return version
+
+
+def _open(path):
+    from openpyxl import load_workbook
+
+    try:
+        return load_workbook(path, read_only=True, data_only=False)
+    except SheetsimError:
+        raise
+    except Exception as exc:      # openpyxl raises many kinds for broken packages
+        first = str(exc).splitlines()[0] if str(exc) else ""
+        raise SheetsimError(f"{path}: cannot read the workbook ({type(exc).__name__}: {first})") from None
+
+
+def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
+    """Everything an analyst can change in a workbook, checked; parameters validated."""
+    path = check_package(path)
+    version = schema_version(path)
+    wb = _open(path)
     try:
         if L.PARAM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.PARAM_SHEET} sheet (sheets: {', '.join(wb.sheetnames)})")
-        sheet = wb[L.PARAM_SHEET]
-        grid = {}
-        for row in sheet.iter_rows():
-            for cell in row:
-                if cell.value is not None and hasattr(cell, "column"):
-                    grid[(cell.row, cell.column)] = cell.value
-
-        def target(name):
-            dn = wb.defined_names.get(name)
-            if dn is None:
-                raise SheetsimError(f"{path}: the defined name {name} is missing (it should point at its value "
-                                    f"cell on the {L.PARAM_SHEET} sheet)")
-            m = _REF.match(dn.attr_text.replace("$", "$"))
-            if not m or m.group("sheet") != L.PARAM_SHEET:
-                raise SheetsimError(f"{path}: defined name {name} = {dn.attr_text} does not point at the "
-                                    f"{L.PARAM_SHEET} sheet")
-            c0, r0 = column_index_from_string(m.group("c0")), int(m.group("r0"))
-            c1 = column_index_from_string(m.group("c1")) if m.group("c1") else c0
-            r1 = int(m.group("r1")) if m.group("r1") else r0
-            return c0, r0, c1, r1
-
-        ps = ParamSet(values={}, tables={}, vehicle=path.stem, ramp="")
+        grid = _grid(wb[L.PARAM_SHEET])
+        ps = ParamSet(values={}, tables={})
+        notes = {}
         for spec in PARAMS:
-            c0, r0, _, _ = target(spec.name)
-            where = f"{L.PARAM_SHEET}!{m_cell(c0, r0)}"
-            ps.values[spec.name] = _number(spec.name, grid.get((r0, c0)), where, path)
+            c0, r0, _, _ = _target(wb, path, spec.name)
+            where = f"{L.PARAM_SHEET}!{_cell(c0, r0)}"
+            ps.values[spec.name] = _number(path, spec.name, grid.get((r0, c0)), where)
             ps.origin[spec.name] = where
+            note = grid.get((r0, c0 + 3))
+            if isinstance(note, str):
+                notes[spec.name] = note
+                ps.notes[spec.name] = note
         for table, spec in TABLE_BY_NAME.items():
             ps.tables[table] = {}
             for f in spec.fields:
-                c0, r0, c1, r1 = target(L.table_name(table, f))
-                values = []
-                for r in range(r0, r1 + 1):
-                    values.append(_number(f"{table}.{f}", grid.get((r, c0)), f"{L.PARAM_SHEET}!{m_cell(c0, r)}", path))
-                ps.tables[table][f] = values
+                c0, r0, _, r1 = _target(wb, path, L.table_name(table, f))
+                ps.tables[table][f] = [_number(path, f"{table}.{f}", grid.get((r, c0)),
+                                               f"{L.PARAM_SHEET}!{_cell(c0, r)}") for r in range(r0, r1 + 1)]
             ps.origin[table] = f"{L.PARAM_SHEET} table {table}"
+        meta = _meta(wb)
+        ps.vehicle, ps.ramp = meta.get("sheetsim_vehicle", path.stem), meta.get("sheetsim_ramp", "")
+        test_data = None
+        if with_test_data and "TestData" in wb.sheetnames:
+            from ..testdata import read_test_data_sheet
+
+            test_data = read_test_data_sheet(wb["TestData"], path)
     finally:
         wb.close()
-    return ps.validate()
+    return WorkbookContents(path, ps.validate(), version, notes, test_data)
 
 
-def m_cell(col: int, row: int) -> str:
+def read_params(path) -> ParamSet:
+    return read_workbook(path, with_test_data=False).params
+
+
+def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
+    """Simulation cells that no longer hold the model's formula (overwritten by a value or
+    by another formula), compared after normalising case and spaces."""
+    from ..evaluator import model_of, n_rows
+    from .writer import _templates
+
+    model = model_of(params)
+    lay = L.Layout.plan(model, params, n_rows(params))
+    first, later = _templates(model, L.FormulaNames(lay))
+    cols = model.column_names()
+    wb = _open(path)
+    edits: list[Edit] = []
+    try:
+        if L.SIM_SHEET not in wb.sheetnames:
+            raise SheetsimError(f"{path}: no {L.SIM_SHEET} sheet")
+        ws = wb[L.SIM_SHEET]
+        header = next(ws.iter_rows(min_row=1, max_row=1, values_only=True), ())
+        if list(header[:len(cols)]) != cols:
+            raise SheetsimError(f"{path}: the {L.SIM_SHEET} sheet's columns are not this model's "
+                                f"(row 1 was changed, or the parameters need other tables)")
+        from xlsxwriter.utility import xl_col_to_name
+
+        for i, row in enumerate(ws.iter_rows(min_row=L.SIM_FIRST_ROW + 1, values_only=True)):
+            if i >= lay.n_rows:
+                break
+            r = L.SIM_FIRST_ROW + 1 + i
+            templates = first if i == 0 else later
+            for k, value in enumerate(row[:len(cols)]):
+                want = templates[k].format(r=r, p=r - 1)
+                if isinstance(value, str) and value.startswith("="):
+                    if _norm(value) != _norm(want):
+                        edits.append(Edit(L.SIM_SHEET, f"{xl_col_to_name(k)}{r}", cols[k], "formula", value))
+                else:
+                    edits.append(Edit(L.SIM_SHEET, f"{xl_col_to_name(k)}{r}", cols[k], "value", value))
+                if limit and len(edits) >= limit:
+                    return edits
+    finally:
+        wb.close()
+    return edits
+
+
+def _norm(formula: str) -> str:
+    return re.sub(r"\s+", "", formula.lstrip("=")).upper().replace("$", "")
+
+
+def _grid(sheet) -> dict:
+    grid = {}
+    for row in sheet.iter_rows():
+        for cell in row:
+            if cell.value is not None and hasattr(cell, "column"):
+                grid[(cell.row, cell.column)] = cell.value
+    return grid
+
+
+def _meta(wb) -> dict:
+    try:
+        return {p.name: p.value for p in wb.custom_doc_props.props}
+    except Exception:
+        return {}
+
+
+def _target(wb, path, name):
+    from openpyxl.utils import column_index_from_string
+
+    dn = wb.defined_names.get(name)
+    if dn is None:
+        raise SheetsimError(f"{path}: the defined name {name} is missing (it should point at its value cell on "
+                            f"the {L.PARAM_SHEET} sheet)")
+    m = _REF.match(dn.attr_text)
+    if not m or m.group("sheet") != L.PARAM_SHEET:
+        raise SheetsimError(f"{path}: defined name {name} = {dn.attr_text} does not point at the "
+                            f"{L.PARAM_SHEET} sheet")
+    c0, r0 = column_index_from_string(m.group("c0")), int(m.group("r0"))
+    c1 = column_index_from_string(m.group("c1")) if m.group("c1") else c0
+    r1 = int(m.group("r1")) if m.group("r1") else r0
+    return c0, r0, c1, r1
+
+
+def _cell(col: int, row: int) -> str:
     from openpyxl.utils import get_column_letter
 
     return f"{get_column_letter(col)}{row}"
 
 
-def _number(name, value, where, path):
+_OPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+        ast.Pow: operator.pow, ast.USub: operator.neg, ast.UAdd: operator.pos}
+
+
+def constant_formula(text: str) -> float | None:
+    """The value of a formula made only of numbers, + - * / ^ and parentheses (e.g.
+    '=1300*1.1'); None for anything else (a reference, a name, a function)."""
+    body = text.lstrip("=").strip()
+    if not body or not re.fullmatch(r"[0-9.eE+\-*/^() ]+", body):
+        return None
+    try:
+        tree = ast.parse(body.replace("^", "**"), mode="eval")
+    except SyntaxError:
+        return None
+
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPS:
+            if isinstance(node.op, ast.Pow) and abs(ev(node.right)) > 64:
+                raise ValueError("exponent too large")
+            return _OPS[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPS:
+            return _OPS[type(node.op)](ev(node.operand))
+        raise ValueError("not a number expression")
+
+    try:
+        return float(ev(tree))
+    except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+        return None
+
+
+def _number(path, name, value, where):
     if value is None:
         raise SheetsimError(f"{path}: {name} at {where} is empty; expected a number")
     if isinstance(value, str) and value.startswith("="):
-        raise SheetsimError(f"{path}: {name} at {where} holds a formula ({value}); expected a number")
+        number = constant_formula(value)
+        if number is None:
+            raise SheetsimError(f"{path}: {name} at {where} holds the formula {value}; expected a number "
+                                f"(only plain arithmetic such as =1300*1.1 is accepted)")
+        value = number
     try:
         if name in {p.name for p in PARAMS}:
             return parse_value(name, value, where)
+        if isinstance(value, bool) or isinstance(value, str):
+            raise ValueError
         return float(value)
     except (SheetsimError, TypeError, ValueError):
         raise SheetsimError(f"{path}: {name} at {where} = {value!r}; expected a number") from None

@@ -22,7 +22,7 @@ from ..expr import to_excel
 from ..model import STEPS, Model
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import layout as L
-from . import charts, sheetdata
+from . import charts, sheetdata, testdata_sheet
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
@@ -30,11 +30,12 @@ _STEP_COLOURS = {1: "#D9D9D9", 2: "#DDEBF7", 3: "#FCE4D6", 4: "#E2EFDA", 5: "#FF
 
 
 def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool = True,
-                   sentinel: float | None = None) -> Path:
+                   sentinel: float | None = None, test_data=None) -> Path:
     """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
-    were recalculated, not ours)."""
+    were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.testdata) adds the
+    TestData sheet, chart overlays and error rows on Summary."""
     path = Path(path)
     if not path.parent.exists():
         raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
@@ -47,7 +48,7 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".xlsx.tmp", dir=path.parent)
     os.close(fd)
     try:
-        _write(params, model, values, tmp, sentinel)
+        _write(params, model, values, tmp, sentinel, test_data)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -56,7 +57,7 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     return path
 
 
-def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel):
+def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel, test_data=None):
     lay = L.Layout.plan(model, params, values.shape[0])
     wb = xlsxwriter.Workbook(filename, {"constant_memory": False, "strings_to_formulas": False,
                                         "strings_to_urls": False})
@@ -65,14 +66,35 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
                        "author": "sheetsim", "created": _FIXED_TIME,
                        "comments": f"sheetsim schema {L.SCHEMA_VERSION}"})
     wb.set_custom_property("sheetsim_schema", str(L.SCHEMA_VERSION))
+    wb.set_custom_property("sheetsim_vehicle", params.vehicle or "custom")
+    wb.set_custom_property("sheetsim_ramp", params.ramp or "custom")
     fmt = _formats(wb)
     derived = derived_values(params, model)
     names = L.FormulaNames(lay)
     _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
     _simulation_sheet(wb, model, lay, names, fmt)
-    _summary_sheet(wb, model, lay, values, fmt, sentinel)
+    summary_ws = _summary_sheet(wb, model, lay, values, fmt, sentinel)
     summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
-    charts.add_charts(wb, model, lay, summary_cells, fmt)
+    overlays = {}
+    if test_data is not None:
+        import pandas as pd
+
+        from ..testdata import errors as test_errors
+
+        frame = pd.DataFrame(values, columns=model.column_names())
+        overlays, items = testdata_sheet.write_test_data(wb, test_data, model, lay, fmt,
+                                                         test_errors(frame, test_data), frame)
+        row = 3 + len(model.summary)
+        for key, (formula, cached) in items.items():
+            ch = key.split("_", 2)[2]
+            what = "RMS" if key.startswith("test_rms_") else "Peak"
+            summary_ws.write_string(row, 0, key)
+            summary_ws.write_formula(row, 1, formula, None,
+                                     ("" if cached is None else cached) if sentinel is None else sentinel)
+            summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
+            summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base")
+            row += 1
+    charts.add_charts(wb, model, lay, summary_cells, fmt, overlays)
     _columns_sheet(wb, model, names, fmt)
     wb.close()
     first, later = _templates(model, names)
@@ -202,6 +224,7 @@ def _summary_sheet(wb, model, lay, values, fmt, sentinel):
         ws.write_formula(r, 1, summary_formula(item, lay), None, cached if sentinel is None else sentinel)
         ws.write_string(r, 2, item.unit, fmt["unit"])
         ws.write_string(r, 3, item.description)
+    return ws
 
 
 def _columns_sheet(wb, model, names, fmt):

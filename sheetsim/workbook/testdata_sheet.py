@@ -1,0 +1,90 @@
+"""The TestData sheet: the measurements as pasted (numbers only; text from a file is never
+a formula), the same channels interpolated onto the model's time base as formulas, and the
+error of the model against each, summarised on the Summary sheet."""
+from __future__ import annotations
+
+from xlsxwriter.utility import xl_col_to_name
+
+from . import layout as L
+
+SHEET = "TestData"
+FIRST_ROW = 3           # 0-based row of the first measurement (header in row 2)
+
+
+def measured_name(channel: str) -> str:
+    return f"test_{channel}"
+
+
+def write_test_data(wb, test, model, lay, fmt, errors, frame):
+    """Returns {channel: (t_range, y_range)} of the raw measurements, for chart overlays, and
+    {summary key: (formula, cached value)} for the Summary sheet."""
+    ws = wb.add_worksheet(SHEET)
+    channels = list(test.columns[1:])
+    n = len(test)
+    ws.write(0, 0, "Test data: measured channels (left) and the same on the model's time base (right)", fmt["title"])
+    for k, name in enumerate(test.columns):
+        ws.write_string(FIRST_ROW - 1, k, str(name), fmt["header"])
+    for i, row in enumerate(test.itertuples(index=False)):
+        for k, v in enumerate(row):
+            ws.write_number(FIRST_ROW + i, k, float(v))
+    last = FIRST_ROW + n                   # 1-based row of the last measurement
+    raw = {name: f"{SHEET}!${xl_col_to_name(k)}${FIRST_ROW + 1}:${xl_col_to_name(k)}${last}"
+           for k, name in enumerate(test.columns)}
+    for name, ref in raw.items():
+        _define(wb, f"test_{name}" if name != "t" else "test_t", "=" + ref)
+    # model time base block
+    c0 = len(test.columns) + 1
+    ws.write_string(FIRST_ROW - 1, c0, "t (model)", fmt["header"])
+    ws.write_string(FIRST_ROW - 1, c0 + 1, "segment", fmt["header"])
+    for j, ch in enumerate(channels):
+        ws.write_string(FIRST_ROW - 1, c0 + 2 + 2 * j, f"{ch} measured", fmt["header"])
+        ws.write_string(FIRST_ROW - 1, c0 + 3 + 2 * j, f"{ch} error (model - measured)", fmt["header"])
+    import numpy as np
+
+    from ..testdata import interpolate
+
+    t_model = frame["t"].to_numpy()
+    test_t = test["t"].to_numpy()
+    inside = (t_model >= test_t[0]) & (t_model <= test_t[-1])
+    segments = np.clip(np.searchsorted(test_t, t_model, side="right"), 1, n - 1)
+    measured = {ch: interpolate(test_t, test[ch].to_numpy(), t_model) for ch in channels}
+    t_letter = lay.col_letter("t")
+    tc, sc = xl_col_to_name(c0), xl_col_to_name(c0 + 1)
+    err_ranges = {}
+    for i in range(lay.n_rows):
+        r = FIRST_ROW + i
+        sim_row = L.SIM_FIRST_ROW + 1 + i
+        ws.write_formula(r, c0, f"={L.SIM_SHEET}!{t_letter}{sim_row}", None, float(t_model[i]))
+        t = f"{tc}{r + 1}"
+        ws.write_formula(r, c0 + 1, f'=IF(OR({t}<INDEX(test_t,1),{t}>INDEX(test_t,ROWS(test_t))),"",'
+                                    f"MIN(MATCH({t},test_t,1),ROWS(test_t)-1))", None,
+                         float(segments[i]) if inside[i] else "")
+        seg = f"{sc}{r + 1}"
+        for j, ch in enumerate(channels):
+            y = f"test_{ch}"
+            ws.write_formula(r, c0 + 2 + 2 * j,
+                             f'=IF({seg}="","",INDEX({y},{seg})+({t}-INDEX(test_t,{seg}))*(INDEX({y},{seg}+1)'
+                             f"-INDEX({y},{seg}))/(INDEX(test_t,{seg}+1)-INDEX(test_t,{seg})))", None,
+                             float(measured[ch][i]) if inside[i] else "")
+            m = f"{xl_col_to_name(c0 + 2 + 2 * j)}{r + 1}"
+            ws.write_formula(r, c0 + 3 + 2 * j,
+                             f'=IF({m}="","",{L.SIM_SHEET}!{lay.col_letter(ch)}{sim_row}-{m})', None,
+                             float(frame[ch].iloc[i] - measured[ch][i]) if inside[i] else "")
+    for j, ch in enumerate(channels):
+        col = xl_col_to_name(c0 + 3 + 2 * j)
+        err_ranges[ch] = f"{SHEET}!${col}${FIRST_ROW + 1}:${col}${FIRST_ROW + lay.n_rows}"
+    ws.freeze_panes(FIRST_ROW, 1)
+    items = {}
+    for ch in channels:
+        e = err_ranges[ch]
+        items[f"test_rms_{ch}"] = (f'=IF(COUNT({e})=0,"",SQRT(SUMSQ({e})/COUNT({e})))', errors[ch]["rms"])
+        items[f"test_peak_{ch}"] = (f'=IF(COUNT({e})=0,"",MAX(MAX({e}),-MIN({e})))', errors[ch]["peak"])
+    overlays = {ch: ("=" + raw["t"], "=" + raw[ch]) for ch in channels}
+    return overlays, items
+
+
+def _define(wb, name, ref):
+    from ..errors import SheetsimError
+
+    if wb.define_name(name, ref) == -1:
+        raise SheetsimError(f"test data channel name {name!r} cannot be a defined name")
