@@ -11,7 +11,15 @@ from .params import ParamSet, load_params
 __version__ = "0.1.0"
 
 __all__ = ["ParamError", "ParamSet", "SheetsimError", "SimulationError", "derived_values", "load_params",
-           "simulate", "summarize", "write_workbook", "__version__"]
+           "read_workbook", "simulate", "summarize", "write_workbook", "__version__"]
+
+
+def read_workbook(path):
+    """What an analyst's workbook holds: ``.params`` (a ParamSet, validated), ``.notes``,
+    ``.test_data`` (DataFrame or None).  Raises SheetsimError naming sheet and cell."""
+    from .workbook.reader import read_workbook as _read
+
+    return _read(path)
 
 
 def write_workbook(params, path, **kwargs):
