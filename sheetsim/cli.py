@@ -56,6 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     p = sub.add_parser("regen", help="write a fresh workbook from an edited one (parameters, notes, TestData kept)")
     p.add_argument("workbook", type=Path, help="the edited sheetsim workbook")
+    p.add_argument("--params", type=Path, metavar="FILE",
+                   help="take the parameters from this TOML file or workbook instead (notes and TestData kept)")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE")
     p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx (never the input)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
@@ -229,6 +231,9 @@ def cmd_regen(args) -> int:
         raise SheetsimError(f"{args.output}: regen never overwrites the workbook it reads; choose another -o")
     contents = read_workbook(args.workbook)
     ps = contents.params
+    if args.params is not None:
+        ps = load_param_file(args.params)
+        ps.notes.update(contents.notes)          # the analyst's notes column wins
     for name, value in (parse_set(s) for s in args.sets):
         ps.set(name, value)
     ps.validate()

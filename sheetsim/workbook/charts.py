@@ -37,10 +37,12 @@ def chart_specs(model):
     return TIME_CHARTS + [("Rear point heights", "Height (m)", [(f"rear_z_{k}", f"point {k}") for k in range(1, n + 1)])]
 
 
-def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None):
+def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None, frame=None, summary=None):
     """summary_cells: summary key -> absolute reference of its value cell on Summary;
     overlays: Simulation column -> (t range, values range) of measured test data."""
     overlays = overlays or {}
+    # cached values (LibreOffice shows them until something is recalculated)
+    cache = _Cache(frame, summary)
     sheet = wb.add_worksheet(CHARTS_SHEET)
     data = wb.add_worksheet(CHART_DATA_SHEET)
     sheet.write(0, 0, "Charts: the paper's figure set (they follow the Simulation sheet when a parameter changes)",
@@ -66,8 +68,8 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
                 data.write_string(row + k, 0, title)
                 data.write_string(row + k, 1, label)
                 # NA() draws no point where the event did not happen within t_end
-                data.write_formula(row + k, 2, f'=IF({cell}="",NA(),{cell})')
-                data.write_formula(row + k, 3, f"={agg}({ranges})")
+                data.write_formula(row + k, 2, f'=IF({cell}="",NA(),{cell})', None, cache.event(key))
+                data.write_formula(row + k, 3, f"={agg}({ranges})", None, cache.bound(agg, [c for c, _ in series]))
             chart.add_series({
                 "name": label,
                 "categories": f"={CHART_DATA_SHEET}!$C${row + 1}:$C${row + 2}",
@@ -82,7 +84,7 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
         chart.set_size({"width": 620, "height": 330})
         sheet.insert_chart(f"{'BL'[i % 2]}{3 + 17 * (i // 2)}", chart)
     frames_top = row + 1
-    _filmstrip_data(data, model, lay, summary_cells, fmt, frames_top)
+    _filmstrip_data(data, model, lay, summary_cells, fmt, frames_top, cache)
     cross = wb.add_chart({"type": "scatter", "subtype": "straight_with_markers"})
     n_points = rear_point_count(model)
     for f in range(FRAMES):
@@ -101,14 +103,18 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
     cross.set_size({"width": 1260, "height": 420})
     sheet.insert_chart(f"B{3 + 17 * ((len(specs) + 1) // 2)}", cross)
     sheet.activate()
+    sheet.set_landscape()
+    sheet.fit_to_pages(1, 0)
+    data.print_area(0, 0, 40, 5)
 
 
-def _filmstrip_data(data, model, lay, summary_cells, fmt, top):
+def _filmstrip_data(data, model, lay, summary_cells, fmt, top, cache):
     """FRAMES snapshots of the rear points, evenly spaced from t = 0 to first ground contact
     (to the end of the run if there is none); each frame closes its outline."""
     n = rear_point_count(model)
-    data.write(top, 0, "Rear cross-section frames (lateral Y, height Z of each rear point)", fmt["section"])
-    data.write_row(top + 1, 0, ["frame", "row", "Y (m)", "Z (m)", "t (s)"], fmt["header"])
+    data.write(top, 0, "Rear cross-section frames (lateral Y, height Z of each rear point). Choose the "
+                       "instants in the yellow cells: fractions of the time to first ground contact.", fmt["section"])
+    data.write_row(top + 1, 0, ["frame", "row", "Y (m)", "Z (m)", "t (s)", "fraction"], fmt["header"])
     t_range = _range(lay, "t").lstrip("=")
     contact = summary_cells["ground_contact_time_s"]
     t_last = f"INDEX({t_range},ROWS({t_range}))"
@@ -117,16 +123,52 @@ def _filmstrip_data(data, model, lay, summary_cells, fmt, top):
         r0 = top + 2 + f * (n + 2)
         t_cell = xl_rowcol_to_cell(r0, 4, True, True)
         row_cell = xl_rowcol_to_cell(r0, 1, True, True)
-        data.write_formula(r0, 4, f"={end}*{f}/{FRAMES - 1}")
-        data.write_formula(r0, 1, f"=MATCH({t_cell},{t_range},1)")
-        data.write_formula(r0, 0, f'="t = "&TEXT({t_cell},"0.000")&" s"')
+        fraction = xl_rowcol_to_cell(r0, 5, True, True)
+        data.write_number(r0, 5, f / (FRAMES - 1), fmt["input"])
+        t_f, row_f = cache.frame_time(f / (FRAMES - 1))
+        data.write_formula(r0, 4, f"={end}*{fraction}", None, t_f)
+        data.write_formula(r0, 1, f"=MATCH({t_cell},{t_range},1)", None, row_f)
+        data.write_formula(r0, 0, f'="t = "&TEXT({t_cell},"0.000")&" s"', None, cache.label(t_f))
         for k in range(n + 1):
             point = k % n + 1                    # back to the first point: a closed outline
             y_range = _range(lay, f"rear_y_{point}").lstrip("=")
             z_range = _range(lay, f"rear_z_{point}").lstrip("=")
-            data.write_formula(r0 + k, 2, f"=INDEX({y_range},{row_cell})")
-            data.write_formula(r0 + k, 3, f"=INDEX({z_range},{row_cell})")
+            data.write_formula(r0 + k, 2, f"=INDEX({y_range},{row_cell})", None, cache.at(f"rear_y_{point}", row_f))
+            data.write_formula(r0 + k, 3, f"=INDEX({z_range},{row_cell})", None, cache.at(f"rear_z_{point}", row_f))
 
 
 def _range(lay, column: str) -> str:
     return "=" + lay.sim_range(column)
+
+
+class _Cache:
+    """The chart helper cells' values as the workbook computes them, for cached values."""
+
+    def __init__(self, frame, summary):
+        self.frame, self.summary = frame, summary or {}
+
+    def event(self, key):
+        v = self.summary.get(key)
+        return "" if v is None else v
+
+    def bound(self, agg, columns):
+        if self.frame is None:
+            return 0
+        values = self.frame[columns].to_numpy()
+        return float(values.min() if agg == "MIN" else values.max())
+
+    def frame_time(self, fraction):
+        if self.frame is None:
+            return 0, 1
+        import numpy as np
+
+        t = self.frame["t"].to_numpy()
+        contact = self.summary.get("ground_contact_time_s")
+        t_f = (t[-1] if contact is None else contact) * fraction
+        return t_f, float(np.searchsorted(t, t_f, side="right"))   # MATCH(t_f, t, 1)
+
+    def label(self, t_f):
+        return f"t = {t_f:.3f} s"
+
+    def at(self, column, row):
+        return 0 if self.frame is None else float(self.frame[column].iloc[int(row) - 1])

@@ -94,7 +94,10 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
             summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base")
             row += 1
-    charts.add_charts(wb, model, lay, summary_cells, fmt, overlays)
+    import pandas as pd
+
+    frame_all = pd.DataFrame(values, columns=model.column_names())
+    charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame_all, summarize(frame_all, model))
     _columns_sheet(wb, model, names, fmt)
     wb.close()
     first, later = _templates(model, names)
@@ -193,6 +196,9 @@ def _simulation_sheet(wb, model, lay, names, fmt):
             ws.set_column(cols[0], cols[0], 11)
             ws.set_column(cols[1], cols[-1], 11, None, {"level": 1})
     ws.freeze_panes(L.SIM_FIRST_ROW, 2)
+    # printing a quarter of a million cells helps nobody: print the first steps only
+    ws.print_area(0, 0, min(L.SIM_FIRST_ROW + 60, lay.last_row), min(15, len(model.columns) - 1))
+    ws.set_landscape()
 
 
 def summary_formula(item, lay) -> str:
