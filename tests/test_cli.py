@@ -122,7 +122,7 @@ def test_stability_message_names_parameter_and_limit(capsys):
 def test_ramp_table_not_increasing_names_file_and_line(tmp_path, monkeypatch, capsys):
     shutil.copytree(ROOT / "templates", tmp_path / "templates")
     ramp = tmp_path / "templates" / "ramps" / "adac.toml"
-    ramp.write_text(ramp.read_text().replace("distance = [0.0, 0.1, 4.0, 6.0]", "distance = [0.0, 4.0, 0.1, 6.0]"))
+    ramp.write_text(ramp.read_text().replace("distance = [0.0, 0.1, 4.2, 6.0]", "distance = [0.0, 4.2, 0.1, 6.0]"))
     monkeypatch.setenv("SHEETSIM_TEMPLATES", str(tmp_path / "templates"))
     code, _, err = run(["run"], capsys)
     assert code == 2 and "ramp_profile" in err and "adac.toml:" in err and "increase" in err
