@@ -64,13 +64,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
     p.add_argument("workbook", type=Path)
     p.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
+    from . import cli_studies
+
+    cli_studies.add_parsers(sub, _add_params_args)
     return parser
 
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return _COMMANDS[args.command](args)
+        if args.command in _COMMANDS:
+            return _COMMANDS[args.command](args)
+        from . import cli_studies
+
+        return cli_studies.COMMANDS[args.command](args, _params)
     except SheetsimError as exc:
         print(f"sheetsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -111,19 +111,25 @@ def run_array(params: ParamSet, model: Model, engine: str = "auto") -> np.ndarra
 def summarize(frame: pd.DataFrame, model: Model | None = None) -> dict:
     """Headline results: plain numbers, None where an event did not happen."""
     model = model or frame.attrs["model"]
-    t = frame["t"].to_numpy()
+    return summarize_array(frame.to_numpy(), model)
+
+
+def summarize_array(values: np.ndarray, model: Model) -> dict:
+    """``summarize`` on the raw rows x columns array (no DataFrame: batches use it)."""
+    index = {n: k for k, n in enumerate(model.column_names())}
+    t = values[:, index["t"]]
     out: dict = {}
     for item in model.summary:
         if item.kind == "last":
-            out[item.key] = float(frame[item.value].iloc[-1])
+            out[item.key] = float(values[-1, index[item.value]])
             continue
-        hits = np.flatnonzero(frame[item.flag].to_numpy() == 1.0)
+        hits = np.flatnonzero(values[:, index[item.flag]] == 1.0)
         if hits.size == 0:
             out[item.key] = None
         elif item.kind == "first_time":
             out[item.key] = float(t[hits[0]])
         else:
-            out[item.key] = float(frame[item.value].iloc[hits[0]])
+            out[item.key] = float(values[hits[0], index[item.value]])
     if out.get("contact_point") is not None:
         out["contact_point"] = int(out["contact_point"])
     corners = [c for c in ("fl", "fr", "rl", "rr") if out.get(f"stop_time_{c}_s") is not None]

@@ -30,7 +30,7 @@ _STEP_COLOURS = {1: "#D9D9D9", 2: "#DDEBF7", 3: "#FCE4D6", 4: "#E2EFDA", 5: "#FF
 
 
 def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool = True,
-                   sentinel: float | None = None, test_data=None) -> Path:
+                   sentinel: float | None = None, test_data=None, corridor=None) -> Path:
     """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
@@ -48,7 +48,7 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".xlsx.tmp", dir=path.parent)
     os.close(fd)
     try:
-        _write(params, model, values, tmp, sentinel, test_data)
+        _write(params, model, values, tmp, sentinel, test_data, corridor)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -57,7 +57,8 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     return path
 
 
-def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel, test_data=None):
+def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel, test_data=None,
+           corridor=None):
     lay = L.Layout.plan(model, params, values.shape[0])
     wb = xlsxwriter.Workbook(filename, {"constant_memory": False, "strings_to_formulas": False,
                                         "strings_to_urls": False})
@@ -98,6 +99,10 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
 
     frame_all = pd.DataFrame(values, columns=model.column_names())
     charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame_all, summarize(frame_all, model))
+    if corridor is not None:
+        from .corridor_sheet import write_corridor
+
+        write_corridor(wb, corridor[0], corridor[1], lay, fmt)
     _columns_sheet(wb, model, names, fmt)
     wb.close()
     first, later = _templates(model, names)

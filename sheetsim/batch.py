@@ -1,0 +1,120 @@
+"""Many runs at once: parameter variants, their summaries and (on request) their series.
+
+``simulate_batch`` takes a list of ParamSets, a list of override dicts, or a DataFrame whose
+columns are parameter names (one row per variant) on a base parameter set.  Every variant
+runs the same compiled row loop as ``simulate``; a variant equals its single run exactly.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .errors import SheetsimError
+from .evaluator import _compiled, derived_values, model_of, n_rows, summarize_array
+from .params import ParamSet, load_params
+
+SUMMARY_SCALARS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
+                   "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "contact_point", "roll_at_contact_deg",
+                   "pitch_at_contact_deg", "max_wheel_speed_m_s")
+
+
+@dataclass
+class BatchResult:
+    summaries: pd.DataFrame           # one row per variant: the overrides, then the summary values
+    series: list | None               # DataFrames (one per variant) when asked for
+    variants: list[ParamSet]
+
+
+def variants_from(spec, base: ParamSet | None = None) -> tuple[list[ParamSet], pd.DataFrame]:
+    """ParamSets and a table of what each variant overrides."""
+    base = base or load_params()
+    if isinstance(spec, pd.DataFrame):
+        rows = spec.to_dict("records")
+    else:
+        rows = list(spec)
+    sets, overrides = [], []
+    for i, row in enumerate(rows):
+        if isinstance(row, ParamSet):
+            sets.append(row)
+            overrides.append({})
+            continue
+        if not isinstance(row, dict):
+            raise SheetsimError(f"variant {i}: expected a ParamSet or a dict of overrides, got {type(row).__name__}")
+        ps = base.copy()
+        for name, value in row.items():
+            ps.set(name, value, origin=f"variant {i}")
+        sets.append(ps.validate())
+        overrides.append(dict(row))
+    return sets, pd.DataFrame(overrides, index=pd.RangeIndex(len(sets), name="variant"))
+
+
+def simulate_batch(spec, base: ParamSet | None = None, *, series: bool = False, engine: str = "auto",
+                   progress: bool | None = None) -> BatchResult:
+    """Run every variant; summaries always, full series when ``series``.
+
+    progress: None shows a progress bar only on a terminal and for long batches; False never."""
+    sets, overrides = variants_from(spec, base)
+    if not sets:
+        raise SheetsimError("the batch is empty")
+    bar = _progress(len(sets), progress)
+    summaries, frames = [], []
+    buffers: dict = {}
+    for ps in sets:
+        model = model_of(ps)
+        compiled = _compiled(model, engine)
+        rows = n_rows(ps)
+        key = (id(model), rows)
+        out = buffers.get(key)
+        if out is None:
+            out = buffers[key] = np.empty((rows, len(model.columns)))
+        values = derived_values(ps, model, engine)
+        p_vec = np.array([values[n] for n in compiled.param_names], dtype=float)
+        t_arrays = tuple(np.asarray(ps.tables[t][f], dtype=float) for t, f in compiled.tables)
+        compiled.rows(p_vec, t_arrays, out)
+        if not np.isfinite(out[-1]).all() or not np.isfinite(out).all():
+            raise SheetsimError(f"variant {len(summaries)}: the run broke down (a non-finite value); "
+                                "check its parameters")
+        summary = summarize_array(out, model)
+        summaries.append({k: summary[k] for k in SUMMARY_SCALARS}
+                         | {"stops_reached": ",".join(f"{x['corner']}@{x['time_s']:g}" for x in summary["stops_reached"])})
+        if series:
+            frame = pd.DataFrame(out.copy(), columns=model.column_names())
+            frame.attrs["model"] = model
+            frames.append(frame)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    table = pd.concat([overrides, pd.DataFrame(summaries, index=overrides.index)], axis=1)
+    return BatchResult(table, frames if series else None, sets)
+
+
+def _progress(n, progress):
+    if progress is False or (progress is None and (n < 200 or not sys.stderr.isatty())):
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=n, unit="run", file=sys.stderr, leave=False)
+
+
+def grid(spec: str) -> tuple[str, np.ndarray]:
+    """``NAME=START:STOP:COUNT`` (inclusive, evenly spaced) from the command line."""
+    if "=" not in spec:
+        raise SheetsimError(f"{spec!r}: expected NAME=START:STOP:COUNT, e.g. speed_kmh=60:100:41")
+    name, rng = (x.strip() for x in spec.split("=", 1))
+    parts = rng.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        start, stop, count = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise SheetsimError(f"{spec!r}: expected NAME=START:STOP:COUNT with numbers, e.g. speed_kmh=60:100:41") from None
+    if count < 2 or not (math.isfinite(start) and math.isfinite(stop)):
+        raise SheetsimError(f"{spec!r}: COUNT must be at least 2 and START, STOP finite")
+    return name, np.linspace(start, stop, count)

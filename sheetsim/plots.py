@@ -1,0 +1,148 @@
+"""matplotlib figures: the paper's figure set (the same list the workbook charts use),
+corridors, sweeps, tornado charts and tuning fits."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+if not os.environ.get("MPLBACKEND"):
+    matplotlib.use("Agg")            # headless unless the user chose a backend
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .errors import SheetsimError  # noqa: E402
+from .workbook.charts import chart_specs, rear_point_count  # noqa: E402
+
+
+def _events(ax, summary):
+    for key, label, colour in (("ramp_exit_time_s", "ramp exit", "0.5"), ("ground_contact_time_s", "ground contact", "#C00000")):
+        if summary and summary.get(key) is not None:
+            ax.axvline(summary[key], color=colour, ls="--", lw=0.8, label=label)
+
+
+def plot_run(frame, test=None, summary=None, title: str = ""):
+    """The paper's figure set against time plus the rear cross-section filmstrip."""
+    from .evaluator import summarize
+
+    model = frame.attrs["model"]
+    summary = summary or summarize(frame)
+    specs = chart_specs(model)
+    fig, axes = plt.subplots((len(specs) + 2) // 2, 2, figsize=(13, 3.1 * ((len(specs) + 2) // 2)),
+                             constrained_layout=True)
+    axes = axes.ravel()
+    for ax, (chart_title, y_title, series) in zip(axes, specs):
+        for column, name in series:
+            line, = ax.plot(frame["t"], frame[column], lw=1.2, label=name)
+            if test is not None and column in test.columns:
+                ax.plot(test["t"], test[column], ls=":", lw=1.4, color=line.get_color(), label=f"{name} (test)")
+        _events(ax, summary)
+        ax.set_title(chart_title, fontsize=10)
+        ax.set_xlabel("Time (s)")
+        ax.set_ylabel(y_title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    ax = axes[len(specs)]
+    _cross_section(ax, frame, summary, rear_point_count(model))
+    for extra in axes[len(specs) + 1:]:
+        extra.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def _cross_section(ax, frame, summary, n, frames=8):
+    end = summary.get("ground_contact_time_s") or float(frame["t"].iloc[-1])
+    t = frame["t"].to_numpy()
+    for k, tf in enumerate(np.linspace(0, end, frames)):
+        i = min(int(np.searchsorted(t, tf, side="right")) - 1, len(t) - 1)
+        ys = [frame[f"rear_y_{p % n + 1}"].iloc[i] for p in range(n + 1)]
+        zs = [frame[f"rear_z_{p % n + 1}"].iloc[i] for p in range(n + 1)]
+        ax.plot(ys, zs, marker="o", ms=2, lw=1, color=plt.cm.viridis(k / (frames - 1)), label=f"t = {t[i]:.3f} s")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.invert_xaxis()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title("Rear cross-section up to first ground contact (from behind)", fontsize=10)
+    ax.set_xlabel("Lateral position Y, + left (m)")
+    ax.set_ylabel("Height (m)")
+    ax.legend(fontsize=6, ncol=2)
+    ax.grid(alpha=0.3)
+
+
+def plot_corridor(envelope, channels=("roll_deg", "pitch_deg", "roll_rate_deg", "pitch_rate_deg"), label=""):
+    fig, axes = plt.subplots(len(channels), 1, figsize=(8, 2.6 * len(channels)), sharex=True, constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    for ax, ch in zip(axes, channels):
+        ax.fill_between(envelope["t"], envelope[f"{ch}_min"], envelope[f"{ch}_max"], alpha=0.3, label=f"corridor {label}")
+        ax.plot(envelope["t"], envelope[ch], lw=1.2, label="nominal")
+        ax.set_ylabel(ch)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("Time (s)")
+    return fig
+
+
+def plot_sweep(table, name, outputs=("roll_at_contact_deg", "pitch_at_contact_deg")):
+    fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
+    for out in outputs:
+        ax.plot(table[name], table[out].astype(float), marker="o", ms=3, label=out)
+    ax.set_xlabel(name)
+    ax.set_ylabel("deg")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def plot_tornado(table, output="roll_at_contact_deg"):
+    fig, ax = plt.subplots(figsize=(7, 0.45 * len(table) + 1.5), constrained_layout=True)
+    nominal = float(table[f"{output}_nominal"].iloc[0])
+    for i, row in enumerate(table.itertuples()):
+        lo, hi = getattr(row, f"{output}_low"), getattr(row, f"{output}_high")
+        ax.barh(i, (lo or nominal) - nominal, left=nominal, color="#4472C4", label="-" if i == 0 else None)
+        ax.barh(i, (hi or nominal) - nominal, left=nominal, color="#ED7D31", label="+" if i == 0 else None)
+    ax.set_yticks(range(len(table)), table["parameter"])
+    ax.invert_yaxis()
+    ax.axvline(nominal, color="k", lw=0.8)
+    ax.set_xlabel(output)
+    ax.legend(title="parameter change")
+    ax.grid(alpha=0.3, axis="x")
+    return fig
+
+
+def plot_fit(frame, test, title="Fit to test data"):
+    channels = list(test.columns[1:])
+    fig, axes = plt.subplots(len(channels), 1, figsize=(8, 2.8 * len(channels)), sharex=True, constrained_layout=True)
+    for ax, ch in zip(np.atleast_1d(axes), channels):
+        ax.plot(test["t"], test[ch], ls=":", lw=1.5, label="test")
+        ax.plot(frame["t"], frame[ch], lw=1.2, label="model (tuned)")
+        ax.set_ylabel(ch)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    return fig
+
+
+def save(fig, path, force: bool = False) -> Path:
+    """Write a figure (format from the suffix: .png, .svg, .pdf) atomically."""
+    path = Path(path)
+    if not path.parent.exists():
+        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
+    if path.exists() and not force:
+        raise SheetsimError(f"{path} exists; use --force to overwrite it")
+    suffix = path.suffix.lower()
+    if suffix not in (".png", ".svg", ".pdf"):
+        raise SheetsimError(f"{path}: figures are written as .png, .svg or .pdf")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, metadata={"Date": None} if suffix in (".svg", ".pdf") else None)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    finally:
+        plt.close(fig)
+    return path
