@@ -1,0 +1,144 @@
+"""Studies: batches equal single runs, and each study answers with numbers that can be checked."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import sheetsim
+from sheetsim.batch import simulate_batch
+from sheetsim.cli import main
+from sheetsim.params import load_params
+from sheetsim.studies import corridor, parse_vary, sensitivity, speed_for_roll, sweep, tune
+
+
+def test_batch_equals_single_runs(convertible):
+    rng = np.random.default_rng(7)
+    overrides = [{"I_pitch": float(rng.uniform(1800, 2500)), "speed_kmh": float(rng.uniform(65, 90)),
+                  "k_t_r": float(rng.uniform(2e5, 6e5))} for _ in range(12)]
+    result = simulate_batch(overrides, convertible, series=True)
+    for i, o in enumerate(overrides):
+        single = sheetsim.simulate(convertible.with_values(**o))
+        assert np.array_equal(result.series[i].to_numpy(), single.to_numpy())
+        s = sheetsim.summarize(single)
+        assert result.summaries.loc[i, "roll_at_contact_deg"] == s["roll_at_contact_deg"]
+        assert result.summaries.loc[i, "I_pitch"] == o["I_pitch"]
+
+
+def test_batch_from_a_dataframe_of_overrides_is_silent_off_a_terminal(convertible, capsys):
+    table = pd.DataFrame({"speed_kmh": [70.0, 75.0, 80.0], "I_roll": [430.0, 450.0, 470.0]})
+    result = simulate_batch(table, convertible)
+    assert list(result.summaries["speed_kmh"]) == [70.0, 75.0, 80.0]
+    assert result.series is None
+    assert capsys.readouterr().err == ""
+
+
+def test_batch_rejects_a_bad_variant(convertible):
+    with pytest.raises(sheetsim.SheetsimError, match=r"mass = -1 \(variant 1\)"):
+        simulate_batch([{"mass": 1300.0}, {"mass": -1.0}], convertible)
+
+
+def test_sweep_matches_single_runs(convertible):
+    table = sweep(convertible, "speed_kmh", [70.0, 80.0])
+    for speed, roll in zip(table.speed_kmh, table.roll_at_contact_deg):
+        assert roll == sheetsim.summarize(sheetsim.simulate(convertible.with_values(speed_kmh=speed)))["roll_at_contact_deg"]
+
+
+def test_speed_for_roll_hits_the_target(convertible):
+    ps = convertible.with_values(t_end=2.5)
+    r = speed_for_roll(ps, 180.0, 50, 110)
+    check = sheetsim.summarize(sheetsim.simulate(ps.with_values(speed_kmh=r.speed_kmh)))["roll_at_contact_deg"]
+    assert check == pytest.approx(180.0, abs=0.5)
+    assert r.bracket[0] <= r.speed_kmh <= r.bracket[1]
+
+
+def test_speed_for_roll_cli_json_and_unreachable(capsys):
+    assert main(["speed-for-roll", "--roll", "170", "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    assert got["roll_at_contact_deg"] == pytest.approx(170, abs=0.5) and 50 < got["speed_kmh"] < 110
+    assert main(["speed-for-roll", "--roll", "720"]) == 2
+    err = capsys.readouterr().err
+    assert "not reached between 50 and 110 km/h" in err and len(err.strip().splitlines()) == 1
+
+
+def test_corridor_envelope_contains_nominal_and_samples(convertible, tmp_path, capsys):
+    env, runs = corridor(convertible, [parse_vary("I_pitch=-15%,+15%")], samples=3)
+    assert len(runs) == 3
+    for ch in ("roll_deg", "pitch_rate_deg"):
+        assert (env[f"{ch}_min"] <= env[ch] + 1e-12).all() and (env[ch] <= env[f"{ch}_max"] + 1e-12).all()
+    low = sheetsim.simulate(convertible.with_values(I_pitch=convertible["I_pitch"] * 0.85))
+    assert (env["roll_deg_min"] <= low["roll_deg"]).all() and (low["roll_deg"] <= env["roll_deg_max"]).all()
+    csv, png, book = tmp_path / "c.csv", tmp_path / "c.png", tmp_path / "c.xlsx"
+    assert main(["corridor", "--vary", "I_pitch=-15%,+15%", "--csv", str(csv), "--plot", str(png),
+                 "--workbook", str(book)]) == 0
+    assert "3 runs" in capsys.readouterr().out
+    back = pd.read_csv(csv)
+    assert {"t", "roll_deg", "roll_deg_min", "roll_deg_max"} <= set(back.columns) and len(back) == 1501
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import zipfile
+    assert "Corridor" in zipfile.ZipFile(book).read("xl/workbook.xml").decode()
+
+
+def test_corridor_bad_vary_is_one_line(capsys):
+    assert main(["corridor", "--vary", "I_pich=-15%,+15%"]) == 2
+    assert "did you mean I_pitch" in capsys.readouterr().err
+    assert main(["corridor", "--vary", "I_pitch=-15%"]) == 2
+    assert "expected NAME=LOW,HIGH" in capsys.readouterr().err
+
+
+def test_sensitivity_tornado(convertible, tmp_path, capsys):
+    table = sensitivity(convertible, ["I_pitch", "mass"], 10)
+    row = table.set_index("parameter").loc["I_pitch"]
+    low = sheetsim.summarize(sheetsim.simulate(convertible.with_values(I_pitch=convertible["I_pitch"] * 0.9)))
+    assert row["roll_at_contact_deg_low"] == low["roll_at_contact_deg"]
+    assert row["roll_at_contact_deg_low"] > row["roll_at_contact_deg_high"]     # the paper's I_pitch effect
+    png = tmp_path / "t.png"
+    assert main(["sensitivity", "--param", "I_pitch", "--param", "h_cg", "--plot", str(png)]) == 0
+    assert "I_pitch" in capsys.readouterr().out and png.stat().st_size > 1000
+
+
+def _synthetic(ps, noise=None, seed=3):
+    frame = sheetsim.simulate(ps)
+    test = pd.DataFrame({"t": frame.t, "roll_rate_deg": frame.roll_rate_deg, "pitch_rate_deg": frame.pitch_rate_deg,
+                         "s_fl": frame.s_fl, "s_rr": frame.s_rr})
+    if noise:
+        rng = np.random.default_rng(seed)
+        for ch, sd in noise.items():
+            test[ch] = test[ch] + rng.normal(0, sd, len(test))
+    return test
+
+
+@pytest.mark.parametrize("noise, tol", [(None, 1e-6), ({"roll_rate_deg": 3.0, "pitch_rate_deg": 2.0,
+                                                      "s_fl": 0.003, "s_rr": 0.003}, 0.05)])
+def test_tune_recovers_known_parameters(convertible, noise, tol):
+    truth = convertible.with_values(t_end=0.6)
+    test = _synthetic(truth, noise)
+    start = truth.with_values(c_t_f=12000.0, k_t_f=1.2e6, k_t_r=4e5)
+    r = tune(start, test, ["c_t_f", "k_t_f", "k_t_r"])
+    for n in ("c_t_f", "k_t_f", "k_t_r"):
+        assert r.fitted[n] == pytest.approx(truth[n], rel=tol)
+    assert r.params["c_t_f"] == r.fitted["c_t_f"] and "tuned" in r.params.notes["c_t_f"]
+
+
+def test_tune_cli_writes_a_toml_that_runs(convertible, tmp_path, capsys):
+    truth = convertible.with_values(t_end=0.6)
+    csv = tmp_path / "test.csv"
+    _synthetic(truth).to_csv(csv, index=False, float_format="%.17g")
+    out, fig = tmp_path / "tuned.toml", tmp_path / "fit.svg"
+    assert main(["tune", "--test-data", str(csv), "--free", "c_t_f,k_t_r", "--set", "t_end=0.6", "--set", "c_t_f=11000",
+                 "--set", "k_t_r=3.5e5", "--bounds", "k_t_r=1e5,1e6", "-o", str(out), "--plot", str(fig)]) == 0
+    printed = capsys.readouterr().out
+    assert "c_t_f" in printed and "residual RMS" in printed
+    tuned = sheetsim.params.templates.load_toml_params(out)
+    assert tuned["k_t_r"] == pytest.approx(truth["k_t_r"], rel=1e-6)
+    assert fig.read_text().startswith("<?xml")
+
+
+def test_plot_writes_the_figure_set(tmp_path, capsys):
+    png = tmp_path / "run.png"
+    assert main(["plot", "--vehicle", "suv", "-o", str(png)]) == 0
+    assert png.stat().st_size > 20000
+    assert main(["plot", "-o", str(png)]) == 2                 # never overwrites without --force
+    assert "--force" in capsys.readouterr().err
