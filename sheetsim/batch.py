@@ -60,6 +60,11 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series: bool = False, 
     sets, overrides = variants_from(spec, base)
     if not sets:
         raise SheetsimError("the batch is empty")
+    if engine == "numpy":
+        if series:
+            raise SheetsimError("the numpy batch engine keeps summaries only; use engine='numba' for series")
+        return BatchResult(pd.concat([overrides, pd.DataFrame(_numpy_summaries(sets), index=overrides.index)],
+                                     axis=1), None, sets)
     bar = _progress(len(sets), progress)
     summaries, frames = [], []
     buffers: dict = {}
@@ -78,9 +83,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series: bool = False, 
         if not np.isfinite(out[-1]).all() or not np.isfinite(out).all():
             raise SheetsimError(f"variant {len(summaries)}: the run broke down (a non-finite value); "
                                 "check its parameters")
-        summary = summarize_array(out, model)
-        summaries.append({k: summary[k] for k in SUMMARY_SCALARS}
-                         | {"stops_reached": ",".join(f"{x['corner']}@{x['time_s']:g}" for x in summary["stops_reached"])})
+        summaries.append(_row(summarize_array(out, model)))
         if series:
             frame = pd.DataFrame(out.copy(), columns=model.column_names())
             frame.attrs["model"] = model
@@ -91,6 +94,49 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series: bool = False, 
         bar.close()
     table = pd.concat([overrides, pd.DataFrame(summaries, index=overrides.index)], axis=1)
     return BatchResult(table, frames if series else None, sets)
+
+
+def _row(summary: dict) -> dict:
+    return ({k: summary[k] for k in SUMMARY_SCALARS}
+            | {"stops_reached": ",".join(f"{x['corner']}@{x['time_s']:g}" for x in summary["stops_reached"])})
+
+
+_VECTOR_LOOPS: dict = {}
+
+
+def _numpy_summaries(sets: list[ParamSet], chunk: int = 2000) -> list[dict]:
+    """All variants advanced together, one numpy operation per column per timestep
+    (vectorised over the batch); only the columns the summary reads are kept."""
+    from .evaluator import summary_columns
+    from .expr.to_numpy import compile_vector_loop, vector_loop_source
+
+    rows_out: list[dict | None] = [None] * len(sets)
+    groups: dict = {}
+    for i, ps in enumerate(sets):
+        groups.setdefault((id(model_of(ps)), n_rows(ps)), []).append(i)
+    for (_, rows), members in groups.items():
+        model = model_of(sets[members[0]])
+        keep_names = summary_columns(model)
+        keep = [model.column_names().index(n) for n in keep_names]
+        compiled = _compiled(model, "python")
+        loop = _VECTOR_LOOPS.get(id(model))
+        if loop is None:
+            source = vector_loop_source(model.columns, model.order, list(compiled.param_names),
+                                        list(compiled.tables), keep)
+            loop = _VECTOR_LOOPS[id(model)] = compile_vector_loop(source)
+        for start in range(0, len(members), chunk):
+            part = members[start:start + chunk]
+            derived = [derived_values(sets[i], model) for i in part]
+            P = np.array([[d[n] for d in derived] for n in compiled.param_names], dtype=float)
+            T = tuple(np.array([sets[i].tables[t][f] for i in part], dtype=float) for t, f in compiled.tables)
+            out = np.empty((rows, len(keep), len(part)))
+            loop(P, T, out)
+            for j, i in enumerate(part):
+                values = out[:, :, j]
+                if not np.isfinite(values).all():
+                    raise SheetsimError(f"variant {i}: the run broke down (a non-finite value); check its parameters")
+                rows_out[i] = _row(summarize_array(values, model, keep_names))
+    return rows_out
 
 
 def _progress(n, progress):

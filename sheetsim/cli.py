@@ -83,6 +83,11 @@ def main(argv=None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:              # e.g. `sheetsim run | head`: the reader left, say nothing
+        import os as _os
+
+        _os.dup2(_os.open(_os.devnull, _os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
 
 
 def _params(args, workbook=None):
@@ -144,6 +149,10 @@ def cmd_run(args) -> int:
     test = None
     if args.workbook is not None:
         from .workbook.reader import find_edits, read_workbook
+
+        if args.vehicle or args.ramp or args.params:
+            raise SheetsimError(f"{args.workbook}: the workbook holds its parameters; give it or "
+                                "--vehicle/--ramp/--params, not both")
 
         contents = read_workbook(args.workbook)
         ps = _params(args, workbook=args.workbook) if args.sets else contents.params
@@ -265,9 +274,14 @@ def cmd_regen(args) -> int:
         print(f"  TestData carried over: {', '.join(contents.test_data.columns[1:])} "
               f"({len(contents.test_data)} rows)")
     if edits:
-        print(f"  restored {len(edits)} Simulation cell(s) to the model's formulas: "
-              + ", ".join(f"{e.cell} ({e.column}, was {'a value' if e.kind == 'value' else 'another formula'})"
-                          for e in edits[:20]) + (" ..." if len(edits) > 20 else ""))
+        cells = [e for e in edits if e.kind != "rows"]
+        if cells:
+            print(f"  restored {len(cells)} cell(s) to the model's formulas: "
+                  + ", ".join(f"{e.sheet}!{e.cell} ({e.column}, was {'a value' if e.kind == 'value' else 'another formula'})"
+                              for e in cells[:20]) + (" ..." if len(cells) > 20 else ""))
+        for e in edits:
+            if e.kind == "rows":
+                print(f"  resized the Simulation sheet: it had {e.found}")
     return EXIT_OK
 
 
@@ -284,8 +298,9 @@ def changed_params(template, ps) -> list[str]:
 
 
 def describe_edits(edits) -> str:
-    shown = ", ".join(f"{e.sheet}!{e.cell} ({e.column}) holds "
-                      + (f"the value {e.found!r}" if e.kind == "value" else f"{e.found}") for e in edits[:3])
+    shown = ", ".join(f"{e.sheet}!{e.cell} ({e.column}) " + (
+        f"holds the value {e.found!r}" if e.kind == "value" else f"has {e.found}" if e.kind == "rows"
+        else f"holds {e.found}") for e in edits[:3])
     more = f" and {len(edits) - 3} more" if len(edits) > 3 else ""
     return f"Simulation formulas were overwritten: {shown}{more}"
 

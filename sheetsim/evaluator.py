@@ -114,9 +114,16 @@ def summarize(frame: pd.DataFrame, model: Model | None = None) -> dict:
     return summarize_array(frame.to_numpy(), model)
 
 
-def summarize_array(values: np.ndarray, model: Model) -> dict:
-    """``summarize`` on the raw rows x columns array (no DataFrame: batches use it)."""
-    index = {n: k for k, n in enumerate(model.column_names())}
+def summary_columns(model: Model) -> list[str]:
+    """The columns the summary reads (t, event flags, values)."""
+    names = ["t"] + [n for item in model.summary for n in (item.flag, item.value) if n]
+    return list(dict.fromkeys(names))
+
+
+def summarize_array(values: np.ndarray, model: Model, columns: list[str] | None = None) -> dict:
+    """``summarize`` on a raw rows x columns array (no DataFrame: batches use it);
+    ``columns`` names the array's columns when it holds only some (summary_columns)."""
+    index = {n: k for k, n in enumerate(columns or model.column_names())}
     t = values[:, index["t"]]
     out: dict = {}
     for item in model.summary:

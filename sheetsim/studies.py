@@ -197,8 +197,10 @@ def tune(base: ParamSet, test: pd.DataFrame, free, bounds: dict | None = None, m
         lo.append(math.log(b[0]))
         hi.append(math.log(b[1]))
         x0.append(min(max(math.log(base[n]), lo[-1]), hi[-1]))
-    t_model = simulate(base)["t"].to_numpy()
     test_t = test["t"].to_numpy()
+    if base["t_end"] < test_t[-1]:          # fit over the whole measurement
+        base = base.with_values(t_end=float(test_t[-1]))
+    t_model = simulate(base)["t"].to_numpy()
     inside = (t_model >= test_t[0]) & (t_model <= test_t[-1])
     measured = {ch: interpolate(test_t, test[ch].to_numpy(), t_model)[inside] for ch in channels}
     scale = {ch: max(float(np.std(measured[ch])), 1e-9) for ch in channels}

@@ -35,7 +35,7 @@ def load_test_data(path, columns) -> pd.DataFrame:
     return _frame(header, rows[1:], columns, lambda line: f"{path}:{line}", first_line=2)
 
 
-def read_test_data_sheet(ws, path) -> pd.DataFrame:
+def read_test_data_sheet(ws, path, columns=None) -> pd.DataFrame:
     """The measurements block of a workbook's TestData sheet (header in row 3, data below)."""
     values = [list(r) for r in ws.iter_rows(min_row=3, values_only=True)]
     if not values:
@@ -51,7 +51,7 @@ def read_test_data_sheet(ws, path) -> pd.DataFrame:
         if all(c is None for c in cells):
             break
         body.append(["" if c is None else c for c in cells])
-    return _frame(header, body, None, lambda line: f"{path} TestData!row {line}", first_line=4)
+    return _frame(header, body, columns, lambda line: f"{path} TestData!row {line}", first_line=4)
 
 
 def _frame(header, body, columns, where, first_line):

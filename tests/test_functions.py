@@ -95,7 +95,8 @@ def _agree(got: Outcome, want: Outcome) -> bool:
 @pytest.mark.parametrize("spec", SPECS, ids=IDS)
 def test_table_rows_are_complete(spec):
     assert FUNCTIONS[spec.name] is spec and spec.excel.isupper() and spec.excel.isidentifier()
-    assert spec.min_args >= 1 and (spec.max_args is None or spec.max_args >= spec.min_args)
+    assert spec.min_args >= (0 if spec.name == "PI" else 1)
+    assert spec.max_args is None or spec.max_args >= spec.min_args
     assert spec.arg_kind in ("num", "bool", "if") and spec.result_kind in ("num", "bool")
     if spec.arg_kind == "if":
         assert (spec.min_args, spec.max_args) == (3, 3)
@@ -147,7 +148,16 @@ def test_both_printers_compute_the_function(spec):
             assert _agree(xl, want), (xl_text, env, xl, want)
 
 
-@pytest.mark.parametrize("spec", [s for s in SPECS if s.scalar and s.array], ids=lambda s: s.name)
+def test_pi_is_a_constant_in_every_back_end():
+    spec = FUNCTIONS["PI"]
+    assert spec.scalar() == math.pi and spec.array() == np.pi
+    from sheetsim.expr import to_excel, to_python
+
+    assert to_excel(180 / Func("PI", ()), None) == "180/PI()"
+    assert eval(to_python(180 / Func("PI", ()), None), {"math": math}) == 180 / math.pi
+
+
+@pytest.mark.parametrize("spec", [s for s in SPECS if s.scalar and s.array and s.min_args > 0], ids=lambda s: s.name)
 def test_scalar_and_array_callables_agree(spec):
     rng = np.random.default_rng(7)
     exact = spec.name in ("MIN", "MAX", "ABS", "SQRT")      # correctly rounded everywhere
@@ -155,7 +165,7 @@ def test_scalar_and_array_callables_agree(spec):
         cols = [rng.uniform(-5, 5, 64) for _ in range(n)]
         cols[0][:3] = [0.0, 1.0, -2.0]                    # a few round values
         with np.errstate(invalid="ignore"):
-            got = spec.array(cols) if spec.max_args is None else spec.array(*cols)
+            got = spec.array(*cols)
         assert isinstance(got, np.ndarray) and got.shape == (64,)   # per cell, not reduced
         for i in range(64):
             want = outcome(lambda: spec.scalar(*(float(c[i]) for c in cols)))
@@ -170,7 +180,7 @@ def test_condition_callables(spec):
     rng = np.random.default_rng(11)
     for n in arities(spec):
         cols = [rng.uniform(-1, 1, 32) > 0 for _ in range(n)]
-        got = spec.array(cols) if spec.max_args is None else spec.array(*cols)
+        got = spec.array(*cols)
         assert got.dtype == bool and got.shape == (32,)
         for i in range(32):
             assert got[i] == intended(spec, [bool(c[i]) for c in cols])
@@ -187,7 +197,7 @@ def test_min_max_scalar_one_argument():
 
 @pytest.mark.parametrize("spec", SPECS, ids=IDS)
 def test_wrong_argument_counts_raise(spec):
-    wrong = [spec.min_args - 1]
+    wrong = [spec.min_args - 1] if spec.min_args > 0 else []
     if spec.max_args is not None:
         wrong.append(spec.max_args + 1)
     for n in wrong:

@@ -94,7 +94,7 @@ def test_overwritten_simulation_cells_are_named_and_restored(tmp_path, short, ca
     fresh = tmp_path / "restored.xlsx"
     assert main(["regen", str(edited), "-o", str(fresh)]) == 0
     out = capsys.readouterr().out
-    assert "restored 2 Simulation cell(s)" in out and f"{get_column_letter(z_col)}50 (z, was a value)" in out
+    assert "restored 2 cell(s)" in out and f"Simulation!{get_column_letter(z_col)}50 (z, was a value)" in out
     assert find_edits(fresh, read_workbook(fresh).params) == []
 
 
@@ -170,3 +170,49 @@ def test_text_from_files_is_never_a_formula(tmp_path, convertible, capsys):
     wb = load_workbook(book)
     cells = [c for row in wb["Parameters"].iter_rows() for c in row if isinstance(c.value, str) and "HYPERLINK" in c.value]
     assert cells and all(c.data_type == "s" for c in cells)       # a string cell, not a formula
+
+
+def test_edited_derived_and_summary_cells_and_resized_runs_are_reported(tmp_path, short, capsys):
+    path = write_workbook(short, tmp_path / "book.xlsx")
+    wb = load_workbook(path)
+    sheet, ref = list(wb.defined_names["m_body"].destinations)[0]
+    wb[sheet][ref.replace("$", "")] = 1234.0                    # a derived cell typed over
+    summary = wb["Summary"]
+    row = next(r for r in summary.iter_rows() if r[0].value == "roll_at_exit_deg")
+    row[1].value = 42.0
+    sheet, ref = list(wb.defined_names["t_end"].destinations)[0]
+    wb[sheet][ref.replace("$", "")] = 0.5                       # the sheet still holds 0.4 s of rows
+    edited = tmp_path / "edited.xlsx"
+    wb.save(edited)
+    edits = find_edits(edited, read_workbook(edited).params)
+    kinds = {(e.sheet, e.column, e.kind) for e in edits}
+    assert ("Parameters", "m_body", "value") in kinds
+    assert ("Summary", "roll_at_exit_deg", "value") in kinds
+    assert any(e.kind == "rows" and "401 timestep rows where dt and t_end now ask for 501" in e.found for e in edits)
+    fresh = tmp_path / "fresh.xlsx"
+    assert main(["regen", str(edited), "-o", str(fresh)]) == 0
+    out = capsys.readouterr().out
+    assert "Parameters!" in out and "m_body" in out and "resized the Simulation sheet" in out
+    assert find_edits(fresh, read_workbook(fresh).params) == []
+
+
+def test_workbook_cell_text_and_renamed_test_channel_are_refused(tmp_path, short, capsys):
+    frame = sheetsim.simulate(short)
+    test = pd.DataFrame({"t": frame.t.to_numpy()[::4], "roll_deg": frame.roll_deg.to_numpy()[::4]})
+    path = write_workbook(short, tmp_path / "book.xlsx", test_data=test)
+    wb = load_workbook(path)
+    wb["TestData"]["B3"] = "roll_dgs"
+    renamed = tmp_path / "renamed.xlsx"
+    wb.save(renamed)
+    assert main(["run", str(renamed)]) == 2
+    err = capsys.readouterr().err
+    assert "TestData" in err and "'roll_dgs' is not a Simulation column; did you mean roll_deg?" in err
+    wb = load_workbook(path)
+    sheet, ref = list(wb.defined_names["ramp_side"].destinations)[0]
+    wb[sheet][ref.replace("$", "")] = "right"                    # text would break the sheet's formulas
+    worded = tmp_path / "worded.xlsx"
+    wb.save(worded)
+    assert main(["run", str(worded)]) == 2
+    assert "ramp_side at Parameters!" in capsys.readouterr().err
+    assert main(["run", str(path), "--vehicle", "suv"]) == 2
+    assert "not both" in capsys.readouterr().err

@@ -8,6 +8,7 @@ share are listed.
 from __future__ import annotations
 
 import math
+from functools import reduce
 from dataclasses import dataclass
 from typing import Callable
 
@@ -36,15 +37,17 @@ FUNCTIONS: dict[str, FunctionSpec] = {
         # IF is lazy in both back ends: the Python printer emits `a if c else b`; the dead
         # branch may be an error in Excel (e.g. SQRT of a negative) and that is harmless.
         FunctionSpec("IF", "IF", 3, 3, "if", "num", note="lazy: dead branch not evaluated"),
-        FunctionSpec("AND", "AND", 1, None, "bool", "bool", array=np.logical_and.reduce),
-        FunctionSpec("OR", "OR", 1, None, "bool", "bool", array=np.logical_or.reduce),
+        FunctionSpec("AND", "AND", 1, None, "bool", "bool", array=lambda *a: reduce(np.logical_and, a)),
+        FunctionSpec("OR", "OR", 1, None, "bool", "bool", array=lambda *a: reduce(np.logical_or, a)),
         FunctionSpec("NOT", "NOT", 1, 1, "bool", "bool", array=np.logical_not),
-        FunctionSpec("MIN", "MIN", 1, None, "num", "num", scalar=lambda *a: min(a), array=np.minimum.reduce,
+        FunctionSpec("MIN", "MIN", 1, None, "num", "num", scalar=lambda *a: min(a), array=lambda *a: reduce(np.minimum, a),
                      note="per cell: np.minimum, never np.min"),
-        FunctionSpec("MAX", "MAX", 1, None, "num", "num", scalar=lambda *a: max(a), array=np.maximum.reduce),
+        FunctionSpec("MAX", "MAX", 1, None, "num", "num", scalar=lambda *a: max(a), array=lambda *a: reduce(np.maximum, a)),
         FunctionSpec("ABS", "ABS", 1, 1, "num", "num", scalar=abs, array=np.abs),
         FunctionSpec("SQRT", "SQRT", 1, 1, "num", "num", scalar=math.sqrt, array=np.sqrt,
                      note="negative argument is an error (Err:502 / #NUM!)"),
+        FunctionSpec("PI", "PI", 0, 0, "num", "num", scalar=lambda: math.pi, array=lambda: np.pi,
+                     note="a constant written as a function, so no literal is rounded on save"),
         FunctionSpec("SIN", "SIN", 1, 1, "num", "num", scalar=math.sin, array=np.sin),
         FunctionSpec("COS", "COS", 1, 1, "num", "num", scalar=math.cos, array=np.cos),
         FunctionSpec("ATAN2", "ATAN2", 2, 2, "num", "num", excel_order=(1, 0),

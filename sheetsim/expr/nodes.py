@@ -285,6 +285,10 @@ def Sqrt(x) -> Expr:
     return Func("SQRT", (lift(x),))
 
 
+def Pi() -> Expr:
+    return Func("PI", ())
+
+
 def Sin(x) -> Expr:
     return Func("SIN", (lift(x),))
 

@@ -79,6 +79,8 @@ def _fmt(node: Expr, names) -> tuple[str, int]:
             return f"(not {_wrap(a[0], names, _PREC['not'])})", _ATOM
         if node.name in ("MIN", "MAX") and len(a) == 1:
             return _fmt(a[0], names)
+        if node.name == "PI":
+            return "math.pi", _ATOM
         fname = _SCALAR_NAME.get(node.name)
         if fname is None or node.name not in FUNCTIONS:
             raise ExprError(f"the Python back end has no scalar form of {node.name}")

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Param, Sin, TableAt, flag
+from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Param, Pi, Sin, TableAt, flag
 from .columns import Model, ModelBuilder
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -227,13 +227,20 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     m.state("rear_exited", flag(rear_x > P("ramp_length")),
             Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))), "-",
             "1 once the rear ramp-side wheel has passed the launch lip")
+    # airborne (the paper's stage 2): the front ramp-side wheel has left the ramp and no
+    # tyre touches anything; a rear corner grazing the floor while a wheel is still down
+    # (at launch) is part of the ramp phase, not the first ground contact
+    no_tyre_force = _sum(contact[c]["fz"] for c in CORNERS) <= 0
+    airborne = m.state("airborne", 0, Max(m_prev("airborne"), flag(And(exited > 0, no_tyre_force))), "-",
+                       "1 once the front ramp-side wheel has left the ramp and no tyre touches anything")
     m.state("ground_contact", 0,
-                      Max(m_prev("ground_contact"), flag(And(exited > 0, lowest_z <= 0))), "-",
-                      "1 from the first row a rear point touches the ground after leaving the ramp")
+            Max(m_prev("ground_contact"), flag(And(airborne > 0, lowest_z <= 0))), "-",
+            "1 from the first row a rear point touches the ground after the car became airborne")
     # signed toward the ramp's roll direction, so a mirrored ramp reports the same peak
     m.state("peak_roll_rate_ramp", side * roll_rate_deg,
-            If(exited > 0, m_prev("peak_roll_rate_ramp"), Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
-            "deg/s", "Highest roll rate (in the ramp's roll direction) while the front ramp-side wheel is on the ramp")
+            If(m_prev("exited") > 0, m_prev("peak_roll_rate_ramp"),
+               Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
+            "deg/s", "Highest roll rate (in the ramp's roll direction) up to the row the front ramp-side wheel leaves the ramp")
     m.state("max_wheel_speed", 0,
             If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
                Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),
@@ -288,7 +295,7 @@ def _derived(m: ModelBuilder, n_ramp_points: int) -> dict:
              "c.g. X at t = 0: the front axle over the ramp toe")
     m.derive("z_start", P("tyre_radius") + P("h_cg") + P("initial_height"), "m", "c.g. height at t = 0")
     # a named constant, so no long literal sits in the Simulation formulas
-    m.derive("deg_per_rad", RAD_TO_DEG, "deg/rad", "Degrees per radian, 180/pi")
+    m.derive("deg_per_rad", 180 / Pi(), "deg/rad", "Degrees per radian, 180/pi")
     m.derive("init_p", P("initial_roll_rate") / P("deg_per_rad"), "rad/s", "Roll rate at t = 0")
     m.derive("init_q", P("initial_pitch_rate") / P("deg_per_rad"), "rad/s", "Pitch rate at t = 0")
     m.derive("ramp_length", TableAt("ramp_profile", "distance", float(n_ramp_points)), "m",

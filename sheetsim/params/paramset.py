@@ -156,7 +156,8 @@ def _check_physics(ps: ParamSet):
     # largest damping: the scheme is stable for k dt^2/m + 2 c dt/m < 4
     for axle, label in (("f", "front"), ("r", "rear")):
         k_ride = v["k_s_f"] if axle == "f" else v["k_s_r"] * v["arb_factor_r"]
-        springs = {f"k_e_{axle}": v[f"k_e_{axle}"], f"k_t_{axle}": v[f"k_t_{axle}"], f"k_s_{axle}": k_ride}
+        ride_name = "k_s_f" if axle == "f" else "k_s_r x arb_factor_r"
+        springs = {f"k_e_{axle}": v[f"k_e_{axle}"], f"k_t_{axle}": v[f"k_t_{axle}"], ride_name: k_ride}
         stiff_name = max(springs, key=springs.get)
         dampers = {"c_n_f": v["c_n_f"], "c_t_f": v["c_t_f"]} if axle == "f" else {"c_n_r": v["c_n_r"]}
         damp_name = max(dampers, key=dampers.get)
@@ -170,3 +171,7 @@ def _check_physics(ps: ParamSet):
                 f"dt = {dt:g} s ({ps.where('dt')}) is beyond explicit stability for the {label} wheel: "
                 f"{stiff_name} = {springs[stiff_name]:g} N/m plus k_tyre_{axle}, damping {damp_name} = {c:g} N s/m, "
                 f"on m_wheel_{axle} = {mass:g} kg need dt < {limit:.4g} s (lower dt or {culprit})")
+        if c * dt / mass >= 1:
+            raise ParamError(
+                f"{damp_name} = {c:g} N s/m ({ps.where(damp_name)}) on m_wheel_{axle} = {mass:g} kg reverses the "
+                f"travel speed every step at dt = {dt:g} s: needs {damp_name} < {mass / dt:.4g} N s/m or a smaller dt")

@@ -142,7 +142,10 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
         if with_test_data and "TestData" in wb.sheetnames:
             from ..testdata import read_test_data_sheet
 
-            test_data = read_test_data_sheet(wb["TestData"], path)
+            from ..evaluator import model_of
+
+            ps.validate()
+            test_data = read_test_data_sheet(wb["TestData"], path, model_of(ps).column_names())
     finally:
         wb.close()
     return WorkbookContents(path, ps.validate(), version, notes, test_data)
@@ -174,9 +177,13 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
                                 f"(row 1 was changed, or the parameters need other tables)")
         from xlsxwriter.utility import xl_col_to_name
 
+        edits += _derived_and_summary_edits(wb, path, model, lay)
+        n_data = 0
         for i, row in enumerate(ws.iter_rows(min_row=L.SIM_FIRST_ROW + 1, values_only=True)):
+            if row and row[0] is not None:
+                n_data = i + 1
             if i >= lay.n_rows:
-                break
+                continue
             r = L.SIM_FIRST_ROW + 1 + i
             templates = first if i == 0 else later
             for k, value in enumerate(row[:len(cols)]):
@@ -188,9 +195,49 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
                     edits.append(Edit(L.SIM_SHEET, f"{xl_col_to_name(k)}{r}", cols[k], "value", value))
                 if limit and len(edits) >= limit:
                     return edits
+        if n_data != lay.n_rows:
+            edits.append(Edit(L.SIM_SHEET, f"rows {L.SIM_FIRST_ROW + 1}-{L.SIM_FIRST_ROW + n_data}", "(all)", "rows",
+                              f"{n_data} timestep rows where dt and t_end now ask for {lay.n_rows}"))
     finally:
         wb.close()
     return edits
+
+
+def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
+    """Derived cells on Parameters and the Summary formulas, against the model's."""
+    from ..expr import to_excel
+    from .writer import summary_formula
+
+    names = L.FormulaNames(lay)
+    out = []
+    grid = {}
+    for row in wb[L.PARAM_SHEET].iter_rows():
+        for cell in row:
+            if hasattr(cell, "column"):
+                grid[(cell.row, cell.column)] = cell.value
+    for d in model.derived:
+        try:
+            c0, r0, _, _ = _target(wb, path, d.name)
+        except SheetsimError:
+            out.append(Edit(L.PARAM_SHEET, "?", d.name, "formula", "its defined name is missing"))
+            continue
+        found = grid.get((r0, c0))
+        want = "=" + to_excel(d.expr, names)
+        if not (isinstance(found, str) and _norm(found) == _norm(want)):
+            out.append(Edit(L.PARAM_SHEET, _cell(c0, r0), d.name, "value" if not isinstance(found, str) else "formula",
+                            found))
+    if L.SUMMARY_SHEET in wb.sheetnames:
+        rows = {r[0]: (i, r[1]) for i, r in enumerate(wb[L.SUMMARY_SHEET].iter_rows(values_only=True), 1)
+                if r and isinstance(r[0], str)}
+        for item in model.summary:
+            if item.key not in rows:
+                out.append(Edit(L.SUMMARY_SHEET, "A?", item.key, "formula", "row missing"))
+                continue
+            r, found = rows[item.key]
+            if not (isinstance(found, str) and _norm(found) == _norm(summary_formula(item, lay))):
+                out.append(Edit(L.SUMMARY_SHEET, f"B{r}", item.key, "value" if not isinstance(found, str) else "formula",
+                                found))
+    return out
 
 
 def _norm(formula: str) -> str:
@@ -279,6 +326,8 @@ def _number(path, name, value, where):
             raise SheetsimError(f"{path}: {name} at {where} holds the formula {value}; expected a number "
                                 f"(only plain arithmetic such as =1300*1.1 is accepted)")
         value = number
+    if isinstance(value, str):     # a word would break the sheet's own formulas (even left/right)
+        raise SheetsimError(f"{path}: {name} at {where} = {value!r}; expected a number")
     try:
         if name in {p.name for p in PARAMS}:
             return parse_value(name, value, where)

@@ -245,7 +245,7 @@ def _columns_sheet(wb, model, names, fmt):
     ws.set_column(2, 2, 9)
     ws.set_column(3, 3, 70)
     ws.set_column(4, 4, 100)
-    for c, text in enumerate(("Column", "Paper step", "Unit", "Description", "Formula (row n; {p} = row n-1)")):
+    for c, text in enumerate(("Column", "Paper step", "Unit", "Description", "Formula in row n ((n-1) is the previous row)")):
         ws.write(0, c, text, fmt["header"])
     for k, c in enumerate(model.columns, 1):
         ws.write_string(k, 0, c.name)
