@@ -11,7 +11,8 @@ from .errors import SheetsimError
 def add_parsers(sub, add_params_args):
     p = sub.add_parser("sweep", help="headline results against one parameter (table and figure)")
     add_params_args(p)
-    p.add_argument("range", metavar="NAME=START:STOP:COUNT", help="e.g. speed_kmh=60:100:41")
+    p.add_argument("range", nargs="?", metavar="NAME=START:STOP:COUNT",
+                   help="e.g. speed_kmh=60:100:41 (or give it as --set speed_kmh=60:100:41)")
     p.add_argument("--csv", type=Path, help="write the table")
     p.add_argument("--plot", type=Path, help="write the figure (.png, .svg, .pdf)")
     p.add_argument("--json", action="store_true")
@@ -62,8 +63,14 @@ def cmd_sweep(args, params):
     from .batch import grid
     from .studies import sweep
 
+    ranges = [x for x in args.sets if ":" in x.split("=", 1)[-1]]
+    if args.range:
+        ranges.append(args.range)
+    if len(ranges) != 1:
+        raise SheetsimError("sweep needs exactly one range NAME=START:STOP:COUNT, e.g. --set speed_kmh=60:100:41")
+    args.sets = [x for x in args.sets if x not in ranges]
     ps = params(args)
-    name, values = grid(args.range)
+    name, values = grid(ranges[0])
     _outputs_free(args, "csv", "plot")
     table = sweep(ps, name, values)
     cols = [name, "roll_at_contact_deg", "pitch_at_contact_deg", "ground_contact_time_s", "ramp_exit_time_s",

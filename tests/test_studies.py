@@ -142,3 +142,16 @@ def test_plot_writes_the_figure_set(tmp_path, capsys):
     assert png.stat().st_size > 20000
     assert main(["plot", "-o", str(png)]) == 2                 # never overwrites without --force
     assert "--force" in capsys.readouterr().err
+
+
+def test_sweep_cli_takes_the_range_as_a_set(tmp_path, capsys):
+    csv, png = tmp_path / "s.csv", tmp_path / "s.png"
+    assert main(["sweep", "--set", "speed_kmh=70:80:3", "--set", "I_pitch=2200", "--csv", str(csv), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    table = pd.read_csv(csv)
+    assert list(table.speed_kmh) == [70.0, 75.0, 80.0]
+    ps = load_params().with_values(I_pitch=2200.0, speed_kmh=75.0)
+    assert table.roll_at_contact_deg[1] == sheetsim.summarize(sheetsim.simulate(ps))["roll_at_contact_deg"]
+    assert "75" in out and png.stat().st_size > 1000
+    assert main(["sweep", "--set", "speed_kmh=70"]) == 2
+    assert "exactly one range" in capsys.readouterr().err
