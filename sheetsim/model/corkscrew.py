@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Param, Pi, Sin, TableAt, flag
+from . import extensions as ext
 from .columns import Model, ModelBuilder
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -30,6 +31,7 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     m = ModelBuilder()
     m.table("ramp_profile", ("distance", "height"))
     m.table("rear_points", ("x", "y", "z"))
+    m.table("aero", ("pitch_deg", "cd", "cl", "x_cp"))
     d = _derived(m, n_ramp_points)
 
     # -- step 1: previous state -----------------------------------------------------
@@ -132,7 +134,9 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
         else:
             c_damp = P("c_n_r")
         damper = m.state(f"damper_{c}", 0, c_damp * sv_prev, "N", f"Damper force {c} (+ resists bump)")
-        force = m.col(f"susp_{c}", spring + damper, "N", f"Suspension force {c} between wheel and body")
+        arch = ext.arch_force(m, c, sc, sv_prev)
+        force = m.col(f"susp_{c}", If(P("arch_on") > 0, spring + damper + arch, spring + damper), "N",
+                      f"Suspension force {c} between wheel and body (and the arch, if on)")
         susp[c] = force
 
     # -- step 5: equations of motion -------------------------------------------------
@@ -151,6 +155,15 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     fx = m.col("f_x", _sum(body_f[c][0] for c in CORNERS), "N", "Total force on body, X")
     fy = m.col("f_y", _sum(body_f[c][1] for c in CORNERS), "N", "Total force on body, Y")
     fz_tot = m.col("f_z", _sum(body_f[c][2] for c in CORNERS), "N", "Total force on body, Z")
+    # extensions (off in the paper configuration): rolling resistance and aerodynamics act
+    # on the body from outside; each total is the paper's sum when they are off
+    rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
+    aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), m_prev("vz"), sp, cp)
+    extra = ext.any_external_force()
+    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS), fx), "N",
+               "Total force on body, X, with the extensions' external forces")
+    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz, fz_tot), "N",
+                   "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
     ax = m.col("ax", f_axial * ez_x / P("m_body") + across(fx, ez_x), "m/s^2", "c.g. acceleration, X")
@@ -163,6 +176,10 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
     m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
                 "N m", "Moment about the c.g., ground Z")
+    m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS), m_y),
+                "N m", "Moment about ground Y with the extensions (+ nose down)")
+    m_z = m.col("moment_z_total", If(extra, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS), m_z),
+                "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
     pitch_acc = m.col("pitch_acc", -m_y / P("I_pitch_body"), "rad/s^2", "Pitch acceleration (+ nose up)")

@@ -90,13 +90,14 @@ def _check_rule(spec, value, where):
         "nonnegative": value < 0,
         "finite": False,
         "side": value not in (1.0, -1.0),
+        "switch": value not in (0.0, 1.0),
         "factor": value <= 0,
     }[spec.rule]
     if not math.isfinite(value):
         bad = True
     if bad:
         want = {"positive": "a number greater than 0", "nonnegative": "a number >= 0",
-                "finite": "a finite number", "side": "1 (left) or -1 (right)",
+                "finite": "a finite number", "side": "1 (left) or -1 (right)", "switch": "1 (on) or 0 (off)",
                 "factor": "a factor greater than 0"}[spec.rule]
         raise ParamError(f"{spec.name} = {value:g} ({where}): expected {want} ({spec.unit}; {spec.description})")
 
@@ -118,6 +119,9 @@ def _check_tables(ps: ParamSet):
             for i, v in enumerate(table[f], 1):
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                     raise ParamError(f"table {name} ({where}) row {i} {f} = {v!r}: expected a finite number")
+    pitch = ps.tables["aero"]["pitch_deg"]
+    if len(pitch) < 2 or any(not b > a for a, b in zip(pitch, pitch[1:])):
+        raise ParamError(f"table aero ({ps.where('aero')}): needs at least 2 rows with pitch_deg increasing")
     dist = ps.tables["ramp_profile"]["distance"]
     where = ps.where("ramp_profile")
     if dist[0] != 0:

@@ -72,6 +72,16 @@ PARAMS: list[ParamSpec] = [
     _p("ramp_width", "m", "Width of the ramp strip"),
     _p("ramp_side", "-", "Side of the car that meets the ramp: 1 = left (right-hand corkscrew), -1 = right", "side"),
     _p("ramp_offset_y", "m", "Lateral offset of the ramp centre outward from the ramp-side front wheel track", "finite"),
+    # extensions (ours; each off in the paper configuration)
+    _p("aero_on", "-", "Extension: aerodynamic drag, lift and pitch moment from the aero table (1 on, 0 off)", "switch"),
+    _p("air_density", "kg/m^3", "Air density (aero extension)"),
+    _p("frontal_area", "m^2", "Frontal area the aero coefficients refer to (aero extension)"),
+    _p("rr_coefficient", "-", "Extension: rolling resistance coefficient at each tyre (0 = off)", "nonnegative"),
+    _p("arch_on", "-", "Extension: wheel/arch contact (1 on, 0 off)", "switch"),
+    _p("arch_clearance_f", "m", "Bump travel from ride height at which a front tyre meets its arch (arch extension)"),
+    _p("arch_clearance_r", "m", "Bump travel from ride height at which a rear tyre meets its arch (arch extension)"),
+    _p("k_arch", "N/m", "Stiffness of the tyre/arch contact (arch extension)"),
+    _p("c_arch", "N s/m", "Damping of the tyre/arch contact (arch extension)", "nonnegative"),
     # initial state (ours; 0 in every paper run)
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
@@ -83,6 +93,8 @@ TABLES: list[TableSpec] = [
               "Ramp height against distance from the toe (ascending distance; launch lip at the last row)"),
     TableSpec("rear_points", ("x", "y", "z"), ("m", "m", "m"),
               "Body points on the rear of the car, from the c.g. (x forward, y left, z up)"),
+    TableSpec("aero", ("pitch_deg", "cd", "cl", "x_cp"), ("deg", "-", "-", "m"),
+              "Aero coefficients against pitch angle (ascending), centre of pressure on the body x axis (aero extension)"),
 ]
 
 PARAM_BY_NAME = {p.name: p for p in PARAMS}

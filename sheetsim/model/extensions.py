@@ -1,0 +1,65 @@
+"""Beyond the paper: the limits the paper names, as switches that are off in the paper
+configuration (docs/model.md, "Extensions").
+
+Each switch guards its effect with IF(switch, with, without), so with every switch off the
+paper's columns compute exactly what they computed before the extension existed.
+"""
+from __future__ import annotations
+
+from ..expr import Abs, If, Match, Or, Param, TableAt
+
+P = Param
+
+
+def any_external_force():
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0)
+
+
+def arch_force(m, c: str, s, sv_prev):
+    """Wheel/arch contact: past the arch clearance the tyre meets the body, a stiff contact
+    with its own damping (distinct from the bump stop)."""
+    axle = c[0]
+    over = s - P(f"arch_clearance_{axle}")
+    return m.state(f"arch_{c}", If(P("arch_on") > 0, If(over > 0, P("k_arch") * over, 0), 0),
+                   If(P("arch_on") > 0, If(over > 0, P("k_arch") * over + P("c_arch") * sv_prev, 0), 0),
+                   "N", f"Wheel/arch contact force {c} (extension arch_on; + pushes wheel and body apart)")
+
+
+def rolling_resistance(m, c: str, fz, vwx):
+    """A coefficient times the tyre's normal force, against the wheel's forward motion."""
+    sign = If(vwx > 0, 1.0, If(vwx < 0, -1.0, 0.0))
+    return m.col(f"rolling_fx_{c}", If(P("rr_coefficient") > 0, -(P("rr_coefficient") * fz * sign), 0), "N",
+                 f"Rolling resistance at wheel {c}, ground X (extension rr_coefficient)")
+
+
+def aerodynamics(m, pitch, vx_prev, vz_prev, sp, cp):
+    """Drag and lift from tables against pitch angle, acting at the centre of pressure on
+    the body's x axis; returns (Fx, Fz, moment about ground Y) columns."""
+    pitch_deg = pitch * P("deg_per_rad")
+    seg = m.col("aero_seg", Match("aero", "pitch_deg", pitch_deg), "-", "Aero table segment at this pitch")
+    p0, p1 = TableAt("aero", "pitch_deg", seg), TableAt("aero", "pitch_deg", seg + 1)
+    frac = m.col("aero_frac", (pitch_deg - p0) / (p1 - p0), "-", "Position in the aero table segment")
+
+    def at(field):
+        a, b = TableAt("aero", field, seg), TableAt("aero", field, seg + 1)
+        return a + frac * (b - a)
+
+    cd = m.col("aero_cd", at("cd"), "-", "Drag coefficient at this pitch")
+    cl = m.col("aero_cl", at("cl"), "-", "Lift coefficient at this pitch")
+    x_cp = m.col("aero_x_cp", at("x_cp"), "m", "Centre of pressure on the body x axis, from the c.g.")
+    q = m.col("aero_q", 0.5 * P("air_density") * P("frontal_area"), "N s^2/m^2", "1/2 rho A")
+    # air at rest: the relative wind is minus the c.g. velocity (previous row, explicit)
+    def drag(v):
+        return If(P("aero_on") > 0, -(q * cd * v * Abs(v)), 0)
+
+    def lift(v):
+        return If(P("aero_on") > 0, q * cl * v * v, 0)
+
+    v0 = P("speed_ms")
+    fx = m.state("aero_fx", drag(v0), drag(vx_prev), "N", "Aerodynamic drag, ground X (extension aero_on)")
+    fz = m.state("aero_fz", lift(v0), lift(vx_prev), "N", "Aerodynamic lift, vertical (extension aero_on)")
+    # r_cp = x_cp (cos pitch, 0, sin pitch): M_Y = r_z F_x - r_x F_z
+    my = m.col("aero_my", If(P("aero_on") > 0, x_cp * sp * fx - x_cp * cp * fz, 0), "N m",
+               "Aerodynamic moment about the c.g., ground Y (+ nose down)")
+    del vz_prev
+    return fx, fz, my

@@ -1,0 +1,91 @@
+"""Extensions beyond the paper: off, the paper configuration to the bit; on, each with its
+own invariant and workbook/evaluator agreement after a LibreOffice recalculation."""
+from __future__ import annotations
+
+import hashlib
+import re
+
+import numpy as np
+import pytest
+
+import sheetsim
+from sheetsim.evaluator import derived_values
+from sheetsim.params import load_params
+from sheetsim.recalc import recalculate
+from sheetsim.verify import RTOL, compare_frames, compare_summary
+from sheetsim.workbook import write_workbook
+
+from helpers import flat_ground, symmetric
+
+# sha256 of the paper configuration's columns, recorded before the extensions existed
+PAPER_HASHES = {
+    "convertible": "5a85efb395b537a961300e3f1a48e496f02fc9e2df313faffe5d540f450b5a63",
+    "midsize": "69dfc9f42839287f868b62fb62d39fa58cc87aa500de82f88dfc24dde2e32769",
+    "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
+}
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|f_x_total|f_z_total|moment_y_total|moment_z_total)")
+
+
+@pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
+def test_every_switch_off_is_the_paper_configuration_to_the_bit(vehicle):
+    frame = sheetsim.simulate(load_params(vehicle))
+    paper = [c for c in frame.columns if not EXTENSION_COLUMN.match(c)]
+    assert len(paper) == 167
+    assert hashlib.sha256(frame[paper].to_numpy().tobytes()).hexdigest() == PAPER_HASHES[vehicle]
+
+
+def test_drag_alone_decelerates_a_free_body_at_half_rho_cd_a_v2_over_m(convertible):
+    ps = symmetric(flat_ground(convertible, initial_height=5.0, t_end=0.5, aero_on=1.0))
+    df = sheetsim.simulate(ps)
+    p = derived_values(ps)
+    assert df.pitch.abs().max() < 1e-12                       # level: the drag acts through the c.g.
+    cd0 = ps.tables["aero"]["cd"][ps.tables["aero"]["pitch_deg"].index(0.0)]
+    v_prev = df.vx.to_numpy()[:-1]
+    expected = -0.5 * ps["air_density"] * cd0 * ps["frontal_area"] * v_prev ** 2 / p["mass"]
+    assert np.allclose(df.ax.to_numpy()[1:], expected, rtol=1e-12, atol=0)
+    assert df.vx.iloc[-1] < df.vx.iloc[0] - 0.05
+
+
+def test_aero_lowers_pitch_rate_in_flight(convertible):
+    """The paper: air resistance would reduce the upward pitching velocity while airborne."""
+    off = sheetsim.simulate(convertible)
+    on = sheetsim.simulate(convertible.with_values(aero_on=1.0))
+    flight = (off.airborne == 1) & (off.ground_contact == 0)
+    late = flight & (off.t > off.t[flight].min() + 0.3)
+    assert (on.pitch_rate_deg[late] < off.pitch_rate_deg[late]).all()
+    assert on.vx.iloc[-1] < off.vx.iloc[-1]
+
+
+def test_rolling_resistance_alone_slows_the_car_at_mu_g(convertible):
+    mu = 0.015
+    df = sheetsim.simulate(flat_ground(convertible, t_end=1.0, rr_coefficient=mu))
+    assert df.ax.iloc[0] == pytest.approx(-mu * convertible["g"], rel=1e-12)
+    dv = df.vx.iloc[0] - df.vx.iloc[-1]
+    assert dv / df.t.iloc[-1] == pytest.approx(mu * convertible["g"], rel=0.01)
+
+
+def test_arch_contact_acts_only_past_its_clearance(convertible):
+    ps = convertible.with_values(arch_on=1.0, arch_clearance_f=0.105)
+    on = sheetsim.simulate(ps)
+    off = sheetsim.simulate(convertible)
+    s, sv_prev = on.s_fl.to_numpy(), np.concatenate([[0.0], on.sv_fl.to_numpy()[:-1]])
+    want = np.where(s > 0.105, ps["k_arch"] * (s - 0.105) + ps["c_arch"] * sv_prev, 0.0)
+    assert np.allclose(on.arch_fl.to_numpy()[1:], want[1:], rtol=1e-12, atol=1e-9)
+    assert (on.arch_fl > 0).any() and (on.arch_fr == 0).all()
+    assert on.s_fl.max() < off.s_fl.max()                     # the arch limits the travel
+
+
+@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012},
+                                      {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09}])
+def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
+    path = workbook_dir / "extensions.xlsx"
+    if not path.exists():
+        write_workbook(convertible, path, sentinel=-7777.25)
+    sheets = recalculate(path, overrides=switches)
+    ps = convertible.with_values(**switches)
+    frame = sheetsim.simulate(ps)
+    diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
+    bad = [d for d in diffs if d.worst > RTOL or d.problem]
+    assert not bad, [(d.name, d.worst, d.problem) for d in bad[:5]]
+    changed = sheetsim.summarize(frame)["roll_at_contact_deg"]
+    assert changed != sheetsim.summarize(sheetsim.simulate(convertible))["roll_at_contact_deg"]
