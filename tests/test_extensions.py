@@ -23,7 +23,7 @@ PAPER_HASHES = {
     "midsize": "69dfc9f42839287f868b62fb62d39fa58cc87aa500de82f88dfc24dde2e32769",
     "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
 }
-EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|f_x_total|f_z_total|moment_y_total|moment_z_total)")
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|f_[xyz]_total|moment_[xyz]_total)")
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -75,7 +75,27 @@ def test_arch_contact_acts_only_past_its_clearance(convertible):
     assert on.s_fl.max() < off.s_fl.max()                     # the arch limits the travel
 
 
-@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012},
+def test_lateral_grip_zeroes_patch_speed_within_friction(convertible):
+    ps = convertible.with_values(grip_on=1.0)
+    df = sheetsim.simulate(ps)
+    p = derived_values(ps)
+    for c in ("fl", "fr", "rl", "rr"):
+        fz, fy = df[f"tyre_fz_{c}"].to_numpy(), df[f"grip_fy_{c}"].to_numpy()
+        assert (np.abs(fy) <= ps["mu_grip"] * fz + 1e-9).all()             # never beyond friction
+        wanted = -(p["mass"] / 4) * df[f"vwy_{c}"].to_numpy() / ps["dt"]
+        free = np.abs(wanted) < ps["mu_grip"] * fz                        # inside the friction limit
+        assert np.allclose(fy[free], wanted[free], rtol=1e-12, atol=1e-9) and free.any()
+    assert (df.grip_fy_fr != 0).any()
+
+
+def test_ramp_side_wheel_sliding_off_sideways_is_reported(convertible):
+    assert sheetsim.summarize(sheetsim.simulate(convertible))["off_ramp_sideways_time_s"] is None
+    moved = sheetsim.summarize(sheetsim.simulate(convertible.with_values(ramp_offset_y=0.2)))
+    assert moved["off_ramp_sideways_time_s"] is not None
+    assert moved["off_ramp_sideways_time_s"] < moved["ramp_exit_time_s"]
+
+
+@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09}])
 def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
     path = workbook_dir / "extensions.xlsx"

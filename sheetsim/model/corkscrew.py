@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Param, Pi, Sin, TableAt, flag
+from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Pi, Sin, TableAt, flag
 from . import extensions as ext
 from .columns import Model, ModelBuilder
 
@@ -82,7 +82,7 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
         vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
                       m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z, "m/s",
                       f"Wheel centre {c} velocity, vertical")
-        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz)
+        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz, sv_prev=sv_prev)
 
     # -- step 3: contacts ------------------------------------------------------------
     m.step = 3
@@ -158,8 +158,11 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
+    grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), m_prev("vz"), sp, cp)
     extra = ext.any_external_force()
+    fy = m.col("f_y_total", If(P("grip_on") > 0, fy + _sum(grip[c] for c in CORNERS), fy), "N",
+               "Total force on body, Y, with lateral tyre grip (extension)")
     fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS), fx), "N",
                "Total force on body, X, with the extensions' external forces")
     fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz, fz_tot), "N",
@@ -176,9 +179,13 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
     m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
                 "N m", "Moment about the c.g., ground Z")
+    m_x = m.col("moment_x_total", If(P("grip_on") > 0, m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS), m_x),
+                "N m", "Moment about ground X with lateral tyre grip (extension)")
     m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
-    m_z = m.col("moment_z_total", If(extra, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS), m_z),
+    m_z = m.col("moment_z_total", If(Or(extra, P("grip_on") > 0),
+                                     m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
+                                     + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
@@ -241,6 +248,10 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     exited = m.state("exited", flag(front_x > P("ramp_length")),
                      Max(m_prev("exited"), flag(front_x > P("ramp_length"))), "-",
                      "1 once the front ramp-side wheel has passed the launch lip")
+    front_y = If(side > 0, wheel["fl"]["wy"], wheel["fr"]["wy"])
+    sideways = And(front_x >= 0, front_x <= P("ramp_length"), Abs(front_y - P("ramp_y")) > P("ramp_half_width"))
+    m.state("off_ramp_sideways", 0, Max(m_prev("off_ramp_sideways"), flag(And(exited <= 0, sideways))), "-",
+            "1 once the front ramp-side wheel has left the ramp strip sideways (before the lip)")
     m.state("rear_exited", flag(rear_x > P("ramp_length")),
             Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))), "-",
             "1 once the rear ramp-side wheel has passed the launch lip")
@@ -332,6 +343,8 @@ def _derived(m: ModelBuilder, n_ramp_points: int) -> dict:
 def _summary(m: ModelBuilder):
     m.item("ramp_exit_time_s", "first_time", "s", "Front ramp-side wheel leaves the ramp", flag="exited")
     m.item("rear_exit_time_s", "first_time", "s", "Rear ramp-side wheel leaves the ramp", flag="rear_exited")
+    m.item("off_ramp_sideways_time_s", "first_time", "s", "Front ramp-side wheel slides off the ramp strip sideways",
+           flag="off_ramp_sideways")
     m.item("roll_at_exit_deg", "at_first", "deg", "Roll angle at ramp exit", flag="exited", value="roll_deg")
     m.item("roll_rate_at_exit_deg_s", "at_first", "deg/s", "Roll rate at ramp exit", flag="exited",
            value="roll_rate_deg")

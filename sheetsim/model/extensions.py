@@ -6,7 +6,7 @@ paper's columns compute exactly what they computed before the extension existed.
 """
 from __future__ import annotations
 
-from ..expr import Abs, If, Match, Or, Param, TableAt
+from ..expr import Abs, If, Match, Max, Min, Or, Param, TableAt
 
 P = Param
 
@@ -63,3 +63,21 @@ def aerodynamics(m, pitch, vx_prev, vz_prev, sp, cp):
                "Aerodynamic moment about the c.g., ground Y (+ nose down)")
     del vz_prev
     return fx, fz, my
+
+
+def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y):
+    """The contact patch's lateral velocity brought to zero in one step, limited by
+    friction: F = clamp(-m_corner*vwy/dt, -mu*Fz, +mu*Fz), along ground Y at the wheel."""
+    # omega x r, Y component, with omega = (p cos(pitch), -q, p sin(pitch))
+    vwy = m.state(f"vwy_{c}", 0, m_prev("vy") + p_prev * sp * w["rx"] - p_prev * cp * w["rz"] + w["sv_prev"] * ez_y,
+                  "m/s", f"Wheel centre {c} velocity, ground Y (grip extension)")
+    limit = P("mu_grip") * fz
+    wanted = -(P("mass") / 4 * vwy / P("dt"))
+    return m.col(f"grip_fy_{c}", If(P("grip_on") > 0, Max(-limit, Min(limit, wanted)), 0), "N",
+                 f"Lateral tyre grip force {c}, ground Y (extension grip_on)")
+
+
+def m_prev(name):
+    from ..expr import Col
+
+    return Col(name, 1)

@@ -82,6 +82,9 @@ PARAMS: list[ParamSpec] = [
     _p("arch_clearance_r", "m", "Bump travel from ride height at which a rear tyre meets its arch (arch extension)"),
     _p("k_arch", "N/m", "Stiffness of the tyre/arch contact (arch extension)"),
     _p("c_arch", "N s/m", "Damping of the tyre/arch contact (arch extension)", "nonnegative"),
+    _p("grip_on", "-", "Extension: lateral tyre grip, patch lateral speed to zero each step within mu*Fz (1 on, 0 off)",
+       "switch"),
+    _p("mu_grip", "-", "Tyre/surface friction coefficient for lateral grip (grip extension)"),
     # initial state (ours; 0 in every paper run)
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
