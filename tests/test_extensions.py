@@ -23,7 +23,7 @@ PAPER_HASHES = {
     "midsize": "69dfc9f42839287f868b62fb62d39fa58cc87aa500de82f88dfc24dde2e32769",
     "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
 }
-EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|f_[xyz]_total|moment_[xyz]_total)")
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|f_[xyz]_total|moment_[xyz]_total)")
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -95,7 +95,21 @@ def test_ramp_side_wheel_sliding_off_sideways_is_reported(convertible):
     assert moved["off_ramp_sideways_time_s"] < moved["ramp_exit_time_s"]
 
 
-@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0},
+def test_arm_contact_pushes_along_the_ramp_normal_only_when_inside(convertible):
+    ps = convertible.with_values(arm_on=1.0)
+    df = sheetsim.simulate(ps)
+    for c in ("fl", "fr"):
+        inside = (df[f"arm_on_ramp_{c}"] > 0) & (df[f"arm_pen_{c}"] > 0)
+        assert np.allclose(df[f"arm_fz_{c}"][inside], ps["k_arm"] * df[f"arm_pen_{c}"][inside], rtol=1e-12)
+        assert (df[f"arm_fz_{c}"][~inside] == 0).all()
+        assert np.allclose(df[f"arm_fx_{c}"], -df[f"arm_slope_{c}"] * df[f"arm_fz_{c}"], rtol=0, atol=1e-9)
+    assert (df.arm_fz_fl > 0).any() and (df.arm_fz_fr == 0).all()    # only the ramp-side arm meets the ramp
+    # a second load path into the body: the car rolls further (the paper's argument)
+    assert (sheetsim.summarize(df)["roll_at_contact_deg"]
+            > sheetsim.summarize(sheetsim.simulate(convertible))["roll_at_contact_deg"])
+
+
+@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0}, {"arm_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09}])
 def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
     path = workbook_dir / "extensions.xlsx"

@@ -160,12 +160,13 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
     grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), m_prev("vz"), sp, cp)
+    arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     extra = ext.any_external_force()
     fy = m.col("f_y_total", If(P("grip_on") > 0, fy + _sum(grip[c] for c in CORNERS), fy), "N",
                "Total force on body, Y, with lateral tyre grip (extension)")
-    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS), fx), "N",
-               "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz, fz_tot), "N",
+    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values()),
+                               fx), "N", "Total force on body, X, with the extensions' external forces")
+    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz + _sum(a[1] for a in arm.values()), fz_tot), "N",
                    "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
@@ -179,13 +180,18 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
     m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
                 "N m", "Moment about the c.g., ground Z")
-    m_x = m.col("moment_x_total", If(P("grip_on") > 0, m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS), m_x),
+    # arm forces (Fx, 0, Fz) at (rx, ry, rz): M = (ry Fz, rz Fx - rx Fz, -ry Fx)
+    m_x = m.col("moment_x_total", If(Or(P("grip_on") > 0, P("arm_on") > 0),
+                                     m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
+                                     + _sum(a[3] * a[1] for a in arm.values()), m_x),
                 "N m", "Moment about ground X with lateral tyre grip (extension)")
-    m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS), m_y),
+    m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
+                                     + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values()), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
     m_z = m.col("moment_z_total", If(Or(extra, P("grip_on") > 0),
                                      m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
-                                     + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS), m_z),
+                                     + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS)
+                                     - _sum(a[3] * a[0] for a in arm.values()), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")

@@ -6,13 +6,13 @@ paper's columns compute exactly what they computed before the extension existed.
 """
 from __future__ import annotations
 
-from ..expr import Abs, If, Match, Max, Min, Or, Param, TableAt
+from ..expr import Abs, And, If, Match, Max, Min, Or, Param, TableAt
 
 P = Param
 
 
 def any_external_force():
-    return Or(P("aero_on") > 0, P("rr_coefficient") > 0)
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0)
 
 
 def arch_force(m, c: str, s, sv_prev):
@@ -81,3 +81,30 @@ def m_prev(name):
     from ..expr import Col
 
     return Col(name, 1)
+
+
+def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
+    """Suspension-arm/ramp contact: a body point per front corner (the lower arm, inboard of
+    and below the wheel centre) meets the ramp surface with its own stiffness; the force,
+    along the surface normal, goes into the body.  Returns (Fx, Fz, rx, ry, rz)."""
+    inward = -1.0 if c[1] == "l" else 1.0
+    bx = bx + P("arm_dx")
+    by = by + inward * P("arm_inset")
+    bz = P("arm_dz") - P("h_cg")
+    z1 = by * sr + bz * cr
+    rx = m.col(f"arm_rx_{c}", bx * cp - z1 * sp, "m", f"Lower-arm point {c} from c.g., ground X (arm extension)")
+    ry = m.col(f"arm_ry_{c}", by * cr - bz * sr, "m", f"Lower-arm point {c} from c.g., ground Y")
+    rz = m.col(f"arm_rz_{c}", bx * sp + z1 * cp, "m", f"Lower-arm point {c} from c.g., ground Z")
+    ax_, ay_, az_ = x + rx, y + ry, z + rz
+    on = m.col(f"arm_on_ramp_{c}", If(And(ax_ >= 0, ax_ <= P("ramp_length"), Abs(ay_ - P("ramp_y")) <= P("ramp_half_width")),
+                                     1.0, 0.0), "-", f"1 when lower-arm point {c} is over the ramp strip")
+    seg = m.col(f"arm_seg_{c}", Match("ramp_profile", "distance", ax_), "-", f"Ramp segment under arm point {c}")
+    d0, d1 = TableAt("ramp_profile", "distance", seg), TableAt("ramp_profile", "distance", seg + 1)
+    h0, h1 = TableAt("ramp_profile", "height", seg), TableAt("ramp_profile", "height", seg + 1)
+    slope = m.col(f"arm_slope_{c}", If(on > 0, (h1 - h0) / (d1 - d0), 0), "-", f"Ramp slope under arm point {c}")
+    pen = m.col(f"arm_pen_{c}", If(on > 0, h0 + (ax_ - d0) * slope, 0) - az_, "m",
+                f"Lower-arm point {c} depth into the ramp (+ inside)")
+    fz = m.col(f"arm_fz_{c}", If(And(P("arm_on") > 0, on > 0, pen > 0), P("k_arm") * pen, 0), "N",
+               f"Arm/ramp contact force {c}, vertical part (extension arm_on)")
+    fx = m.col(f"arm_fx_{c}", -(slope * fz), "N", f"Arm/ramp contact force {c}, horizontal part (along the normal)")
+    return fx, fz, rx, ry, rz

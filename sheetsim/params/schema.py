@@ -85,6 +85,11 @@ PARAMS: list[ParamSpec] = [
     _p("grip_on", "-", "Extension: lateral tyre grip, patch lateral speed to zero each step within mu*Fz (1 on, 0 off)",
        "switch"),
     _p("mu_grip", "-", "Tyre/surface friction coefficient for lateral grip (grip extension)"),
+    _p("arm_on", "-", "Extension: front lower-arm/ramp contact (1 on, 0 off)", "switch"),
+    _p("arm_dx", "m", "Lower-arm contact point ahead of the front axle (arm extension)", "finite"),
+    _p("arm_inset", "m", "Lower-arm contact point inboard of the wheel centre (arm extension)", "finite"),
+    _p("arm_dz", "m", "Lower-arm contact point height above the wheel centre, negative below (arm extension)", "finite"),
+    _p("k_arm", "N/m", "Stiffness of the arm/ramp contact (arm extension)"),
     # initial state (ours; 0 in every paper run)
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
