@@ -7,12 +7,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from .errors import SheetsimError
+from .outputs import atomic_write as _atomic_write
+from .outputs import check_output as _check_output
 from .params import DEFAULT_RAMP, DEFAULT_VEHICLE, PARAMS, TABLES, available, load_params, parse_set
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -333,25 +333,6 @@ def format_summary(s: dict, ps) -> str:
         f"  suspension stops reached           {stops}",
     ]
     return "\n".join(lines)
-
-
-def _check_output(path: Path, force: bool):
-    if not path.parent.exists():
-        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
-    if path.exists() and not force:
-        raise SheetsimError(f"{path} exists; use --force to overwrite it")
-
-
-def _atomic_write(path: Path, write):
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 if __name__ == "__main__":

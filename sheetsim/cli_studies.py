@@ -169,11 +169,11 @@ def cmd_tune(args, params):
         for ch, v in r.residual_rms.items():
             print(f"  residual RMS {ch}: {v:.4g}")
     if args.output:
-        from .cli import _atomic_write, _check_output
+        from .outputs import atomic_write, check_output
 
-        _check_output(args.output, args.force)
+        check_output(args.output, args.force)
         text = to_toml(r.params)
-        _atomic_write(args.output, lambda tmp: Path(tmp).write_text(text))
+        atomic_write(args.output, lambda tmp: Path(tmp).write_text(text))
     if args.plot:
         from .plots import plot_fit, save
 
@@ -196,20 +196,20 @@ def cmd_plot(args, params):
 
 
 def _outputs_free(args, *names):
-    from .cli import _check_output
+    from .outputs import check_output
 
     for n in names:
         path = getattr(args, n, None)
         if path is not None:
-            _check_output(path, args.force)
+            check_output(path, args.force)
 
 
 def _write_csv(path, table, force):
     if path is None:
         return
-    from .cli import _atomic_write
+    from .outputs import atomic_write
 
-    _atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g"))
+    atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g"))
 
 
 COMMANDS = {"sweep": cmd_sweep, "speed-for-roll": cmd_speed_for_roll, "corridor": cmd_corridor,

@@ -3,7 +3,6 @@ corridors, sweeps, tornado charts and tuning fits."""
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -13,7 +12,7 @@ if not os.environ.get("MPLBACKEND"):
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .errors import SheetsimError  # noqa: E402
+from .outputs import atomic_write, check_output  # noqa: E402
 from .workbook.charts import chart_specs, rear_point_count  # noqa: E402
 
 
@@ -126,23 +125,10 @@ def plot_fit(frame, test, title="Fit to test data"):
 
 def save(fig, path, force: bool = False) -> Path:
     """Write a figure (format from the suffix: .png, .svg, .pdf) atomically."""
-    path = Path(path)
-    if not path.parent.exists():
-        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
-    if path.exists() and not force:
-        raise SheetsimError(f"{path} exists; use --force to overwrite it")
+    path = check_output(path, force, (".png", ".svg", ".pdf"))
     suffix = path.suffix.lower()
-    if suffix not in (".png", ".svg", ".pdf"):
-        raise SheetsimError(f"{path}: figures are written as .png, .svg or .pdf")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120, metadata={"Date": None} if suffix in (".svg", ".pdf") else None)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=suffix[1:],
+                                                           metadata={"Date": None} if suffix in (".svg", ".pdf") else None))
     finally:
         plt.close(fig)
-    return path

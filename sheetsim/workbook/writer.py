@@ -8,8 +8,6 @@ LibreOffice and Excel recalculate every dependent cell when a parameter is edite
 from __future__ import annotations
 
 import datetime as _dt
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +15,7 @@ import xlsxwriter
 from xlsxwriter.utility import xl_rowcol_to_cell
 
 from ..errors import SheetsimError
+from ..outputs import atomic_write, check_output
 from ..evaluator import derived_values, model_of, n_rows, run_array, summarize
 from ..expr import to_excel
 from ..model import STEPS, Model
@@ -36,24 +35,10 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
     were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.testdata) adds the
     TestData sheet, chart overlays and error rows on Summary."""
-    path = Path(path)
-    if not path.parent.exists():
-        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
-    if path.exists() and not force:
-        raise SheetsimError(f"{path} exists; use --force to overwrite it")
-    if path.suffix.lower() != ".xlsx":
-        raise SheetsimError(f"{path}: the workbook name must end in .xlsx")
+    path = check_output(path, force, (".xlsx",))
     model = model_of(params)
     values = run_array(params, model) if cached else np.zeros((n_rows(params), len(model.columns)))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".xlsx.tmp", dir=path.parent)
-    os.close(fd)
-    try:
-        _write(params, model, values, tmp, sentinel, test_data, corridor)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor))
     return path
 
 
