@@ -80,7 +80,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series: bool = False, 
         p_vec = np.array([values[n] for n in compiled.param_names], dtype=float)
         t_arrays = tuple(np.asarray(ps.tables[t][f], dtype=float) for t, f in compiled.tables)
         compiled.rows(p_vec, t_arrays, out)
-        if not np.isfinite(out[-1]).all() or not np.isfinite(out).all():
+        if not np.isfinite(out).all():
             raise SheetsimError(f"variant {len(summaries)}: the run broke down (a non-finite value); "
                                 "check its parameters")
         summaries.append(_row(summarize_array(out, model)))

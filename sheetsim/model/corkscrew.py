@@ -12,15 +12,12 @@ Body-to-ground rotation: roll about the body x axis, then pitch about the ground
 """
 from __future__ import annotations
 
-import math
-
 from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Pi, Sin, TableAt, flag
 from . import extensions as ext
 from .columns import Model, ModelBuilder
 
 CORNERS = ("fl", "fr", "rl", "rr")
 CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr": "rear right"}
-RAD_TO_DEG = 180.0 / math.pi
 
 P = Param
 
@@ -159,7 +156,7 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
     grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y) for c in CORNERS}
-    aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), m_prev("vz"), sp, cp)
+    aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
     arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     extra = ext.any_external_force()
     fy = m.col("f_y_total", If(P("grip_on") > 0, fy + _sum(grip[c] for c in CORNERS), fy), "N",

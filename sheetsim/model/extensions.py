@@ -32,7 +32,7 @@ def rolling_resistance(m, c: str, fz, vwx):
                  f"Rolling resistance at wheel {c}, ground X (extension rr_coefficient)")
 
 
-def aerodynamics(m, pitch, vx_prev, vz_prev, sp, cp):
+def aerodynamics(m, pitch, vx_prev, sp, cp):
     """Drag and lift from tables against pitch angle, acting at the centre of pressure on
     the body's x axis; returns (Fx, Fz, moment about ground Y) columns."""
     pitch_deg = pitch * P("deg_per_rad")
@@ -61,7 +61,6 @@ def aerodynamics(m, pitch, vx_prev, vz_prev, sp, cp):
     # r_cp = x_cp (cos pitch, 0, sin pitch): M_Y = r_z F_x - r_x F_z
     my = m.col("aero_my", If(P("aero_on") > 0, x_cp * sp * fx - x_cp * cp * fz, 0), "N m",
                "Aerodynamic moment about the c.g., ground Y (+ nose down)")
-    del vz_prev
     return fx, fz, my
 
 
