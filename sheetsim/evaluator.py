@@ -21,12 +21,13 @@ from .params import PARAMS, ParamSet, load_params
 
 
 @lru_cache(maxsize=None)
-def model_for(n_ramp_points: int, n_rear_points: int) -> Model:
-    return build_model(n_ramp_points, n_rear_points)
+def model_for(n_ramp_points: int, n_rear_points: int, n_body_points: int = 8) -> Model:
+    return build_model(n_ramp_points, n_rear_points, n_body_points)
 
 
 def model_of(params: ParamSet) -> Model:
-    return model_for(len(params.tables["ramp_profile"]["distance"]), len(params.tables["rear_points"]["x"]))
+    return model_for(len(params.tables["ramp_profile"]["distance"]), len(params.tables["rear_points"]["x"]),
+                     len(params.tables["body_points"]["x"]))
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,8 @@ PAPER_HASHES = {
     "midsize": "69dfc9f42839287f868b62fb62d39fa58cc87aa500de82f88dfc24dde2e32769",
     "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
 }
-EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|f_[xyz]_total|moment_[xyz]_total)")
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
+                              r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total)")
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -109,7 +110,29 @@ def test_arm_contact_pushes_along_the_ramp_normal_only_when_inside(convertible):
             > sheetsim.summarize(sheetsim.simulate(convertible))["roll_at_contact_deg"])
 
 
+@pytest.mark.parametrize("mu", [0.3, 0.5])
+def test_a_car_sliding_on_its_roof_stops_after_v2_over_2_mu_g_and_rests_on_its_weight(convertible, mu):
+    v0 = 5.0
+    ps = flat_ground(convertible, slide_on=1.0, initial_roll=180.0, initial_height=0.33, speed_kmh=v0 * 3.6,
+                     t_end=3.0, mu_slide=mu)
+    df = sheetsim.simulate(ps)
+    s = sheetsim.summarize(df)
+    p = derived_values(ps)
+    assert s["final_roll_deg"] == pytest.approx(180.0, abs=1e-6)
+    assert s["sliding_distance_m"] == pytest.approx(v0 ** 2 / (2 * mu * ps["g"]), rel=0.01)
+    assert s["rest_x_m"] - df.x_slide_start.iloc[-1] == pytest.approx(s["sliding_distance_m"], rel=1e-9)
+    rest = int(round(s["rest_time_s"] / ps["dt"]))
+    normal = df[[f"bp_n_{k}" for k in range(1, 9)]].sum(axis=1).to_numpy()
+    assert normal[-1] == pytest.approx(p["mass"] * ps["g"], rel=1e-9)          # the roof carries the car
+    assert np.abs(df.vx.to_numpy()[rest:]).max() < ps["rest_speed"]
+    # and on its four roof points in the ratio of their distances from the c.g. (x = 1.0 and -1.4)
+    front = df.bp_n_1.iloc[-1] + df.bp_n_2.iloc[-1]
+    rear = df.bp_n_3.iloc[-1] + df.bp_n_4.iloc[-1]
+    assert front * 1.0 == pytest.approx(rear * 1.4, rel=0.02)
+
+
 @pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0}, {"arm_on": 1.0},
+                                      {"slide_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09}])
 def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
     path = workbook_dir / "extensions.xlsx"

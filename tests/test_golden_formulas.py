@@ -27,21 +27,22 @@ def printed(convertible):
 GOLDEN = {
     "t": "=B10*dt",
     "step": "=B9+1",
-    "x": "=C9+FU9*dt",
+    "x": "=C9+IW9*dt",
     "ez_x": "=-(M10*N10)",
     "pen_fl": "=BF10+r_free_f-Y10",
     "spring_fl": "=preload_f+k_s_f*H10+(k_e_f-k_s_f)*MIN(H10+d_e_f,0)+(k_t_f-k_s_f)*MAX(H10-d_t_f,0)",
-    "damper_fl": "=IF(H10>d_t_f,c_t_f,c_n_f)*FZ9",
+    "damper_fl": "=IF(H10>d_t_f,c_t_f,c_n_f)*JB9",
     "tyre_fz_fl": "=IF(BG10<=0,0,IF(BG10<p_max_f,k_tyre_f*BG10,k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BE10*Z10-AA10)/dt)))",
     "seg_fl": "=MIN(MATCH(MAX(W10,INDEX(ramp_profile_distance,1)),ramp_profile_distance,1),"
               "ROWS(ramp_profile_distance)-1)",
     "surface_fl": "=IF(BC10>0,INDEX(ramp_profile_height,BD10)+(W10-INDEX(ramp_profile_distance,BD10))*BE10,0)",
-    "roll_acc": "=(FG10*O10+FI10*N10)/I_roll_body",
-    "exited": "=MAX(GY9,IF(GW10>ramp_length,1,0))",
+    "roll_acc": "=(II10*O10+IK10*N10)/I_roll_body",
+    "exited": "=MAX(KA9,IF(JY10>ramp_length,1,0))",
     # extensions: the paper's expression is the IF's "off" branch, exactly
     "susp_fl": "=IF(arch_on>0,CE10+CF10+CG10,CE10+CF10)",
-    "f_x_total": "=IF(OR(aero_on>0,rr_coefficient>0,arm_on>0),DH10+EC10+(DK10+DL10+DM10+DN10)+(EN10+EW10),DH10)",
-    "aero_fx": "=IF(aero_on>0,-(EB10*DY10*FU9*ABS(FU9)),0)",
+    "f_x_total": "=IF(OR(aero_on>0,rr_coefficient>0,arm_on>0,slide_on>0),DH10+EC10+(DK10+DL10+DM10+DN10)+(EN10+EW10)"
+                 "+(FF10+FP10+FZ10+GJ10+GT10+HD10+HN10+HX10),DH10)",
+    "aero_fx": "=IF(aero_on>0,-(EB10*DY10*IW9*ABS(IW9)),0)",
 }
 
 
@@ -63,7 +64,7 @@ def test_summary_and_derived_formulas(printed):
     model, lay, names, _ = printed
     items = {i.key: i for i in model.summary}
     assert summary_formula(items["ramp_exit_time_s"], lay) == \
-        '=IFERROR(INDEX(Simulation!$A$3:$A$1503,MATCH(1,Simulation!$GY$3:$GY$1503,0)),"")'
+        '=IFERROR(INDEX(Simulation!$A$3:$A$1503,MATCH(1,Simulation!$KA$3:$KA$1503,0)),"")'
     assert summary_formula(items["max_wheel_speed_m_s"], lay).startswith("=Simulation!$")
     derived = {d.name: to_excel(d.expr, names) for d in model.derived}
     assert derived["preload_f"] == "m_body*g*b_cg/wheelbase/2"

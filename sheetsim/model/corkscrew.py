@@ -12,7 +12,7 @@ Body-to-ground rotation: roll about the body x axis, then pitch about the ground
 """
 from __future__ import annotations
 
-from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Pi, Sin, TableAt, flag
+from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Pi, Sin, Sqrt, TableAt, flag
 from . import extensions as ext
 from .columns import Model, ModelBuilder
 
@@ -22,13 +22,14 @@ CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr"
 P = Param
 
 
-def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
+def build_model(n_ramp_points: int = 4, n_rear_points: int = 6, n_body_points: int = 8) -> Model:
     """The model for a ramp table and a rear-point table of the given lengths (the number
     of table rows is structure: one column per rear point)."""
     m = ModelBuilder()
     m.table("ramp_profile", ("distance", "height"))
     m.table("rear_points", ("x", "y", "z"))
     m.table("aero", ("pitch_deg", "cd", "cl", "x_cp"))
+    m.table("body_points", ("x", "y", "z"))
     d = _derived(m, n_ramp_points)
 
     # -- step 1: previous state -----------------------------------------------------
@@ -43,7 +44,7 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     x = m.state("x", d["x_start"], m_prev("x") + m_prev("vx") * P("dt"), "m", "c.g. X (ground; ramp toe at X = 0)")
     y = m.state("y", 0, m_prev("y") + m_prev("vy") * P("dt"), "m", "c.g. Y (ground, + left)")
     z = m.state("z", d["z_start"], m_prev("z") + m_prev("vz") * P("dt"), "m", "c.g. height above ground")
-    roll = m.state("roll", 0, m_prev("roll") + m_prev("roll_rate") * P("dt"), "rad", "Roll angle (+ left side up)")
+    roll = m.state("roll", P("initial_roll") / P("deg_per_rad"), m_prev("roll") + m_prev("roll_rate") * P("dt"), "rad", "Roll angle (+ left side up)")
     pitch = m.state("pitch", 0, m_prev("pitch") + m_prev("pitch_rate") * P("dt"), "rad", "Pitch angle (+ nose up)")
     s = {}
     for c in CORNERS:
@@ -158,13 +159,17 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
     arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
+    ground = [ext.body_ground(m, k, x, y, z, sr, cr, sp, cp, p_prev, q_prev, d["init_p"], d["init_q"])
+              for k in range(1, n_body_points + 1)]
     extra = ext.any_external_force()
-    fy = m.col("f_y_total", If(P("grip_on") > 0, fy + _sum(grip[c] for c in CORNERS), fy), "N",
-               "Total force on body, Y, with lateral tyre grip (extension)")
-    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values()),
-                               fx), "N", "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz + _sum(a[1] for a in arm.values()), fz_tot), "N",
-                   "Total force on body, Z, with the extensions' external forces")
+    fy = m.col("f_y_total", If(Or(P("grip_on") > 0, P("slide_on") > 0),
+                               fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground), fy), "N",
+               "Total force on body, Y, with lateral tyre grip and ground friction (extensions)")
+    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values())
+                               + _sum(g[3] for g in ground), fx), "N",
+               "Total force on body, X, with the extensions' external forces")
+    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground),
+                                   fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
     ax = m.col("ax", f_axial * ez_x / P("m_body") + across(fx, ez_x), "m/s^2", "c.g. acceleration, X")
@@ -178,17 +183,21 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
     m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
                 "N m", "Moment about the c.g., ground Z")
     # arm forces (Fx, 0, Fz) at (rx, ry, rz): M = (ry Fz, rz Fx - rx Fz, -ry Fx)
-    m_x = m.col("moment_x_total", If(Or(P("grip_on") > 0, P("arm_on") > 0),
+    # ground points (Fx, Fy, N) at (rx, ry, rz): M = (ry N - rz Fy, rz Fx - rx N, rx Fy - ry Fx)
+    m_x = m.col("moment_x_total", If(Or(P("grip_on") > 0, P("arm_on") > 0, P("slide_on") > 0),
                                      m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
-                                     + _sum(a[3] * a[1] for a in arm.values()), m_x),
+                                     + _sum(a[3] * a[1] for a in arm.values())
+                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground), m_x),
                 "N m", "Moment about ground X with lateral tyre grip (extension)")
     m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
-                                     + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values()), m_y),
+                                     + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
+                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
     m_z = m.col("moment_z_total", If(Or(extra, P("grip_on") > 0),
                                      m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
                                      + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS)
-                                     - _sum(a[3] * a[0] for a in arm.values()), m_z),
+                                     - _sum(a[3] * a[0] for a in arm.values())
+                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
@@ -272,6 +281,22 @@ def build_model(n_ramp_points: int = 4, n_rear_points: int = 6) -> Model:
             If(m_prev("exited") > 0, m_prev("peak_roll_rate_ramp"),
                Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
             "deg/s", "Highest roll rate (in the ramp's roll direction) up to the row the front ramp-side wheel leaves the ramp")
+    # the end of the sliding phase: at rest after ground contact (extension slide_on)
+    speed = Sqrt(m_prev("vx") * m_prev("vx") + m_prev("vy") * m_prev("vy") + m_prev("vz") * m_prev("vz"))
+    rates = Abs(m_prev("roll_rate")) + Abs(m_prev("pitch_rate"))
+    body_on_ground = _sum(g[5] for g in ground) > 0
+    sliding = m.state("sliding", flag(body_on_ground),
+                      Max(m_prev("sliding"), flag(Or(m_prev("ground_contact") > 0, body_on_ground))), "-",
+                      "1 from first ground contact, or from the first row the body touches the ground (slide extension)")
+    m.state("at_rest", 0, Max(m_prev("at_rest"), flag(And(m_prev("sliding") > 0, speed < P("rest_speed"),
+                                                          rates < P("rest_speed")))), "-",
+            "1 once the car is at rest on the ground (speed and |roll rate|+|pitch rate| below rest_speed)")
+    x_c = m.state("x_slide_start", x, If(m_prev("sliding") > 0, m_prev("x_slide_start"), x), "m",
+                  "c.g. X where the sliding phase began (held after it)")
+    y_c = m.state("y_slide_start", y, If(m_prev("sliding") > 0, m_prev("y_slide_start"), y), "m",
+                  "c.g. Y where the sliding phase began (held after it)")
+    m.col("slide_distance", If(sliding > 0, Sqrt((x - x_c) * (x - x_c) + (y - y_c) * (y - y_c)), 0), "m",
+          "Distance the c.g. has travelled over the ground in the sliding phase")
     m.state("max_wheel_speed", 0,
             If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
                Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),
@@ -363,6 +388,12 @@ def _summary(m: ModelBuilder):
            flag="ground_contact", value="pitch_deg")
     m.item("max_wheel_speed_m_s", "last", "m/s", "Largest suspension travel speed (wheel relative to body)",
            value="max_wheel_speed")
+    m.item("rest_time_s", "first_time", "s", "Car at rest after the sliding phase", flag="at_rest")
+    m.item("rest_x_m", "at_first", "m", "c.g. X at rest", flag="at_rest", value="x")
+    m.item("rest_y_m", "at_first", "m", "c.g. Y at rest", flag="at_rest", value="y")
+    m.item("final_roll_deg", "at_first", "deg", "Roll angle at rest", flag="at_rest", value="roll_deg")
+    m.item("sliding_distance_m", "at_first", "m", "Distance slid from the start of the sliding phase to rest", flag="at_rest",
+           value="slide_distance")
     for c in CORNERS:
         m.item(f"stop_time_{c}_s", "first_time", "s", f"{CORNER_NAMES[c].capitalize()} suspension reaches its stop",
                flag=f"stop_{c}")

@@ -6,13 +6,13 @@ paper's columns compute exactly what they computed before the extension existed.
 """
 from __future__ import annotations
 
-from ..expr import Abs, And, If, Match, Max, Min, Or, Param, TableAt
+from ..expr import Abs, And, If, Match, Max, Min, Or, Param, Sqrt, TableAt
 
 P = Param
 
 
 def any_external_force():
-    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0)
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0)
 
 
 def arch_force(m, c: str, s, sv_prev):
@@ -107,3 +107,28 @@ def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
                f"Arm/ramp contact force {c}, vertical part (extension arm_on)")
     fx = m.col(f"arm_fx_{c}", -(slope * fz), "N", f"Arm/ramp contact force {c}, horizontal part (along the normal)")
     return fx, fz, rx, ry, rz
+
+
+def body_ground(m, k: int, x, y, z, sr, cr, sp, cp, p_prev, q_prev, init_p, init_q):
+    """Ground/sliding phase: body point k (table body_points) against the ground, with
+    stiffness, damping (in compression) and Coulomb friction, regularised below
+    slide_v_eps so that the car can come to rest.  Returns (rx, ry, rz, Fx, Fy, N)."""
+    bx, by, bz = (TableAt("body_points", f, float(k)) for f in ("x", "y", "z"))
+    z1 = by * sr + bz * cr
+    rx = m.col(f"bp_rx_{k}", bx * cp - z1 * sp, "m", f"Body point {k} from c.g., ground X (slide extension)")
+    ry = m.col(f"bp_ry_{k}", by * cr - bz * sr, "m", f"Body point {k} from c.g., ground Y")
+    rz = m.col(f"bp_rz_{k}", bx * sp + z1 * cp, "m", f"Body point {k} from c.g., ground Z")
+    # velocity = v + omega x r, omega = (p cos(pitch), -q, p sin(pitch))
+    vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, m_prev("vx") - q_prev * rz - p_prev * sp * ry, "m/s",
+                 f"Body point {k} velocity, ground X")
+    vy = m.state(f"bp_vy_{k}", -(init_p * rz), m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz, "m/s",
+                 f"Body point {k} velocity, ground Y")
+    vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, m_prev("vz") + p_prev * cp * ry + q_prev * rx, "m/s",
+                 f"Body point {k} velocity, vertical")
+    pen = m.col(f"bp_pen_{k}", -(z + rz), "m", f"Body point {k} depth below the ground (+ inside)")
+    n = m.col(f"bp_n_{k}", If(And(P("slide_on") > 0, pen > 0), Max(0, P("k_body") * pen - P("c_body") * vz), 0), "N",
+              f"Ground normal force on body point {k} (extension slide_on)")
+    scale = P("mu_slide") * n / Max(Sqrt(vx * vx + vy * vy), P("slide_v_eps"))
+    fx = m.col(f"bp_fx_{k}", -(scale * vx), "N", f"Ground friction on body point {k}, X")
+    fy = m.col(f"bp_fy_{k}", -(scale * vy), "N", f"Ground friction on body point {k}, Y")
+    return rx, ry, rz, fx, fy, n

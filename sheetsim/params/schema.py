@@ -90,7 +90,14 @@ PARAMS: list[ParamSpec] = [
     _p("arm_inset", "m", "Lower-arm contact point inboard of the wheel centre (arm extension)", "finite"),
     _p("arm_dz", "m", "Lower-arm contact point height above the wheel centre, negative below (arm extension)", "finite"),
     _p("k_arm", "N/m", "Stiffness of the arm/ramp contact (arm extension)"),
+    _p("slide_on", "-", "Extension: ground/sliding phase, body points against the ground (1 on, 0 off)", "switch"),
+    _p("k_body", "N/m", "Ground contact stiffness of a body point (slide extension)"),
+    _p("c_body", "N s/m", "Ground contact damping of a body point, in compression (slide extension)", "nonnegative"),
+    _p("mu_slide", "-", "Coulomb friction between body and ground (slide extension)", "nonnegative"),
+    _p("slide_v_eps", "m/s", "Sliding speed below which friction is proportional to speed (slide extension)"),
+    _p("rest_speed", "m/s", "At rest below this speed (and this many rad/s of roll plus pitch rate)"),
     # initial state (ours; 0 in every paper run)
+    _p("initial_roll", "deg", "Roll angle at t = 0 (e.g. 180: on its roof)", "finite"),
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
     _p("initial_pitch_rate", "deg/s", "Pitch rate at t = 0", "finite"),
@@ -101,6 +108,8 @@ TABLES: list[TableSpec] = [
               "Ramp height against distance from the toe (ascending distance; launch lip at the last row)"),
     TableSpec("rear_points", ("x", "y", "z"), ("m", "m", "m"),
               "Body points on the rear of the car, from the c.g. (x forward, y left, z up)"),
+    TableSpec("body_points", ("x", "y", "z"), ("m", "m", "m"),
+              "Body hull points that meet the ground in the sliding phase, from the c.g. (slide extension)"),
     TableSpec("aero", ("pitch_deg", "cd", "cl", "x_cp"), ("deg", "-", "-", "m"),
               "Aero coefficients against pitch angle (ascending), centre of pressure on the body x axis (aero extension)"),
 ]
