@@ -210,11 +210,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
 
     names = L.FormulaNames(lay)
     out = []
-    grid = {}
-    for row in wb[L.PARAM_SHEET].iter_rows():
-        for cell in row:
-            if hasattr(cell, "column"):
-                grid[(cell.row, cell.column)] = cell.value
+    grid = _grid(wb[L.PARAM_SHEET])
     for d in model.derived:
         try:
             c0, r0, _, _ = _target(wb, path, d.name)

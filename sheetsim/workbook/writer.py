@@ -11,6 +11,7 @@ import datetime as _dt
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import xlsxwriter
 from xlsxwriter.utility import xl_rowcol_to_cell
 
@@ -59,15 +60,14 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     names = L.FormulaNames(lay)
     _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
     _simulation_sheet(wb, model, lay, names, fmt)
-    summary_ws = _summary_sheet(wb, model, lay, values, fmt, sentinel)
+    frame = pd.DataFrame(values, columns=model.column_names())    # the cached run, once
+    results = summarize(frame, model)
+    summary_ws = _summary_sheet(wb, model, lay, results, fmt, sentinel)
     summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
     overlays = {}
     if test_data is not None:
-        import pandas as pd
-
         from ..testdata import errors as test_errors
 
-        frame = pd.DataFrame(values, columns=model.column_names())
         overlays, items = testdata_sheet.write_test_data(wb, test_data, model, lay, fmt,
                                                          test_errors(frame, test_data), frame)
         row = 3 + len(model.summary)
@@ -80,10 +80,7 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
             summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base")
             row += 1
-    import pandas as pd
-
-    frame_all = pd.DataFrame(values, columns=model.column_names())
-    charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame_all, summarize(frame_all, model))
+    charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame, results)
     if corridor is not None:
         from .corridor_sheet import write_corridor
 
@@ -201,7 +198,7 @@ def summary_formula(item, lay) -> str:
     return f'=IFERROR(INDEX({target},MATCH(1,{flag},0)),"")'
 
 
-def _summary_sheet(wb, model, lay, values, fmt, sentinel):
+def _summary_sheet(wb, model, lay, results, fmt, sentinel):
     ws = wb.add_worksheet(L.SUMMARY_SHEET)
     ws.set_column(0, 0, 32)
     ws.set_column(1, 1, 16)
@@ -209,9 +206,6 @@ def _summary_sheet(wb, model, lay, values, fmt, sentinel):
     ws.write(0, 0, "Summary: headline results (formulas over the Simulation sheet)", fmt["title"])
     for c, text in enumerate(("Key", "Value", "Unit", "Description")):
         ws.write(2, c, text, fmt["header"])
-    import pandas as pd
-
-    results = summarize(pd.DataFrame(values, columns=model.column_names()), model)
     for item in model.summary:
         r = lay.summary_rows[item.key]
         cached = results[item.key]
