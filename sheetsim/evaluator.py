@@ -103,7 +103,6 @@ def summarize_array(values: np.ndarray, model: Model, columns: list[str] | None 
     """``summarize`` on a raw rows x columns array (no DataFrame: batches use it);
     ``columns`` names the array's columns when it holds only some (summary_columns)."""
     index = {n: k for k, n in enumerate(columns or model.column_names())}
-    t = values[:, index["t"]]
     out: dict = {}
     for item in model.summary:
         if item.kind == "last":
@@ -112,8 +111,6 @@ def summarize_array(values: np.ndarray, model: Model, columns: list[str] | None 
         hits = np.flatnonzero(values[:, index[item.flag]] == 1.0)
         if hits.size == 0:
             out[item.key] = None
-        elif item.kind == "first_time":
-            out[item.key] = float(t[hits[0]])
         else:
             out[item.key] = float(values[hits[0], index[item.value]])
     return finish_summary(out)

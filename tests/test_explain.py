@@ -80,7 +80,7 @@ def test_read_by_is_every_formula_that_references_it(short, model):
                 if any(isinstance(n, Col) and n.name == name
                        for e in (c.expr, c.init) if e is not None for n in walk(e))]
         want += [s.key for s in model.summary
-                 if name in (s.flag, s.value) or (name == "t" and s.kind == "first_time")]
+                 if name in (s.flag, s.value)]             # a first_time item's value is t or an event's time
         assert sorted(explain(name, short)["read_by"]) == sorted(want), name
     users = [c.name for c in model.columns if any(isinstance(n, Param) and n.name == "I_roll_body"
                                                   for n in walk(c.expr))]
@@ -154,12 +154,13 @@ def test_summary_items_are_explained_with_their_row(convertible):
     from sheetsim.evaluator import model_of
     from sheetsim.model.explain import _layout
 
-    assert e["kind"] == "summary" and e["reads"] == ["ground_contact", "roll_deg"]
+    assert e["kind"] == "summary" and e["reads"] == ["ground_contact", "contact_roll_deg"]
     assert e["excel"] == summary_formula(item, _layout(model_of(convertible), convertible))
     summary = sheetsim.summarize(sheetsim.simulate(convertible))
     assert e["at"]["value"] == summary["roll_at_contact_deg"]
     assert e["at"]["t"] == summary["ground_contact_time_s"]
-    assert explain("ground_contact_time_s", convertible)["reads"] == ["ground_contact", "t"]
+    assert explain("ground_contact_time_s", convertible)["reads"] == ["ground_contact", "contact_t"]
+    assert explain("rear_exit_time_s", convertible)["reads"] == ["rear_exited", "t"]
 
 
 def test_the_chain_from_roll_at_contact_reaches_the_roll_inertia():
@@ -192,7 +193,7 @@ def test_cli_explain_json(capsys):
 
 def test_cli_explain_text_and_chain(capsys):
     assert main(["explain", "roll_at_contact_deg", "--to", "I_roll"]) == 0
-    assert capsys.readouterr().out.strip() == ("roll_at_contact_deg -> roll_deg -> roll -> roll_rate -> roll_acc "
+    assert capsys.readouterr().out.strip() == ("roll_at_contact_deg -> contact_roll_deg -> roll_deg -> roll -> roll_rate -> roll_acc "
                                                "-> I_roll_body -> I_roll")
     assert main(["explain", "roll_rate", "--at", "0.05", "--set", "t_end=0.1"]) == 0
     out = capsys.readouterr().out

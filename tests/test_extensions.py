@@ -27,7 +27,8 @@ PAPER_HASHES = {
 EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
                               r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|"
                               r"front_on_strip_seen|model_valid|spring_(seg|rate|at|curve)_|damper_(seg|rate|at|v|curve)_|"
-                              r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact))")
+                              r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact)|"
+                              r"lip_share_|stop_share_|(exit|contact|touch)_(share|t|roll_deg|pitch_deg|roll_rate_deg)$)")
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -175,7 +176,8 @@ def test_a_car_sliding_on_its_roof_stops_after_v2_over_2_mu_g_and_rests_on_its_w
 @pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0}, {"arm_on": 1.0},
                                       {"slide_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09},
-                                      {"tyre_limit": 1.0}, {"damper_tables_on": 1.0, "damper_extrapolate": 1.0}])
+                                      {"tyre_limit": 1.0}, {"damper_tables_on": 1.0, "damper_extrapolate": 1.0},
+                                      {"step_events": 1.0, "damper_tables_on": 1.0}])
 def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
     path = workbook_dir / "extensions.xlsx"
     if not path.exists():

@@ -371,7 +371,8 @@ def test_beyond_p_max_the_stiff_tyre_is_k_tyre_then_k_rim(convertible):
         pen, fz = df[f"pen_{c}"].to_numpy(), df[f"tyre_fz_{c}"].to_numpy()
         k, pmax, rim = ps[f"k_tyre_{a}"], ps[f"p_max_{a}"], ps[f"k_rim_{a}"]
         want = np.where(pen <= 0, 0.0, np.where(pen < pmax, k * pen, k * pmax + rim * (pen - pmax)))
-        assert np.array_equal(fz, want)
+        # (times the part of the step before the lip: step_events auto is fraction with this law)
+        assert np.array_equal(fz, want * df[f"lip_share_{c}"].to_numpy())
     assert (df.pen_fl > ps["p_max_f"]).sum() > 10                         # the rim was reached
     assert ps["k_rim_f"] == 10 * ps["k_tyre_f"]
 
@@ -386,12 +387,10 @@ def test_the_stiff_tyre_limit_converges_as_dt_halves(vehicle):
     stiff = [_roll(vehicle, "stiff", dt) for dt in (0.001, 0.0005, 0.00025)]
     d1, d2 = abs(stiff[1] - stiff[0]), abs(stiff[2] - stiff[1])
     assert d2 < 2.0                                                       # 0.5 -> 0.25 ms: under 2 degrees
-    if vehicle == "convertible":
-        # changes of 0.18 and 0.25 deg: both within the event row's quantisation (the roll rate at
-        # contact times dt, about 0.25 deg at 1 ms), as with no tyre limit at all (docs/model.md §7)
-        assert max(d1, d2) < 0.3
-    else:
-        assert d2 < d1                                                    # less each time
+    assert d2 < d1                                                        # less each time
+    # and as a first-order scheme converges: each halving halves the change (order 0.8 to 1.3;
+    # 1.08, 0.88, 1.01 for the three vehicles), so the extrapolated value means something
+    assert 0.8 < math.log2(d1 / d2) < 1.3
     paper = [_roll(vehicle, "paper", dt) for dt in (0.001, 0.0005, 0.00025)]
     if vehicle != "suv":                                                  # the paper's law: 11-14, then 6-7 degrees
         assert abs(paper[1] - paper[0]) > 10 and abs(paper[2] - paper[1]) > 5

@@ -152,8 +152,8 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     keeping only the summary, no rows stored.
 
     PM (variants x params), R (rows of each variant), T the tables (shared), S (variants x
-    items) receives each item: ``("first_time", flag, None)`` the t of the first row where
-    flag == 1, ``("at_first", flag, value)`` value in that row, ``("last", None, value)``
+    items) receives each item: ``("first_time", flag, value)`` and ``("at_first", flag,
+    value)`` value (for a time, t or an interpolated time) in the first row where flag == 1, ``("last", None, value)``
     value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
     where a value stopped being finite.  ``stop`` names a column whose falling to 0 ends a
     run early: the model guarantees no item changes after it (tests check it)."""
@@ -175,7 +175,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     for k in firsts:
         kind, flag_, value = items[k]
         record += [f"if (not f_{k}) and v_{flag_} == 1.0:", f"    f_{k} = True",
-                   f"    s_{k} = v_{'t' if kind == 'first_time' else value}"]
+                   f"    s_{k} = v_{value}"]
     ending = [f"if v_{stop} == 0.0:", "    break"] if stop else []
     lines.append(f"{ind}i = 0")
     first_check = [check[0], "if not math.isfinite(total):", "    status[j] = 1"]

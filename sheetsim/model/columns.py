@@ -43,8 +43,10 @@ class Derived:
 
 @dataclass(frozen=True)
 class SummaryItem:
-    """A headline result.  kind: 'first_time' (t of the first row where `flag` is 1),
-    'at_first' (`value` in that row), or 'last' (`value` in the last row)."""
+    """A headline result.  kind: 'first_time' (the time of the first row where `flag` is
+    1: `value` in that row, column t unless the item names another, e.g. an event time
+    interpolated within the step), 'at_first' (`value` in that row), or 'last' (`value` in
+    the last row)."""
 
     key: str
     kind: str
@@ -120,6 +122,8 @@ class ModelBuilder:
         self.tables[name] = tuple(fields)
 
     def item(self, key, kind, unit, description, flag=None, value=None):
+        if kind == "first_time" and value is None:
+            value = "t"
         self.summary.append(SummaryItem(key, kind, unit, description, flag, value))
 
     def build(self) -> Model:

@@ -15,6 +15,7 @@ from __future__ import annotations
 from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Pi, Sin, Sqrt, TableAt, TableRows, flag
 from . import body_contact
 from . import extensions as ext
+from . import step_events as events
 from . import suspension_tables as tables
 from .columns import Model, ModelBuilder
 from .summary import summary_items
@@ -38,6 +39,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
             m.table(tables.table(kind, axle), (key, "force"))
     d = _derived(m)
     tables.derive(m)
+    events.derive(m)
 
     # -- step 1: previous state -----------------------------------------------------
     m.step = 1
@@ -118,7 +120,9 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # tyre_limit = stiff (ours): beyond p_max the tyre stiffens to the rim contact's k_rim,
         # a force that depends on the compression only, so it converges as dt falls
         stiff = If(pen <= 0, 0, If(pen < pmax, k * pen, k * pmax + P(f"k_rim_{axle}") * (pen - pmax)))
-        fz = m.col(f"tyre_fz_{c}", If(P("tyre_limit") > 0, stiff, paper),
+        # running off the lip within the step: the force for the part of it still on the ramp
+        share = events.lip_share(m, c, on_ramp, w["wx"], w["vwx"])
+        fz = m.col(f"tyre_fz_{c}", If(P("tyre_limit") > 0, stiff, paper) * share,
                    "N", f"Contact force {c}, vertical part (the surface normal force's Z component)")
         # along the surface normal: horizontal part = -slope x vertical part
         f_axial = m.col(f"tyre_fa_{c}", (-(slope * fz)) * ez_x + fz * ez_z, "N",
@@ -137,11 +141,14 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                      + (P(f"k_t_{axle}") - k_s) * Max(sc - P(f"d_t_{axle}"), 0))
         spring = m.col(f"spring_{c}", tables.spring(m, c, sc, trilinear),
                        "N", f"Spring force {c} (trilinear, Fig. 6, or its table; + pushes wheel and body apart)")
+        share = None
         if axle == "f":
-            c_damp = If(sc > P("d_t_f"), P("c_t_f"), P("c_n_f"))
+            share = events.beyond_share(m, c, sc, sv_prev, P("d_t_f"))
+            c_damp = If(events.on(), P("c_n_f") + (P("c_t_f") - P("c_n_f")) * share,
+                        If(sc > P("d_t_f"), P("c_t_f"), P("c_n_f")))
         else:
             c_damp = P("c_n_r")
-        damper = m.state(f"damper_{c}", 0, tables.damper(m, c, sc, sv_prev, c_damp * sv_prev), "N",
+        damper = m.state(f"damper_{c}", 0, tables.damper(m, c, sc, sv_prev, c_damp * sv_prev, share), "N",
                          f"Damper force {c} (linear, or its table; + resists bump)")
         arch = ext.arch_force(m, c, sc, sv_prev)
         force = m.col(f"susp_{c}", If(P("arch_on") > 0, spring + damper + arch, spring + damper), "N",
@@ -338,6 +345,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     m.state("model_valid_until", Col("t"), If(valid > 0, Col("t"), m_prev("model_valid_until")), "s",
             "Time of the last row so far where the paper's model applies (model_valid = 1)")
     body_contact.columns(m, n_body_points)
+    events.event_columns(m)
 
     summary_items(m)
     # once model_valid is 0 (after first ground contact, slide_on off) every summary item is

@@ -113,14 +113,15 @@ def summary_reads(item) -> list[str]:
     """The Simulation columns a summary item reads (its Summary-sheet formula's ranges)."""
     if item.kind == "last":
         return [item.value]
-    return [item.flag, "t" if item.kind == "first_time" else item.value]
+    return [item.flag, item.value]
 
 
 # -- printers --------------------------------------------------------------------------
 
 class _PythonNames:
-    """Columns as arrays indexed by the row i (0 at t = 0), parameters and table columns by
-    the workbook's defined names."""
+    """Columns as arrays indexed by the row i (0 at t = 0), parameters by the workbook's
+    defined names, table columns as T[defined name] (a table column's name, aero_cl say, may
+    also be a Simulation column's)."""
 
     def param(self, name):
         return name
@@ -129,7 +130,7 @@ class _PythonNames:
         return f"{name}[i-1]" if lag else f"{name}[i]"
 
     def table(self, table, field):
-        return f"{table}_{field}"
+        return f"T[{table + '_' + field!r}]"
 
 
 def python_text(expr) -> str:
@@ -146,7 +147,7 @@ def python_eval(text: str, frame, values: dict, tables: dict, i: int) -> float:
     env = {"math": math, "np": np, "i": i}
     exec(_HELPERS, env)
     env.update(values)
-    env.update(tables)
+    env["T"] = tables
     values_2d = frame.to_numpy()          # one array (a column each would copy the frame's attrs)
     env.update({c: values_2d[:, k] for k, c in enumerate(frame.columns)})
     return float(eval(text, env))
@@ -300,7 +301,7 @@ def _explain_summary(out, item, lay):
     if item.kind == "last":
         py = f"{item.value}[-1]"
     else:
-        target = "t" if item.kind == "first_time" else item.value
+        target = item.value
         py = f"{target}[np.flatnonzero({item.flag} == 1.0)[0]]  # None when {item.flag} never becomes 1"
     refs = index.reads[item.key]
     out.update(unit=item.unit, description=item.description, summary_kind=item.kind,

@@ -1,6 +1,8 @@
 """The model's summary items: the headline results on the Summary sheet and from
 ``sheetsim.summarize`` (docs/model.md §5.9).  Each reads the column it names in the first
-row its flag is 1 (``first_time``, ``at_first``) or in the last row (``last``)."""
+row its flag is 1 (``first_time``, ``at_first``) or in the last row (``last``).  The ramp
+exit, first ground contact and first body contact read columns that, with step_events
+fraction, interpolate to the crossing within the step (model/step_events.py)."""
 from __future__ import annotations
 
 from .columns import ModelBuilder
@@ -11,33 +13,34 @@ CORNER_NAMES = {"fl": "front left", "fr": "front right", "rl": "rear left", "rr"
 
 def summary_items(m: ModelBuilder):
     """The headline results (the Summary sheet), in the order the sheet lists them."""
-    m.item("ramp_exit_time_s", "first_time", "s", "Front ramp-side wheel leaves the ramp", flag="exited")
+    m.item("ramp_exit_time_s", "first_time", "s", "Front ramp-side wheel leaves the ramp", flag="exited",
+           value="exit_t")
     m.item("rear_exit_time_s", "first_time", "s", "Rear ramp-side wheel leaves the ramp", flag="rear_exited")
     m.item("off_ramp_sideways_time_s", "first_time", "s", "Front ramp-side wheel slides off the ramp strip sideways",
            flag="off_ramp_sideways")
-    m.item("roll_at_exit_deg", "at_first", "deg", "Roll angle at ramp exit", flag="exited", value="roll_deg")
+    m.item("roll_at_exit_deg", "at_first", "deg", "Roll angle at ramp exit", flag="exited", value="exit_roll_deg")
     m.item("roll_rate_at_exit_deg_s", "at_first", "deg/s", "Roll rate at ramp exit", flag="exited",
-           value="roll_rate_deg")
+           value="exit_roll_rate_deg")
     m.item("peak_roll_rate_on_ramp_deg_s", "last", "deg/s", "Peak roll rate on the ramp",
            value="peak_roll_rate_ramp")
     m.item("ground_contact_time_s", "first_time", "s", "First rear point touches the ground",
-           flag="ground_contact")
+           flag="ground_contact", value="contact_t")
     m.item("contact_point", "at_first", "-", "Rear point that touches first", flag="ground_contact",
            value="rear_lowest")
     m.item("roll_at_contact_deg", "at_first", "deg", "Roll angle at first ground contact",
-           flag="ground_contact", value="roll_deg")
+           flag="ground_contact", value="contact_roll_deg")
     m.item("pitch_at_contact_deg", "at_first", "deg", "Pitch angle at first ground contact",
-           flag="ground_contact", value="pitch_deg")
+           flag="ground_contact", value="contact_pitch_deg")
     # the hull's first touch, in every configuration (ours): before first ground contact it is
     # a part of the body the paper's model lets pass through the ground (a sill on the ramp)
     m.item("first_body_contact_time_s", "first_time", "s", "First hull point (body_points) at or below the ground, "
-           "while the model applies", flag="body_contact")
+           "while the model applies", flag="body_contact", value="touch_t")
     m.item("first_body_contact_point", "at_first", "-", "Hull point (body_points row) that touches first",
            flag="body_contact", value="body_lowest")
     m.item("roll_at_first_body_contact_deg", "at_first", "deg", "Roll angle at the first body contact",
-           flag="body_contact", value="roll_deg")
+           flag="body_contact", value="touch_roll_deg")
     m.item("pitch_at_first_body_contact_deg", "at_first", "deg", "Pitch angle at the first body contact",
-           flag="body_contact", value="pitch_deg")
+           flag="body_contact", value="touch_pitch_deg")
     m.item("model_valid_until_s", "last", "s", "The paper's model applies up to this time (first ground contact "
            "with slide_on off, else t_end)", value="model_valid_until")
     m.item("max_wheel_speed_m_s", "last", "m/s", "Largest suspension travel speed (wheel relative to body)",

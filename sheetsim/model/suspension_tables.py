@@ -88,11 +88,12 @@ def spring(m, c: str, s, paper):
     return If(P("spring_tables_on") > 0, table_force, paper)
 
 
-def damper(m, c: str, s, sv_prev, paper):
+def damper(m, c: str, s, sv_prev, paper, stop_share=None):
     """The damper force of corner c (on the previous row's travel speed): the table with
     damper_tables_on, else the paper's.  With damper_extrapolate = hold the speed is first
     brought into the table's range, so the end forces are held beyond it.  At the front the
-    stop keeps the paper's extra damping c_t_f - c_n_f beyond d_t_f, on top of the table."""
+    stop keeps the paper's extra damping c_t_f - c_n_f beyond d_t_f, on top of the table
+    (with step_events fraction for the part ``stop_share`` of the step beyond it)."""
     axle = c[0]
     v = m.state(f"damper_v_{c}", 0,
                 If(P("damper_extrapolate") > 0,
@@ -102,7 +103,9 @@ def damper(m, c: str, s, sv_prev, paper):
     if axle == "f":
         # (T - c_n_f v) + c_t_f v rather than T + (c_t_f - c_n_f) v: the same force, and with
         # the template's linear table exactly the paper's c_t_f v on the stop
-        table_force = If(s > P("d_t_f"), (table_force - P("c_n_f") * sv_prev) + P("c_t_f") * sv_prev, table_force)
+        row = If(s > P("d_t_f"), (table_force - P("c_n_f") * sv_prev) + P("c_t_f") * sv_prev, table_force)
+        table_force = If(P("step_fraction") > 0,
+                         table_force + stop_share * ((P("c_t_f") - P("c_n_f")) * sv_prev), row)
     return If(P("damper_tables_on") > 0, table_force, paper)
 
 

@@ -112,13 +112,14 @@ def _check_rule(spec, value, where):
         "side": value not in (1.0, -1.0),
         "switch": value not in (0.0, 1.0),
         "factor": value <= 0,
+        "choice": value not in dict(spec.words).values(),
     }[spec.rule]
     if not math.isfinite(value):
         bad = True
     if bad:
         want = {"positive": "a number greater than 0", "nonnegative": "a number >= 0",
                 "finite": "a finite number", "side": "1 (left) or -1 (right)", "switch": "1 (on) or 0 (off)",
-                "factor": "a factor greater than 0"}[spec.rule]
+                "factor": "a factor greater than 0", "choice": ""}[spec.rule]
         if spec.words:
             want = _want_words(dict(spec.words))
         raise ParamError(f"{spec.name} = {value:g} ({where}): expected {want} ({spec.unit}; {spec.description})")

@@ -13,7 +13,7 @@ class ParamSpec:
     name: str
     unit: str
     description: str
-    rule: str = "positive"     # positive | nonnegative | finite | side | switch | factor
+    rule: str = "positive"     # positive | nonnegative | finite | side | switch | factor | choice (of words)
     # words a file or --set may give instead of the number (parameters are numbers: the
     # workbook's formulas compare them), e.g. (("paper", 0.0), ("stiff", 1.0))
     words: tuple[tuple[str, float], ...] = ()
@@ -76,6 +76,10 @@ PARAMS: list[ParamSpec] = [
        "(1, rim contact with stiffness k_rim)", "switch", (("paper", 0.0), ("stiff", 1.0))),
     _p("k_rim_f", "N/m", "Front tyre stiffness beyond p_max with tyre_limit = stiff (rim contact)"),
     _p("k_rim_r", "N/m", "Rear tyre stiffness beyond p_max with tyre_limit = stiff (rim contact)"),
+    _p("step_events", "-", "Forces that switch within a step (tyre off the lip, front damper past d_t_f) and "
+       "the events the summary reads: row (0, the paper's spreadsheet: at the first row past the threshold) or "
+       "fraction (1, weighted by / interpolated at the crossing within the step) or auto (2: fraction with "
+       "tyre_limit stiff, else row)", "choice", (("row", 0.0), ("fraction", 1.0), ("auto", 2.0))),
     _p("spring_tables_on", "-", "Springs from the force-deflection tables spring_table_f/_r instead of the "
        "trilinear curve (1 on, 0 off)", "switch"),
     _p("damper_tables_on", "-", "Dampers from the force-velocity tables damper_table_f/_r instead of the "

@@ -90,7 +90,7 @@ class DtStudy:
     order: dict[str, float | None] = field(default_factory=dict)
     extrapolated: dict[str, float | None] = field(default_factory=dict)
     status: dict[str, str] = field(default_factory=dict)
-    time_keys: tuple[str, ...] = ()                       # event times (multiples of each run's dt)
+    time_keys: tuple[str, ...] = ()                       # event times read as a row's t (multiples of each dt)
     vehicle: str = ""
     ramp: str = ""
 
@@ -189,7 +189,7 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
     study = DtStudy(dts=[ps["dt"] for ps in runs], t_end=base["t_end"],
                     t_last=[(n_rows(ps) - 1) * ps["dt"] for ps in runs],
                     units={k: items[k].unit for k in keys},
-                    time_keys=tuple(k for k in keys if items[k].kind == "first_time"),
+                    time_keys=_row_times(base, keys, items),
                     vehicle=base.vehicle, ramp=base.ramp)
     for k in keys:
         vals = [None if s[k] is None else float(s[k]) for s in summaries]
@@ -205,3 +205,12 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
 def dt_label(i: int) -> str:
     """The i-th run's timestep as the user sees it: dt, dt/2, dt/4, ..."""
     return "dt" if i == 0 else f"dt/{2 ** i}"
+
+
+def _row_times(base: ParamSet, keys, items) -> tuple[str, ...]:
+    """The event times read as a row's t (multiples of each run's dt); with step_fraction the
+    ramp exit, ground contact and body contact are interpolated instants instead."""
+    from ..evaluator import derived_values
+
+    within = derived_values(base)["step_fraction"] > 0
+    return tuple(k for k in keys if items[k].kind == "first_time" and (items[k].value == "t" or not within))

@@ -81,7 +81,7 @@ def free_parameters(base: ParamSet, names, bounds: dict | None = None, t_offset:
             raise SheetsimError(f"--bounds {n}: not a free parameter (--free {','.join(names)})")
     out = []
     for n in names:
-        if n != T_OFFSET and (PARAM_BY_NAME[n].rule in ("switch", "side") or n in ("dt", "t_end")):
+        if n != T_OFFSET and (PARAM_BY_NAME[n].rule in ("switch", "side", "choice") or n in ("dt", "t_end")):
             raise SheetsimError(f"--free {n}: {'a run setting' if n in ('dt', 't_end') else 'a switch'}, "
                                 "not a value to fit")
         if n == T_OFFSET:

@@ -69,7 +69,7 @@ def parse_entry(name: str, entry, base: ParamSet, where: str) -> Uncertain:
     if name not in PARAM_BY_NAME:
         raise SheetsimError(unknown_message("parameter", name, PARAM_BY_NAME) + f" ({where})")
     rule = PARAM_BY_NAME[name].rule
-    if rule in ("switch", "side"):
+    if rule in ("switch", "side", "choice"):
         raise SheetsimError(f"{name} ({where}): a {rule} is not a continuous parameter and cannot be uncertain")
     if not isinstance(entry, dict):
         raise SheetsimError(f"{name} ({where}): expected {{ dist = \"uniform\", low = ..., high = ... }} or {{ pct = 10 }}")

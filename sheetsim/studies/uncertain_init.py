@@ -58,7 +58,7 @@ def init_text(ps: ParamSet) -> str:
     skipped = []
     for spec in PARAMS:
         note = ps.notes.get(spec.name, "")
-        if not note.startswith("Estimate: ") or spec.rule in ("switch", "side") or spec.name in NOT_MODEL_INPUTS:
+        if not note.startswith("Estimate: ") or spec.rule in ("switch", "side", "choice") or spec.name in NOT_MODEL_INPUTS:
             continue
         note = note[len("Estimate: "):]
         switch = _SWITCH_OF.get(spec.name)

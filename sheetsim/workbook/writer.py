@@ -198,7 +198,7 @@ def summary_formula(item, lay) -> str:
         letter = lay.col_letter(item.value)
         return f"={L.SIM_SHEET}!${letter}${lay.last_row + 1}"
     flag = lay.sim_range(item.flag)
-    target = lay.sim_range("t" if item.kind == "first_time" else item.value)
+    target = lay.sim_range(item.value)
     # "" when the event does not happen within t_end
     return f'=IFERROR(INDEX({target},MATCH(1,{flag},0)),"")'
 
