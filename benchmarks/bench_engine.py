@@ -3,7 +3,9 @@ processes in one run on this machine.
 
 - a cold first ``sheetsim run`` (empty compiled-loop cache) against a warm one (cache
   filled), wall time of the process; target: cold within 3x warm;
-- the compile time of numba's loop (a process that only compiles, empty cache);
+- the compile time of numba's row loop and batch kernel (a process that only compiles,
+  empty cache), specialised on the paper configuration's switches against the generic loop
+  (every extension's code kept), whose figure the first sessions measured;
 - the first batch of 1000 runs on a cold cache (compile included) against the same batch
   warm.
 Run:  .venv/bin/python benchmarks/bench_engine.py [REPEATS]
@@ -22,12 +24,14 @@ BIN = Path(sys.executable).parent
 SHEETSIM = str(BIN / "sheetsim")
 
 COMPILE = """
-import time
-from sheetsim.engine import loops_for
+import sys, time
+from sheetsim.engine import loops_for, loops_of
 from sheetsim.evaluator import model_of
 from sheetsim.params import load_params
-loops = loops_for(model_of(load_params()))
-t0 = time.perf_counter(); loops.rows("numba"); print(time.perf_counter() - t0)
+ps = load_params()
+loops = loops_of(ps) if sys.argv[1] == "specialised" else loops_for(model_of(ps))
+build = (lambda: loops.rows("numba")) if sys.argv[2] == "rows" else (lambda: loops.kernel("numba"))
+t0 = time.perf_counter(); build(); print(time.perf_counter() - t0)
 """
 
 BATCH = """
@@ -53,13 +57,17 @@ def wall(cmd, cache):
 def main():
     repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 3
     run = [SHEETSIM, "run", "--json"]
-    cold, warm, compiles, batch_cold, batch_warm = [], [], [], [], []
+    cold, warm, batch_cold, batch_warm = [], [], [], []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as cache:
             cold.append(wall(run, cache)[0])
+    compile_of = {}
+    for loop in ("rows", "kernel"):
+        for kind in ("generic", "specialised"):
+            with tempfile.TemporaryDirectory() as cache:
+                compile_of[kind, loop] = float(wall([sys.executable, "-c", COMPILE, kind, loop], cache)[1].stdout)
     with tempfile.TemporaryDirectory() as cache:
-        seconds, proc = wall([sys.executable, "-c", COMPILE], cache)
-        compiles.append(float(proc.stdout))
+        wall([sys.executable, "-c", COMPILE, "specialised", "rows"], cache)
         for _ in range(repeats):
             warm.append(wall(run, cache)[0])
     with tempfile.TemporaryDirectory() as cache:
@@ -71,7 +79,9 @@ def main():
     print(f"sheetsim run, cold cache (Python loop):  {med(cold):6.2f} s   (runs: {', '.join(f'{x:.2f}' for x in cold)})")
     print(f"sheetsim run, warm cache (numba loop):   {med(warm):6.2f} s   (runs: {', '.join(f'{x:.2f}' for x in warm)})")
     print(f"  cold / warm:                           {med(cold) / med(warm):6.2f} x  (target <= 3)")
-    print(f"numba compile of the row loop:           {compiles[0]:6.1f} s")
+    for loop in ("rows", "kernel"):
+        g, s = compile_of["generic", loop], compile_of["specialised", loop]
+        print(f"numba compile, {loop:6s} generic / paper's switches: {g:6.1f} s / {s:6.1f} s   ratio {s / g:.2f}")
     print(f"first 1000-run batch, cold cache:        {batch_cold[0]:6.1f} s   (compile included)")
     print(f"1000-run batch, warm cache:              {med(batch_warm):6.2f} s")
     print(f"  cold batch / warm batch:               {batch_cold[0] / med(batch_warm):6.1f} x")

@@ -16,8 +16,7 @@ import time
 import numpy as np
 
 import sheetsim
-from sheetsim.engine import loops_for
-from sheetsim.evaluator import model_of
+from sheetsim.engine import loops_of
 from sheetsim.studies.executors import run_variants
 from sheetsim.studies.global_sensitivity import analyse, model_evaluator
 from sheetsim.studies.uncertain import parse_entry
@@ -33,7 +32,7 @@ def timed(fn):
 
 def main():
     base = sheetsim.load_params("convertible")
-    loops = loops_for(model_of(base))
+    loops = loops_of(base, varied=PARAMS_10 + ("speed_kmh",))
     loops.kernel("numba")
     loops.rows("numba")
     rng = np.random.default_rng(0)

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import SheetsimError
-from .engine import loops_for
+from .engine import loops_for, loops_of
 from .evaluator import derived_values, loop_inputs, model_of, n_rows, summarize_array
 from .params import ParamSet, load_params
 
@@ -74,15 +74,16 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
                                      axis=1), None, sets)
     # the whole batch is announced to the engine once per model: numba is compiled (with a
     # notice) when the batch's Python time would exceed the compile time
-    work: dict = {}                   # model -> (runs, longest run's rows)
-    for ps in sets:
-        runs, rows = work.get(model_of(ps), (0, 0))
-        work[model_of(ps)] = (runs + 1, max(rows, n_rows(ps)))
-    chosen = {model: loops_for(model).rows(engine, runs, rows) for model, (runs, rows) in work.items()}
+    work: dict = {}                   # the loops (a model and its switches) -> (runs, longest run's rows)
+    loops = [loops_of(ps) for ps in sets]
+    for ps, lp in zip(sets, loops):
+        runs, rows = work.get(lp, (0, 0))
+        work[lp] = (runs + 1, max(rows, n_rows(ps)))
+    chosen = {lp: lp.rows(engine, runs, rows) for lp, (runs, rows) in work.items()}
     bar = _progress(len(sets), progress)
     summaries, frames = [], []
     buffers: dict = {}
-    for ps in sets:
+    for ps, lp in zip(sets, loops):
         model = model_of(ps)
         rows = n_rows(ps)
         key = (id(model), rows)
@@ -90,7 +91,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
         if out is None:
             out = buffers[key] = np.empty((rows, len(model.columns)))
         p_vec, t_arrays = loop_inputs(ps, model)
-        loops_for(model).run(chosen[model], p_vec, t_arrays, out)
+        lp.run(chosen[lp], p_vec, t_arrays, out)
         if not np.isfinite(out).all():
             raise SheetsimError(f"variant {len(summaries)}: the run broke down (a non-finite value); "
                                 "check its parameters")

@@ -2,7 +2,7 @@
 
 Both engines run the same generated source and give the same numbers bit for bit (a test
 checks it).  The plain-Python loop is ready at once and takes about a quarter of a second
-for a 1.5 s run; numba's compiled loop takes ~1 ms but costs 25-90 s to compile the first
+for a 1.5 s run; numba's compiled loop takes ~1 ms but costs 35-75 s to compile the first
 time on a machine (its on-disk cache makes later processes load it in a moment).
 
 ``engine="auto"`` (the default everywhere) therefore takes:
@@ -14,6 +14,13 @@ time on a machine (its on-disk cache makes later processes load it in a moment).
 - else the Python loop.
 ``engine="numba"`` or ``"python"`` forces one; so does the environment variable
 ``SHEETSIM_ENGINE`` (numba or python), which wins over ``auto``.
+
+A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
+law or an extension (rule switch, choice or side) and the derived values resting on them
+alone are fixed to their numbers and the branches they rule out are removed
+(``expr.fold``), and the batch kernel computes only the columns its summary rests on.  The
+paper configuration leaves about half the code to compile; each set of switches is its own
+loop (and numba cache entry), every value the same to the bit as the generic loop's.
 """
 from __future__ import annotations
 
@@ -21,20 +28,26 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 from .errors import SheetsimError
-from .expr import ExprError, to_python
+from .expr import Col, ExprError, Match, Param, TableAt, TableRows, to_python, walk
+from .expr.fold import fold
 from .expr.to_python import (_HELPERS, cache_dir, kernel_source, loop_source, numba_available, numba_cached, numba_kernel,
                               numba_rows, python_rows)
 from .model import Model
 from .params import PARAMS
+from .params.schema import PARAM_BY_NAME
+
+SWITCH_RULES = ("switch", "choice", "side")
 
 ENGINES = ("auto", "numba", "python")
-# measured here (benchmarks/bench_engine.py): the first compile of the ~400-column loop,
-# and the Python engine per row; the compile estimate is replaced by the last measured one
-COMPILE_SECONDS = 85.0
+# measured here (benchmarks/bench_engine.py): the first compile of the ~400-column loop
+# specialised on the paper configuration's switches (row loop 44 s, batch kernel 35 s; the
+# generic ones 65 and 73 s), and the Python engine per row; the compile estimate is replaced
+# by the last measured one
+COMPILE_SECONDS = 45.0
 PYTHON_SECONDS_PER_ROW = 1.2e-4
 _LAST_COMPILE = "compile_seconds"
 
@@ -45,6 +58,8 @@ class Loops:
     quantities every call needs (parameter order, table order, derived-value code)."""
 
     model: Model
+    switches: tuple                 # ((name, value), ...) the loop is specialised on; () generic
+    columns: list                   # the model's columns with those values folded in
     source: str
     param_names: tuple[str, ...]
     tables: tuple[tuple[str, str], ...]
@@ -63,7 +78,8 @@ class Loops:
         if not k:
             m = self.model
             items = [(it.kind, it.flag, it.value) for it in m.summary]
-            k["source"] = kernel_source(m.columns, m.order, list(self.param_names), list(self.tables), items,
+            columns, order = _summary_closure(self.columns, m)
+            k["source"] = kernel_source(columns, order, list(self.param_names), list(self.tables), items,
                                         stop=m.summary_final_when_zero)
             namespace = {"math": math}
             exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
@@ -143,16 +159,77 @@ def resolve(engine: str) -> str:
 
 
 @lru_cache(maxsize=None)
-def loops_for(model: Model) -> Loops:
+def loops_for(model: Model, switches: tuple = ()) -> Loops:
+    """The loops of ``model`` specialised on ``switches`` (``switches_of``; () generic)."""
     tables = tuple((t, f) for t, fields in model.tables.items() for f in fields)
     param_names = tuple(p.name for p in PARAMS) + tuple(d.name for d in model.derived)
-    source = loop_source(model.columns, model.order, list(param_names), list(tables))
-    return Loops(model, source, param_names, tables, _derived_code(model), python_rows(source))
+    columns = model.columns
+    if switches:
+        values = dict(switches)
+        columns = [replace(c, expr=fold(c.expr, values), init=None if c.init is None else fold(c.init, values))
+                   for c in model.columns]
+    source = loop_source(columns, model.order, list(param_names), list(tables))
+    return Loops(model, switches, columns, source, param_names, tables, _derived_code(model), python_rows(source))
 
 
-def prepare(model: Model, runs: int, rows: int, engine: str = "auto"):
-    """Announce ``runs`` runs ahead (a study, a tuning): compiles now if that pays."""
-    return loops_for(model).rows(engine, runs, rows)
+def loops_of(params, model: Model | None = None, varied=()) -> Loops:
+    """The loops a run of ``params`` uses (a batch varying ``varied`` over it: those names
+    stay parameters)."""
+    from .evaluator import model_of
+
+    model = model or model_of(params)
+    return loops_for(model, switches_of(params, model, varied))
+
+
+def switches_of(params, model: Model, varied=()) -> tuple:
+    """The values a loop for ``params`` may be specialised on: each input whose rule is a
+    switch, a choice or the ramp side, and each derived value that rests on such inputs
+    alone (no table: editing a table needs no new loop), less the names ``varied`` (and
+    what rests on them)."""
+    from .evaluator import derived_values
+
+    varied = set(varied)
+    fixed = [n for n in _switch_inputs() if n not in varied]
+    chosen = set(fixed)
+    for d in model.derived:
+        leaves = [n for n in walk(d.expr)]
+        if (not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in leaves)
+                and any(isinstance(n, Param) for n in leaves)
+                and all(n.name in chosen for n in leaves if isinstance(n, Param))):
+            chosen.add(d.name)
+            fixed.append(d.name)
+    values = derived_values(params, model)
+    return tuple((n, float(values[n])) for n in fixed)
+
+
+@lru_cache(maxsize=None)
+def _switch_inputs() -> tuple[str, ...]:
+    return tuple(p.name for p in PARAMS if PARAM_BY_NAME[p.name].rule in SWITCH_RULES)
+
+
+def _summary_closure(columns, model: Model):
+    """The columns the summary (and the early stop) rest on, this row or the previous, in
+    the model's evaluation order: the batch kernel stores no rows, so no other is needed."""
+    by_name = {c.name: c for c in columns}
+    need = {n for item in model.summary for n in (item.flag, item.value) if n}
+    if model.summary_final_when_zero:
+        need.add(model.summary_final_when_zero)
+    stack = list(need)
+    while stack:
+        c = by_name[stack.pop()]
+        for e in (c.expr, c.init):
+            for n in walk(e) if e is not None else ():
+                if isinstance(n, Col) and n.name not in need:
+                    need.add(n.name)
+                    stack.append(n.name)
+    keep = [i for i, c in enumerate(columns) if c.name in need]
+    position = {i: k for k, i in enumerate(keep)}
+    return [columns[i] for i in keep], [position[i] for i in model.order if i in position]
+
+
+def prepare(params, runs: int, rows: int, engine: str = "auto"):
+    """Announce ``runs`` runs of ``params`` ahead (a study, a tuning): compiles now if that pays."""
+    return loops_of(params).rows(engine, runs, rows)
 
 
 def compile_estimate() -> float:

@@ -12,7 +12,7 @@ from functools import lru_cache
 import numpy as np
 import pandas as pd
 
-from .engine import derived_env, loops_for
+from .engine import derived_env, loops_for, loops_of
 from .errors import SimulationError
 from .model import Model, build_model
 from .params import ParamSet, load_params
@@ -61,7 +61,7 @@ def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", veh
 
 
 def run_array(params: ParamSet, model: Model, engine: str = "auto") -> np.ndarray:
-    loops = loops_for(model)
+    loops = loops_of(params, model)
     rows = n_rows(params)
     rows_fn = loops.rows(engine, runs=1, rows=rows)
     p_vec, t_arrays = loop_inputs(params, model)

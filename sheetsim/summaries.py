@@ -3,8 +3,9 @@ per-variant DataFrame, a run ends once its summary is settled.
 
 Each variant is a dict of scalar overrides on one base parameter set.  A variant is
 checked exactly as a single run's parameters are (ParamSet.validate); one that fails is
-refused, with the reason, or raises, as the caller chooses.  The kernel computes the same
-columns in the same order as the row loop, so every value equals the single run's.
+refused, with the reason, or raises, as the caller chooses.  The kernel computes the
+columns the summary rests on in the row loop's order, specialised on the base's switches as
+the row loop is (engine.switches_of), so every value equals the single run's.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from .engine import derived_env, loops_for
+from .engine import derived_env, loops_of
 from .errors import ParamError, SheetsimError
 from .evaluator import model_of, n_rows
 from .params import ParamSet
@@ -22,17 +23,19 @@ from .params.schema import PARAM_BY_NAME, TABLE_BY_NAME
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
-                     first_index: int = 0) -> pd.DataFrame:
+                     first_index: int = 0, varied=()) -> pd.DataFrame:
     """One row per variant: every summary item of the model (NaN where an event did not
     happen), then ``refused`` (0/1) and ``refused_reason`` ("" when it ran).
 
     on_invalid: "raise" (the first bad variant is an error naming it) or "refuse".
-    first_index numbers the variants in messages (a chunk of a larger study)."""
+    first_index numbers the variants in messages (a chunk of a larger study); varied names
+    parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
     if on_invalid not in ("raise", "refuse"):
         raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
     base.validate()                      # once: each variant then checks only what it changes
     model = model_of(base)
-    loops = loops_for(model)
+    # the kernel is specialised on the base's switches, less any a variant sets
+    loops = loops_of(base, model, varied=set(varied) | {k for row in overrides if isinstance(row, dict) for k in row})
     keys = [item.key for item in model.summary]
     reasons = [""] * len(overrides)
     rows_p, rows_n, ran = [], [], []

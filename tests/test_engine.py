@@ -84,11 +84,11 @@ def test_engine_names_are_checked(convertible, monkeypatch):
 BATCH_THEN_CHECK = """
 import sys
 import sheetsim
-from sheetsim.engine import loops_for
+from sheetsim.engine import loops_of
 from sheetsim.evaluator import model_of
 base = sheetsim.load_params().with_values(t_end=0.05)
 result = sheetsim.simulate_batch([{"speed_kmh": 70 + i * 0.01} for i in range(int(sys.argv[2]))], base)
-kernel = loops_for(model_of(base))._kernel
+kernel = loops_of(base, varied=["speed_kmh"])._kernel
 print(len(result.summaries), "numba" if kernel["numba"] is not None else "python")
 """
 
@@ -113,3 +113,53 @@ def test_a_batch_that_pays_compiles_once_with_a_notice_and_later_runs_load_it(tm
                            env=env)
     assert again.returncode == 0 and again.stderr == ""
     assert again.stdout.split() == ["300", "numba"]           # cached: the compiled kernel, no notice
+
+
+# -- loops specialised on the switches ------------------------------------------------
+
+SWITCH_SETS = [{}, {"tyre_limit": "stiff"}, {"slide_on": 1, "t_end": 2.0}, {"aero_on": 1, "arm_on": 1, "grip_on": 1},
+               {"spring_tables_on": 1, "damper_tables_on": 1, "damper_extrapolate": "hold", "step_events": "fraction"},
+               {"arch_on": 1, "rr_coefficient": 0.012, "ramp_side": "right"}]
+
+
+@pytest.mark.parametrize("vehicle", ["convertible", "suv"])
+@pytest.mark.parametrize("sets", SWITCH_SETS)
+def test_a_loop_specialised_on_the_switches_computes_every_column_to_the_bit(vehicle, sets):
+    ps = sheetsim.load_params(vehicle, sets=sets)
+    model = model_of(ps)
+    generic, special = engine.loops_for(model), engine.loops_of(ps)
+    assert generic.switches == () and dict(special.switches)["tyre_limit"] == ps["tyre_limit"]
+    assert len(special.source) < len(generic.source)                   # branches ruled out are gone
+    p_vec, t_arrays = sheetsim.evaluator.loop_inputs(ps, model)
+    rows = sheetsim.evaluator.n_rows(ps)
+    want, got = (np.empty((rows, len(model.columns))) for _ in range(2))
+    generic.python(p_vec, t_arrays, want)
+    special.python(p_vec, t_arrays, got)
+    assert np.array_equal(want, got)
+    # the batch kernel: only the columns its summary rests on, the same summary
+    kernel_g, kernel_s = generic.kernel("python"), special.kernel("python")
+    assert len(special._kernel["source"]) < len(generic._kernel["source"])
+    S = [np.empty((1, len(model.summary))) for _ in range(2)]
+    for kernel, out in zip((kernel_g, kernel_s), S):
+        kernel(p_vec[None, :].copy(), np.array([rows]), t_arrays, out, np.zeros(1, dtype=np.int64))
+    assert np.array_equal(S[0], S[1], equal_nan=True)
+
+
+def test_the_paper_configuration_leaves_less_code_and_varied_switches_stay_parameters():
+    ps = sheetsim.load_params()
+    generic, special = engine.loops_for(model_of(ps)), engine.loops_of(ps)
+    generic.kernel("python"), special.kernel("python")
+    # (0.88 and 0.72 of the generic source; the kernel also leaves out the extensions' columns)
+    assert len(special.source) < 0.9 * len(generic.source)
+    assert len(special._kernel["source"]) < 0.75 * len(generic._kernel["source"])
+    fixed = dict(special.switches)
+    assert {"aero_on", "slide_on", "tyre_limit", "step_events", "step_fraction", "ramp_side"} <= set(fixed)
+    assert "speed_kmh" not in fixed and "ramp_length" not in fixed        # no continuous input, no table
+    kept = dict(engine.loops_of(ps, varied=["tyre_limit"]).switches)
+    assert "tyre_limit" not in kept and "step_fraction" not in kept and kept["aero_on"] == 0.0
+    # a batch that varies a switch runs its variants on a loop that keeps it
+    table = sheetsim.simulate_batch([{"tyre_limit": 0}, {"tyre_limit": 1}], ps.with_values(t_end=1.2),
+                                    engine="python", progress=False).summaries
+    singles = [sheetsim.summarize(sheetsim.simulate(ps.with_values(t_end=1.2, tyre_limit=v)))["roll_at_contact_deg"]
+               for v in (0, 1)]
+    assert table["roll_at_contact_deg"].tolist() == singles

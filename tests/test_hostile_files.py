@@ -1,7 +1,6 @@
 """Malformed and hostile workbooks: each a one-line error, exit 2, nothing written."""
 from __future__ import annotations
 
-import io
 import zipfile
 
 import pytest

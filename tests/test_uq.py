@@ -121,11 +121,11 @@ def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, 
     parts = tmp_path / "res.csv.parts"
     real, calls = executors._chunk_task, []
 
-    def stopping(base, chunk_rows, first, engine):
+    def stopping(base, chunk_rows, first, *rest):
         calls.append(first)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        return real(base, chunk_rows, first, engine)
+        return real(base, chunk_rows, first, *rest)
 
     monkeypatch.setattr(executors, "_chunk_task", stopping)
     with pytest.raises(SheetsimError, match=r"interrupted; 2 of 5 chunks kept in .*rerun with --resume"):

@@ -167,8 +167,9 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
     for k in firsts:
         lines += [f"{ind}s_{k} = math.nan", f"{ind}f_{k} = False"]
-    # every column summed: one finiteness test a row catches any inf or nan (as the row
-    # loop's caller checks the whole array)
+    # every column computed summed: one finiteness test a row catches any inf or nan (as the
+    # row loop's caller checks the whole array; the kernel computes the columns its summary
+    # rests on)
     check = ["total = " + " + ".join(f"v_{c.name}" for c in columns),
              "if not math.isfinite(total):", "    status[j] = i + 1", "    break"]
     record = []

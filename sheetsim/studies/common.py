@@ -20,6 +20,6 @@ def check_name(name: str):
 def announce(base: ParamSet, runs: int):
     """Tell the engine how many runs a study will make (it compiles numba if that pays)."""
     from ..engine import prepare
-    from ..evaluator import model_of, n_rows
+    from ..evaluator import n_rows
 
-    prepare(model_of(base), runs, n_rows(base))
+    prepare(base, runs, n_rows(base))

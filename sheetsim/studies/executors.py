@@ -38,19 +38,21 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     store = _Parts(parts, _fingerprint(base, rows, chunk), resume) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
     todo = [i for i in range(len(chunks)) if i not in done]
-    engine = _engine_for(base, len(rows), engine)
+    varied = tuple(sorted({k for row in rows for k in row}))      # the kernel keeps these as parameters
+    engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
     own = None
     try:
         if todo and executor is None and (workers or 1) > 1:
-            own = executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm, initargs=(base, engine))
+            own = executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm,
+                                                  initargs=(base, engine, varied))
         if todo and executor is not None and hasattr(executor, "scheduler_info"):
-            executor.run(_warm, base, engine)       # a Dask client: every worker loads the kernel first
+            executor.run(_warm, base, engine, varied)       # a Dask client: every worker loads the kernel first
         if executor is None:
             for i in todo:
-                done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine), bar)
+                done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied), bar)
         else:
-            futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine) for i in todo}
+            futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied) for i in todo}
             for i in todo:                       # in order: results come back in sample order
                 done[i] = _finish(store, i, futures[i].result(), bar)
     except KeyboardInterrupt:
@@ -81,27 +83,26 @@ def dask_client(address: str | None):
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
 
 
-def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str) -> pd.DataFrame:
+def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> pd.DataFrame:
     from ..summaries import kernel_summaries
 
-    return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first)
+    return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
-def _warm(base: ParamSet, engine: str):
+def _warm(base: ParamSet, engine: str, varied=()):
     """A worker process loads (or compiles) the kernel once, before its first chunk."""
-    from ..engine import loops_for
-    from ..evaluator import model_of
+    from ..engine import loops_of
 
-    loops_for(model_of(base)).kernel(engine)
+    loops_of(base, varied=varied).kernel(engine)
 
 
-def _engine_for(base: ParamSet, runs: int, engine: str) -> str:
+def _engine_for(base: ParamSet, runs: int, engine: str, varied=()) -> str:
     """Decide once, here, whether the whole study pays for numba; compiling it here first
     puts it in the cache, so local workers load it instead of each compiling it."""
-    from ..engine import loops_for, resolve
-    from ..evaluator import model_of, n_rows
+    from ..engine import loops_of, resolve
+    from ..evaluator import n_rows
 
-    loops = loops_for(model_of(base))
+    loops = loops_of(base, varied=varied)
     chosen = resolve(engine)
     kernel = loops.kernel(chosen, runs=runs, rows=n_rows(base))
     return "python" if kernel is loops._kernel["python"] else "numba"
