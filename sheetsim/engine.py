@@ -186,20 +186,27 @@ def switches_of(params, model: Model, varied=()) -> tuple:
     switch, a choice or the ramp side, and each derived value that rests on such inputs
     alone (no table: editing a table needs no new loop), less the names ``varied`` (and
     what rests on them)."""
-    from .evaluator import derived_values
+    inputs, derived, code = _switch_plan(model, frozenset(varied))
+    values = {n: params.values[n] for n in inputs}
+    exec(code, derived_env(), {"P": values, "T": {}})
+    return tuple((n, float(values[n])) for n in inputs + derived)
 
-    varied = set(varied)
-    fixed = [n for n in _switch_inputs() if n not in varied]
-    chosen = set(fixed)
+
+@lru_cache(maxsize=None)
+def _switch_plan(model: Model, varied: frozenset):
+    """(inputs, derived names, code computing those derived values from the inputs)."""
+    inputs = tuple(n for n in _switch_inputs() if n not in varied)
+    chosen, derived = set(inputs), []
     for d in model.derived:
-        leaves = [n for n in walk(d.expr)]
-        if (not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in leaves)
-                and any(isinstance(n, Param) for n in leaves)
-                and all(n.name in chosen for n in leaves if isinstance(n, Param))):
+        nodes = list(walk(d.expr))
+        params = [n.name for n in nodes if isinstance(n, Param)]
+        if (params and all(n in chosen for n in params)
+                and not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in nodes)):
             chosen.add(d.name)
-            fixed.append(d.name)
-    values = derived_values(params, model)
-    return tuple((n, float(values[n])) for n in fixed)
+            derived.append(d)
+    names = _DerivedNames()
+    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in derived]
+    return inputs, tuple(d.name for d in derived), compile("\n".join(lines) or "pass", "<sheetsim switches>", "exec")
 
 
 @lru_cache(maxsize=None)
@@ -268,8 +275,10 @@ def _derived_code(model: Model):
     return compile("\n".join(lines) or "pass", "<sheetsim derived>", "exec")
 
 
+@lru_cache(maxsize=None)
 def derived_env() -> dict:
-    # derived parameters may look a value up in a table (a spring table's segment at 0)
+    # derived parameters may look a value up in a table (a spring table's segment at 0); one
+    # namespace for every call (the code only writes into its P): building it cost ~80 us
     env = {"math": math}
     exec(_HELPERS, env)
     return env
