@@ -18,9 +18,10 @@ time on a machine (its on-disk cache makes later processes load it in a moment).
 A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
 law or an extension (rule switch, choice or side) and the derived values resting on them
 alone are fixed to their numbers and the branches they rule out are removed
-(``expr.fold``), and the batch kernel computes only the columns its summary rests on.  The
-paper configuration leaves about half the code to compile; each set of switches is its own
-loop (and numba cache entry), every value the same to the bit as the generic loop's.
+(``expr.fold``), and the batch kernel computes only the columns its summary rests on.  In
+the paper configuration that halves the kernel's compile time and takes a third off the row
+loop's (benchmarks/bench_engine.py); each set of switches is its own loop (and numba cache
+entry), every value the same to the bit as the generic loop's.
 """
 from __future__ import annotations
 
@@ -169,7 +170,8 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
         columns = [replace(c, expr=fold(c.expr, values), init=None if c.init is None else fold(c.init, values))
                    for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
-    return Loops(model, switches, columns, source, param_names, tables, _derived_code(model), python_rows(source))
+    return Loops(model, switches, columns, source, param_names, tables, _derived_code(model.derived),
+                 python_rows(source))
 
 
 def loops_of(params, model: Model | None = None, varied=()) -> Loops:
@@ -204,9 +206,7 @@ def _switch_plan(model: Model, varied: frozenset):
                 and not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in nodes)):
             chosen.add(d.name)
             derived.append(d)
-    names = _DerivedNames()
-    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in derived]
-    return inputs, tuple(d.name for d in derived), compile("\n".join(lines) or "pass", "<sheetsim switches>", "exec")
+    return inputs, tuple(d.name for d in derived), _derived_code(derived, "switches")
 
 
 @lru_cache(maxsize=None)
@@ -217,8 +217,10 @@ def _switch_inputs() -> tuple[str, ...]:
 def _summary_closure(columns, model: Model):
     """The columns the summary (and the early stop) rest on, this row or the previous, in
     the model's evaluation order: the batch kernel stores no rows, so no other is needed."""
+    from .evaluator import summary_columns
+
     by_name = {c.name: c for c in columns}
-    need = {n for item in model.summary for n in (item.flag, item.value) if n}
+    need = set(summary_columns(model))
     if model.summary_final_when_zero:
         need.add(model.summary_final_when_zero)
     stack = list(need)
@@ -269,10 +271,11 @@ class _DerivedNames:
         return f"T[{(table + '.' + field)!r}]"
 
 
-def _derived_code(model: Model):
+def _derived_code(derived, what: str = "derived"):
+    """Code that computes ``derived`` (Derived items, in order) into the dict P."""
     names = _DerivedNames()
-    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in model.derived]
-    return compile("\n".join(lines) or "pass", "<sheetsim derived>", "exec")
+    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in derived]
+    return compile("\n".join(lines) or "pass", f"<sheetsim {what}>", "exec")
 
 
 @lru_cache(maxsize=None)

@@ -153,8 +153,8 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
 
     PM (variants x params), R (rows of each variant), T the tables (shared), S (variants x
     items) receives each item: ``("first_time", flag, value)`` and ``("at_first", flag,
-    value)`` value (for a time, t or an interpolated time) in the first row where flag == 1, ``("last", None, value)``
-    value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
+    value)`` value (for a time, t or an interpolated time) in the first row where flag == 1,
+    ``("last", None, value)`` value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
     where a value stopped being finite.  ``stop`` names a column whose falling to 0 ends a
     run early: the model guarantees no item changes after it (tests check it)."""
     names = _LoopNames(tables)

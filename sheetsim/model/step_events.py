@@ -51,8 +51,8 @@ def lip_share(m, c: str, on_ramp, wx, vwx):
 def beyond_share(m, c: str, s, rate, limit):
     """Column: the part of the coming step's travel (s to s + rate*dt) beyond ``limit``; with
     step_events row the paper's switch, 1 if s > limit else 0."""
-    step = Abs(rate * P("dt"))
-    hi = Max(s, s + rate * P("dt"))
+    travel = rate * P("dt")
+    step, hi = Abs(travel), Max(s, s + travel)
     share = If(step > 0, Min(1.0, Max(0.0, (hi - limit) / step)), flag(s > limit))
     # the first row has no previous speed: the suspension is at rest there
     return m.state(f"stop_share_{c}", flag(s > limit), If(on(), share, flag(s > limit)), "-",
