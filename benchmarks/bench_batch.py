@@ -16,7 +16,7 @@ import tracemalloc
 import numpy as np
 
 import sheetsim
-from sheetsim.batch import simulate_batch
+from sheetsim.engine import simulate_batch
 from sheetsim.params import load_params
 
 

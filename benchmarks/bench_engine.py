@@ -26,7 +26,7 @@ SHEETSIM = str(BIN / "sheetsim")
 COMPILE = """
 import sys, time
 from sheetsim.engine import loops_for, loops_of
-from sheetsim.evaluator import model_of
+from sheetsim.model import model_of
 from sheetsim.params import load_params
 ps = load_params()
 loops = loops_of(ps) if sys.argv[1] == "specialised" else loops_for(model_of(ps))

@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 import sheetsim
-from sheetsim.evaluator import model_of, run_array
+from sheetsim.engine import run_array
+from sheetsim.model import model_of
 from sheetsim.params import load_params
 from sheetsim.recalc import recalculate
 from sheetsim.workbook import write_workbook

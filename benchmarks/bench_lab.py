@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 import sheetsim
-from sheetsim.lab import cfc_filter, load_test, read_isomme
+from sheetsim.compare import load_test
+from sheetsim.lab import cfc_filter, read_isomme
 from sheetsim.lab.synthetic import lab_channels
 from sheetsim.lab.write import ChannelData, write_isomme
 from sheetsim.params import load_params

@@ -22,7 +22,7 @@ from IPython.display import display
 
 import sheetsim
 from sheetsim.params import load_params
-from sheetsim import plots
+from sheetsim.report import plots
 
 pd.set_option("display.width", 160)
 pd.set_option("display.max_columns", 30)

@@ -28,7 +28,8 @@ Its truth is known, so we can tune the paper's three unknowns to it and see them
     code(SETUP),
     code("""
 from pathlib import Path
-from sheetsim.lab import read_test, load_test, cfc_filter, describe
+from sheetsim.compare import load_test
+from sheetsim.lab import read_test, cfc_filter, describe
 
 EXAMPLE = Path(sheetsim.__file__).resolve().parent.parent / "examples" / "corkscrew_test"
 lab = read_test(EXAMPLE)
@@ -94,7 +95,7 @@ The template values are the truth the test was made from.
 """),
     code("""
 from sheetsim.studies import tune
-from sheetsim.testdata import errors
+from sheetsim.compare import errors
 
 FREE = ["c_t_f", "k_t_f", "k_t_r"]
 ramp = test[test.t <= 0.6].reset_index(drop=True)

@@ -33,8 +33,8 @@ from pathlib import Path
 from sheetsim.params.files import load_toml_params
 from sheetsim.studies import tune
 from sheetsim.studies.tune import sample_fitted
-from sheetsim.studies.tune_output import report, tuned_toml
-from sheetsim.testdata import errors
+from sheetsim.studies.tune.output import report, tuned_toml
+from sheetsim.compare import errors
 
 FREE = ["c_t_f", "k_t_f", "k_t_r"]
 CHANNELS = ["roll_rate_deg", "pitch_rate_deg", "s_fl", "s_rr"]

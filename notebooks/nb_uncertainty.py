@@ -27,7 +27,7 @@ from sheetsim.studies.uncertain import parse_entry
 from sheetsim.studies.uncertain_init import init_text
 from sheetsim.studies.uq import run_uq, speed_for_roll_spread
 from sheetsim.studies.global_sensitivity import analyse, model_evaluator
-from sheetsim.plots_uq import plot_uq, plot_indices
+from sheetsim.report.plots_uq import plot_uq, plot_indices
 import tomllib
 
 base = load_params("convertible")

@@ -12,7 +12,7 @@ import sheetsim
 from sheetsim.cli import main
 from sheetsim.params import load_params
 from sheetsim.recalc import recalculate
-from sheetsim.verify import RTOL, agrees, compare_frames, compare_summary
+from sheetsim.workbook.verify import RTOL, agrees, compare_frames, compare_summary
 from sheetsim.workbook import write_workbook
 
 SENTINEL = -7777.25

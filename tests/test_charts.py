@@ -148,7 +148,7 @@ def _spans(ax):
 def test_figure_lines_stop_at_first_contact_and_the_rest_is_shaded(book):
     import matplotlib.pyplot as plt
 
-    from sheetsim.plots import plot_run
+    from sheetsim.report.plots import plot_run
 
     _, frame = book
     contact = sheetsim.summarize(frame)["ground_contact_time_s"]
@@ -171,7 +171,7 @@ def test_figure_lines_stop_at_first_contact_and_the_rest_is_shaded(book):
 def test_figure_with_the_sliding_phase_on_is_not_shaded(convertible):
     import matplotlib.pyplot as plt
 
-    from sheetsim.plots import plot_fit, plot_run
+    from sheetsim.report.plots import plot_fit, plot_run
 
     frame = sheetsim.simulate(convertible.with_values(slide_on=1.0))
     for fig in (plot_run(frame), plot_fit(frame, frame[["t", "roll_deg"]])):
@@ -186,7 +186,7 @@ def test_figure_with_the_sliding_phase_on_is_not_shaded(convertible):
 def test_fit_and_corridor_figures_mark_the_region_beyond_the_model(book, convertible):
     import matplotlib.pyplot as plt
 
-    from sheetsim.plots import plot_corridor, plot_fit
+    from sheetsim.report.plots import plot_corridor, plot_fit
     from sheetsim.studies import corridor, parse_vary
 
     _, frame = book

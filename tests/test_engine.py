@@ -14,7 +14,7 @@ import pytest
 import sheetsim
 from sheetsim import engine
 from sheetsim.errors import SheetsimError
-from sheetsim.evaluator import model_of
+from sheetsim.model import model_of
 
 from helpers import console_script
 
@@ -62,7 +62,7 @@ def test_python_time_spent_in_a_process_makes_compiling_pay(convertible, tmp_pat
     monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
     monkeypatch.delenv("SHEETSIM_ENGINE", raising=False)
     loops = _fresh_loops(convertible)
-    p_vec, t_arrays = sheetsim.evaluator.loop_inputs(convertible, loops.model)
+    p_vec, t_arrays = sheetsim.engine.loop_inputs(convertible, loops.model)
     out = np.empty((51, len(loops.model.columns)))
     loops.run(loops.python, p_vec, t_arrays, out)
     assert loops.python_rows_run == 51 and loops.python_seconds > 0
@@ -85,7 +85,7 @@ BATCH_THEN_CHECK = """
 import sys
 import sheetsim
 from sheetsim.engine import loops_of
-from sheetsim.evaluator import model_of
+from sheetsim.model import model_of
 base = sheetsim.load_params().with_values(t_end=0.05)
 result = sheetsim.simulate_batch([{"speed_kmh": 70 + i * 0.01} for i in range(int(sys.argv[2]))], base)
 kernel = loops_of(base, varied=["speed_kmh"])._kernel
@@ -130,8 +130,8 @@ def test_a_loop_specialised_on_the_switches_computes_every_column_to_the_bit(veh
     generic, special = engine.loops_for(model), engine.loops_of(ps)
     assert generic.switches == () and dict(special.switches)["tyre_limit"] == ps["tyre_limit"]
     assert len(special.source) < len(generic.source)                   # branches ruled out are gone
-    p_vec, t_arrays = sheetsim.evaluator.loop_inputs(ps, model)
-    rows = sheetsim.evaluator.n_rows(ps)
+    p_vec, t_arrays = sheetsim.engine.loop_inputs(ps, model)
+    rows = sheetsim.engine.n_rows(ps)
     want, got = (np.empty((rows, len(model.columns))) for _ in range(2))
     generic.python(p_vec, t_arrays, want)
     special.python(p_vec, t_arrays, got)

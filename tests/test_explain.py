@@ -13,9 +13,9 @@ from helpers import console_script
 
 import sheetsim
 from sheetsim.cli import main
-from sheetsim.evaluator import derived_values
+from sheetsim.engine import derived_values
 from sheetsim.expr import Col, Match, Param, TableAt, TableRows, walk
-from sheetsim.model.explain import chain, explain, inputs_of, path, python_eval
+from sheetsim.explain import chain, explain, inputs_of, path, python_eval
 from sheetsim.workbook.writer import summary_formula
 
 SHORT = {"t_end": 0.12}          # 121 rows: row 100 of the workbook is t = 0.097 s
@@ -151,8 +151,8 @@ def test_summary_items_are_explained_with_their_row(convertible):
     e = explain("roll_at_contact_deg", convertible)
     model = sheetsim.simulate(convertible).attrs["model"]
     item = next(s for s in model.summary if s.key == "roll_at_contact_deg")
-    from sheetsim.evaluator import model_of
-    from sheetsim.model.explain import _layout
+    from sheetsim.model import model_of
+    from sheetsim.explain.describe import _layout
 
     assert e["kind"] == "summary" and e["reads"] == ["ground_contact", "contact_roll_deg"]
     assert e["excel"] == summary_formula(item, _layout(model_of(convertible), convertible))

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import sheetsim
-from sheetsim.evaluator import derived_values
+from sheetsim.engine import derived_values
 from sheetsim.params import load_params
 from sheetsim.recalc import recalculate
-from sheetsim.verify import RTOL, compare_frames, compare_summary
+from sheetsim.workbook.verify import RTOL, compare_frames, compare_summary
 from sheetsim.workbook import write_workbook
 
 from helpers import flat_ground, symmetric

@@ -15,13 +15,13 @@ import sheetsim
 from sheetsim.cli import main
 from sheetsim.cli.run import format_summary
 from sheetsim.errors import ParamError
-from sheetsim.evaluator import derived_values
+from sheetsim.engine import derived_values
 from sheetsim.model.suspension_tables import linear_damper_table, trilinear_table
 from sheetsim.params import load_params
 from sheetsim.params.files import load_toml_params
 from sheetsim.recalc import recalculate
-from sheetsim.summaries import as_summary, kernel_summaries
-from sheetsim.verify import RTOL, compare_frames, compare_summary
+from sheetsim.engine import as_summary, kernel_summaries
+from sheetsim.workbook.verify import RTOL, compare_frames, compare_summary
 from sheetsim.workbook import write_workbook
 
 VEHICLES = ("convertible", "midsize", "suv")

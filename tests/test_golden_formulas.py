@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from sheetsim.evaluator import model_of, n_rows
+from sheetsim.engine import n_rows
+from sheetsim.model import model_of
 from sheetsim.expr import to_excel
 from sheetsim.workbook import layout as L
 from sheetsim.workbook.writer import _templates, summary_formula

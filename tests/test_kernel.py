@@ -9,9 +9,9 @@ import pandas as pd
 import pytest
 
 import sheetsim
-from sheetsim.batch import _row
+from sheetsim.engine.batch import _row
 from sheetsim.errors import SheetsimError
-from sheetsim.summaries import as_summary, kernel_summaries
+from sheetsim.engine import as_summary, kernel_summaries
 
 
 def _single(ps, rows):

@@ -13,10 +13,11 @@ import pytest
 import sheetsim
 from labtests import EXAMPLE
 from sheetsim.cli import main
-from sheetsim.lab import cfc_filter, load_test
+from sheetsim.compare import load_test
+from sheetsim.lab import cfc_filter
 from sheetsim.lab.synthetic import SENSORS, lab_channels, write_model_as_test
 from sheetsim.params import load_params
-from sheetsim.testdata import errors
+from sheetsim.compare import errors
 
 T0, SEED = 0.0417, 5
 T_END = 0.9                                   # ramp and flight, before first ground contact
@@ -178,7 +179,7 @@ def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, caps
 
 
 def test_plot_draws_the_filtered_model_with_cfc_model(lab_run):
-    from sheetsim.plots import plot_run
+    from sheetsim.report.plots import plot_run
 
     ps, frame, folder = lab_run
     test = load_test(folder, ps, t0=T0, cfc=60, cfc_model=60)

@@ -10,7 +10,8 @@ import pytest
 from labtests import DT, N, T_FIRST, channel_file, small_test
 from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
-from sheetsim.lab import ChannelCode, Mapping, load_mapping, load_test
+from sheetsim.compare import load_test
+from sheetsim.lab import ChannelCode, Mapping, load_mapping
 from sheetsim.lab.units import factor
 from sheetsim.lab.write import ChannelData, write_isomme
 from sheetsim.params import load_params

@@ -15,7 +15,8 @@ from helpers import console_script
 from labtests import DT, EXAMPLE, N, T_FIRST, channel_file, line_of, replace_in, small_test
 from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
-from sheetsim.lab import load_test, read_isomme
+from sheetsim.compare import load_test
+from sheetsim.lab import read_isomme
 from sheetsim.lab.write import ChannelData, write_isomme
 from sheetsim.params import load_params
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import sheetsim
-from sheetsim.evaluator import model_of
+from sheetsim.model import model_of
 from sheetsim.expr import Col, ExprError, Param
 from sheetsim.model import STEPS
 from sheetsim.model.columns import ModelBuilder

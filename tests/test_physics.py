@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import sheetsim
-from sheetsim.evaluator import derived_values
+from sheetsim.engine import derived_values
 
 from helpers import flat_ground, symmetric
 

@@ -12,7 +12,7 @@ from openpyxl import load_workbook
 import sheetsim
 from sheetsim.cli import main
 from sheetsim.recalc import recalculate, save_as
-from sheetsim.verify import RTOL, compare_frames, compare_summary
+from sheetsim.workbook.verify import RTOL, compare_frames, compare_summary
 from sheetsim.workbook import write_workbook
 from sheetsim.workbook.reader import find_edits, read_workbook
 

@@ -10,7 +10,7 @@ import pytest
 
 import sheetsim
 from sheetsim.cli import main
-from sheetsim.evaluator import derived_values
+from sheetsim.engine import derived_values
 from sheetsim.params import load_params
 from sheetsim.studies.dt_study import dt_study
 

@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 import sheetsim
-from sheetsim.batch import simulate_batch
+from sheetsim.engine import simulate_batch
 from sheetsim.cli import main
 from sheetsim.params import load_params
 from sheetsim.studies import corridor, parse_vary, sensitivity, speed_for_roll, sweep

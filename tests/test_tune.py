@@ -229,7 +229,7 @@ def test_weights_scale_a_channel_and_zero_leaves_it_out(base):
 
 
 def test_the_global_stage_is_one_batch(base, monkeypatch):
-    import sheetsim.studies.tune_problem as problem
+    import sheetsim.studies.tune.problem as problem
 
     calls = []
     real = problem.simulate_batch
@@ -260,7 +260,7 @@ def test_samples_of_the_fitted_normal_follow_its_intervals(base):
 def test_the_fit_figure_shows_each_channel_on_the_model_time_base_and_the_correlations(base):
     import matplotlib.pyplot as plt
 
-    from sheetsim.plots import plot_tune
+    from sheetsim.report.plots import plot_tune
 
     test = synthetic(base.with_values(**FAR[1]), noise=NOISE, seed=9, shift=0.01)
     r = tune(base.with_values(**FAR[1]), test, FREE + ["t_offset"], starts=0, t_offset=0.01)

@@ -154,7 +154,8 @@ def test_data_from(path, params, *, quiet: bool = False, **options):
     came with --test-data (or given here). What was done is said on stderr (lab tests)."""
     import sys
 
-    from ..lab import describe, load_test
+    from ..compare import load_test
+    from ..lab import describe
 
     if isinstance(path, TestDataArg):
         options = {**{k: v for k, v in path.options.items() if v is not None}, **options}

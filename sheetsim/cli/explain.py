@@ -1,5 +1,5 @@
 """explain: any Simulation column, parameter, derived parameter, summary item or table,
-with its formulas, what it reads and what reads it (sheetsim.model.explain)."""
+with its formulas, what it reads and what reads it (sheetsim.explain)."""
 from __future__ import annotations
 
 import json
@@ -24,7 +24,7 @@ def register(sub):
 
 
 def cmd_explain(args) -> int:
-    from ..model import explain as E
+    from .. import explain as E
 
     ps = params_from(args)
     if args.list:

@@ -57,7 +57,7 @@ def channel_rows(test, mapping, model, g) -> list[dict]:
 
 
 def cmd_info(args) -> int:
-    from ..evaluator import model_of
+    from ..model import model_of
     from ..lab import load_mapping, read_test
     from ..params import load_params
 

@@ -86,7 +86,7 @@ def cmd_report(args) -> int:
             files.append(("channel mapping", args.test_data.options["channels"]))
     uq = None
     if args.uq is not None:
-        from ..evaluator import model_of
+        from ..model import model_of
 
         uq = read_uq(args.uq, [s.key for s in model_of(ps).summary])
         files += [(role, p) for role, p in zip(("uncertainty results", "uncertainty bands", "uncertainty meta"),
@@ -99,7 +99,7 @@ def cmd_report(args) -> int:
 
 
 def cmd_animate(args) -> int:
-    from ..evaluator import simulate
+    from ..engine import simulate
     from ..outputs import check_output
     from ..report.animate import SUFFIXES, Animation, _ffmpeg
 

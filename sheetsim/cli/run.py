@@ -63,7 +63,7 @@ def cmd_params(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from ..evaluator import simulate, summarize
+    from ..engine import simulate, summarize
 
     if args.dt_study:
         for flag, given in (("--csv", args.csv), ("--test-data", args.test_data)):
@@ -81,7 +81,7 @@ def cmd_run(args) -> int:
     frame = simulate(ps)
     summary = summarize(frame)
     if test is not None:
-        from ..testdata import errors
+        from ..compare import errors
 
         for ch, e in errors(frame, test).items():
             summary[f"test_rms_{ch}"], summary[f"test_peak_{ch}"] = e["rms"], e["peak"]

@@ -71,7 +71,7 @@ DEFAULT_SENSITIVITY = ("I_pitch", "I_roll", "h_cg", "mass", "k_t_f", "k_t_r", "c
 
 
 def cmd_sweep(args):
-    from ..batch import grid
+    from ..engine import grid
     from ..studies import sweep
 
     ranges = [x for x in args.sets if ":" in x.split("=", 1)[-1]]
@@ -92,7 +92,7 @@ def cmd_sweep(args):
         print(table[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     write_csv(args.csv, table, args.force)
     if args.plot:
-        from ..plots import plot_sweep, save
+        from ..report.plots import plot_sweep, save
 
         save(plot_sweep(table, name), args.plot, args.force)
     return 0
@@ -126,7 +126,7 @@ def cmd_corridor(args):
     print(f"{len(summaries)} runs ({label}): roll at contact {roll.min():.1f} .. {roll.max():.1f} deg")
     write_csv(args.csv, envelope, args.force)
     if args.plot:
-        from ..plots import plot_corridor, save
+        from ..report.plots import plot_corridor, save
 
         save(plot_corridor(envelope, label=label), args.plot, args.force)
     if args.workbook:
@@ -151,7 +151,7 @@ def cmd_sensitivity(args):
     print(table[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     write_csv(args.csv, table, args.force)
     if args.plot:
-        from ..plots import plot_tornado, save
+        from ..report.plots import plot_tornado, save
 
         save(plot_tornado(table), args.plot, args.force)
     return 0
@@ -169,7 +169,7 @@ def _global_sensitivity(args, ps):
                             "writes a starting one)")
     entries = load_uncertain(args.uncertain, ps)
     outputs = tuple(args.outputs or DEFAULT_OUTPUTS)
-    from ..evaluator import model_of
+    from ..model import model_of
 
     keys = [item.key for item in model_of(ps).summary]
     for key in outputs:
@@ -193,16 +193,16 @@ def _global_sensitivity(args, ps):
         rows = [{"output": k, "parameter": n, **v} for k, t in indices.items() for n, v in t.items()]
         write_csv(args.csv, pd.DataFrame(rows), args.force)
     if args.plot:
-        from ..plots import save
-        from ..plots_uq import plot_indices
+        from ..report.plots import save
+        from ..report.plots_uq import plot_indices
 
         save(plot_indices(indices, args.method), args.plot, args.force)
     return 0
 
 
 def cmd_plot(args):
-    from ..evaluator import simulate
-    from ..plots import plot_run, save
+    from ..engine import simulate
+    from ..report.plots import plot_run, save
 
     ps = params_from(args)
     test = test_data_from(args.test_data, ps) if args.test_data else None

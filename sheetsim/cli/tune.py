@@ -69,7 +69,7 @@ def parse_weights(specs) -> dict[str, float]:
 
 def parse_bounds(specs, ps, t_offset: float) -> dict[str, tuple[float, float]]:
     from ..studies import parse_vary
-    from ..studies.tune_problem import T_OFFSET
+    from ..studies.tune.problem import T_OFFSET
 
     bounds = {}
     for spec in specs:
@@ -91,10 +91,10 @@ def parse_bounds(specs, ps, t_offset: float) -> dict[str, tuple[float, float]]:
 
 
 def cmd_tune(args):
-    from ..evaluator import simulate
+    from ..engine import simulate
     from ..studies import tune
-    from ..studies.tune_fit import check_starts
-    from ..studies.tune_output import dumps, report, tuned_toml
+    from ..studies.tune.fit import check_starts
+    from ..studies.tune.output import dumps, report, tuned_toml
 
     check_starts(args.starts, args.local)              # option errors before any work
     window = parse_window(args.window)
@@ -122,7 +122,7 @@ def cmd_tune(args):
         text = tuned_toml(r, ps)
         atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     if args.plot:
-        from ..plots import plot_tune, save
+        from ..report.plots import plot_tune, save
 
         frame = simulate(r.params.with_values(t_end=max(r.params["t_end"], r.window[1])))
         save(plot_tune(r, frame, test), args.plot, args.force)

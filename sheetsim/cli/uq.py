@@ -89,8 +89,8 @@ def cmd_uq(args):
     else:
         _print(result, ps, args, extra)
     if args.plot:
-        from ..plots import save
-        from ..plots_uq import plot_uq
+        from ..report.plots import save
+        from ..report.plots_uq import plot_uq
 
         save(plot_uq(result), args.plot, args.force)
     if args.workbook:

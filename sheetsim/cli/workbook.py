@@ -30,7 +30,7 @@ def register(sub):
 
 
 def cmd_workbook(args) -> int:
-    from ..evaluator import model_of
+    from ..model import model_of
     from ..workbook import write_workbook
 
     ps = params_from(args)
@@ -43,9 +43,9 @@ def cmd_workbook(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from ..evaluator import simulate, summarize
+    from ..engine import simulate, summarize
     from ..recalc import RecalcError, recalculate
-    from ..verify import agrees, compare_frames, compare_summary
+    from ..workbook.verify import agrees, compare_frames, compare_summary
     from ..workbook.reader import read_params
 
     ps = read_params(args.workbook)

@@ -13,10 +13,16 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .errors import SheetsimError
-from .engine import loops_for, loops_of
-from .evaluator import derived_values, loop_inputs, model_of, n_rows, summarize_array
-from .params import ParamSet, load_params
+from ..errors import SheetsimError
+from ..expr.to_numpy import compile_vector_loop, vector_loop_source
+from ..model import model_of
+from ..params import ParamSet, load_params
+from ..params.paramset import unknown_message
+from .derived import derived_values
+from .kernel import kernel_summaries
+from .loops import loops_for, loops_of
+from .run import loop_inputs, n_rows
+from .summary import as_summary, summarize_array, summary_columns
 
 SUMMARY_SCALARS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
                    "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "contact_point", "roll_at_contact_deg",
@@ -121,8 +127,6 @@ def _override_rows(spec) -> list[dict] | None:
 
 
 def _kernel_batch(rows: list[dict], base: ParamSet, engine: str) -> BatchResult:
-    from .summaries import as_summary, kernel_summaries
-
     if not rows:
         raise SheetsimError("the batch is empty")
     table = kernel_summaries(base, rows, engine=engine)
@@ -162,8 +166,6 @@ def _series_columns(model, wanted) -> list[str]:
     names = model.column_names()
     unknown = [n for n in wanted if n not in names]
     if unknown:
-        from .params.paramset import unknown_message
-
         raise SheetsimError(unknown_message("Simulation column", unknown[0], names) + " (series=)")
     return ["t"] + [n for n in dict.fromkeys(wanted) if n != "t"]
 
@@ -179,9 +181,6 @@ _VECTOR_LOOPS: dict = {}
 def _numpy_summaries(sets: list[ParamSet], chunk: int = 2000) -> list[dict]:
     """All variants advanced together, one numpy operation per column per timestep
     (vectorised over the batch); only the columns the summary reads are kept."""
-    from .evaluator import summary_columns
-    from .expr.to_numpy import compile_vector_loop, vector_loop_source
-
     rows_out: list[dict | None] = [None] * len(sets)
     groups: dict = {}
     for i, ps in enumerate(sets):

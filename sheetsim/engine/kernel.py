@@ -5,7 +5,7 @@ Each variant is a dict of scalar overrides on one base parameter set.  A variant
 checked exactly as a single run's parameters are (ParamSet.validate); one that fails is
 refused, with the reason, or raises, as the caller chooses.  The kernel computes the
 columns the summary rests on in the row loop's order, specialised on the base's switches as
-the row loop is (engine.switches_of), so every value equals the single run's.
+the row loop is (engine.loops.switches_of), so every value equals the single run's.
 """
 from __future__ import annotations
 
@@ -14,12 +14,14 @@ import math
 import numpy as np
 import pandas as pd
 
-from .engine import derived_env, loops_of
-from .errors import ParamError, SheetsimError
-from .evaluator import model_of, n_rows
-from .params import ParamSet
-from .params.paramset import parse_value
-from .params.schema import PARAM_BY_NAME, TABLE_BY_NAME
+from ..errors import ParamError, SheetsimError
+from ..model import model_of
+from ..params import ParamSet
+from ..params.paramset import parse_value, unknown_message
+from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
+from .derived import derived_env
+from .loops import loops_of
+from .run import n_rows
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
@@ -87,8 +89,6 @@ def _variant(base: ParamSet, row: dict, origin: str) -> ParamSet:
         if name in TABLE_BY_NAME:
             raise ParamError(f"{name} is a table; a batch variant sets scalars only ({origin})")
         if name not in PARAM_BY_NAME:
-            from .params.paramset import unknown_message
-
             raise ParamError(unknown_message("parameter", name, PARAM_BY_NAME) + f" ({origin})")
         values[name] = parse_value(name, value, origin)
         origins[name] = origin
@@ -99,15 +99,3 @@ def _variant(base: ParamSet, row: dict, origin: str) -> ParamSet:
 
 def _tables(ps: ParamSet, model) -> dict:
     return {f"{t}.{f}": np.asarray(ps.tables[t][f], dtype=float) for t, fields in model.tables.items() for f in fields}
-
-
-def as_summary(row: dict, model) -> dict:
-    """A kernel row as ``summarize`` gives it: None where an event did not happen, the
-    contact point an int, the stops reached in time order."""
-    from .evaluator import finish_summary
-
-    out = {}
-    for item in model.summary:
-        v = row[item.key]
-        out[item.key] = None if (item.kind != "last" and v != v) else float(v)
-    return finish_summary(out)

@@ -26,31 +26,24 @@ entry), every value the same to the bit as the generic loop's.
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
-from .errors import SheetsimError
-from .expr import Col, ExprError, Match, Param, TableAt, TableRows, to_python, walk
-from .expr.fold import fold
-from .expr.to_python import (_HELPERS, cache_dir, kernel_source, loop_source, numba_available, numba_cached, numba_kernel,
+from ..errors import SheetsimError
+from ..expr import Col, Match, Param, TableAt, TableRows, walk
+from ..expr.fold import fold
+from ..expr.to_python import (cache_dir, kernel_source, loop_source, numba_available, numba_cached, numba_kernel,
                               numba_rows, python_rows)
-from .model import Model
-from .params import PARAMS
-from .params.schema import PARAM_BY_NAME
+from ..model import Model, model_of
+from ..params import PARAMS
+from ..params.schema import PARAM_BY_NAME
+from .choice import PYTHON_SECONDS_PER_ROW, compile_estimate, resolve, save_compile_time
+from .derived import derived_code, derived_env, model_derived_code
+from .summary import summary_columns
 
 SWITCH_RULES = ("switch", "choice", "side")
-
-ENGINES = ("auto", "numba", "python")
-# measured here (benchmarks/bench_engine.py): the first compile of the ~400-column loop
-# specialised on the paper configuration's switches (row loop 44 s, batch kernel 35 s; the
-# generic ones 65 and 73 s), and the Python engine per row; the compile estimate is replaced
-# by the last measured one
-COMPILE_SECONDS = 45.0
-PYTHON_SECONDS_PER_ROW = 1.2e-4
-_LAST_COMPILE = "compile_seconds"
 
 
 @dataclass(eq=False)
@@ -144,19 +137,8 @@ class Loops:
         seconds = time.perf_counter() - start
         if sum(fn.stats.cache_misses.values()):     # compiled, not loaded from numba's cache
             self.compiled_here.append(seconds)
-            _save_compile_time(seconds)
+            save_compile_time(seconds)
         return fn
-
-
-def resolve(engine: str) -> str:
-    if engine not in ENGINES:
-        raise SheetsimError(f"engine {engine!r}: expected one of {', '.join(ENGINES)}")
-    forced = os.environ.get("SHEETSIM_ENGINE", "").strip().lower()
-    if engine == "auto" and forced:
-        if forced not in ("numba", "python"):
-            raise SheetsimError(f"SHEETSIM_ENGINE={forced!r}: expected numba or python")
-        return forced
-    return engine
 
 
 @lru_cache(maxsize=None)
@@ -170,15 +152,13 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
         columns = [replace(c, expr=fold(c.expr, values), init=None if c.init is None else fold(c.init, values))
                    for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
-    return Loops(model, switches, columns, source, param_names, tables, _derived_code(model.derived),
+    return Loops(model, switches, columns, source, param_names, tables, model_derived_code(model),
                  python_rows(source))
 
 
 def loops_of(params, model: Model | None = None, varied=()) -> Loops:
     """The loops a run of ``params`` uses (a batch varying ``varied`` over it: those names
     stay parameters)."""
-    from .evaluator import model_of
-
     model = model or model_of(params)
     return loops_for(model, switches_of(params, model, varied))
 
@@ -206,7 +186,7 @@ def _switch_plan(model: Model, varied: frozenset):
                 and not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in nodes)):
             chosen.add(d.name)
             derived.append(d)
-    return inputs, tuple(d.name for d in derived), _derived_code(derived, "switches")
+    return inputs, tuple(d.name for d in derived), derived_code(derived, "switches")
 
 
 @lru_cache(maxsize=None)
@@ -217,8 +197,6 @@ def _switch_inputs() -> tuple[str, ...]:
 def _summary_closure(columns, model: Model):
     """The columns the summary (and the early stop) rest on, this row or the previous, in
     the model's evaluation order: the batch kernel stores no rows, so no other is needed."""
-    from .evaluator import summary_columns
-
     by_name = {c.name: c for c in columns}
     need = set(summary_columns(model))
     if model.summary_final_when_zero:
@@ -241,47 +219,3 @@ def prepare(params, runs: int, rows: int, engine: str = "auto"):
     return loops_of(params).rows(engine, runs, rows)
 
 
-def compile_estimate() -> float:
-    """The last compile's duration on this machine, or the default when none is known."""
-    try:
-        seconds = float((cache_dir() / _LAST_COMPILE).read_text())
-    except (OSError, ValueError):
-        return COMPILE_SECONDS
-    return seconds if math.isfinite(seconds) and seconds >= 1.0 else COMPILE_SECONDS
-
-
-def _save_compile_time(seconds: float):
-    path = cache_dir() / _LAST_COMPILE
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    try:
-        tmp.write_text(f"{seconds:.1f}\n")
-        os.replace(tmp, path)
-    except OSError:
-        pass
-
-
-class _DerivedNames:
-    def param(self, name):
-        return f"P[{name!r}]"
-
-    def column(self, name, lag):
-        raise ExprError(f"a derived parameter cannot read a column ({name})")
-
-    def table(self, table, field):
-        return f"T[{(table + '.' + field)!r}]"
-
-
-def _derived_code(derived, what: str = "derived"):
-    """Code that computes ``derived`` (Derived items, in order) into the dict P."""
-    names = _DerivedNames()
-    lines = [f"P[{d.name!r}] = {to_python(d.expr, names)}" for d in derived]
-    return compile("\n".join(lines) or "pass", f"<sheetsim {what}>", "exec")
-
-
-@lru_cache(maxsize=None)
-def derived_env() -> dict:
-    # derived parameters may look a value up in a table (a spring table's segment at 0); one
-    # namespace for every call (the code only writes into its P): building it cost ~80 us
-    env = {"math": math}
-    exec(_HELPERS, env)
-    return env

@@ -16,9 +16,18 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+from xlsxwriter.utility import xl_rowcol_to_cell
+
+from ..engine import derived_values, n_rows, simulate, summarize
 from ..errors import SheetsimError
 from ..expr import to_excel, to_python
-from .columns import STEPS
+from ..expr.to_python import _HELPERS
+from ..model import STEPS, model_of
+from ..params import load_params
+from ..workbook import layout as L
+from ..workbook.layout import PARAM_SHEET, SUMMARY_SHEET, FormulaNames, Layout
+from ..workbook.writer import summary_formula
 from .reads import Index, _index, _names, _typed, all_names, chain, inputs_of, path, references, summary_reads
 
 __all__ = ["Index", "KINDS", "all_names", "chain", "explain", "inputs_of", "path", "python_eval", "python_text",
@@ -52,10 +61,6 @@ def python_text(expr) -> str:
 def python_eval(text: str, frame, values: dict, tables: dict, i: int) -> float:
     """Evaluate ``python_text`` at row ``i`` (columns from ``frame``, parameters from
     ``values``, tables as ``{table_field: array}``): the check that the text is the model."""
-    import numpy as np
-
-    from ..expr.to_python import _HELPERS
-
     env = {"math": math, "np": np, "i": i}
     exec(_HELPERS, env)
     env.update(values)
@@ -66,9 +71,6 @@ def python_eval(text: str, frame, values: dict, tables: dict, i: int) -> float:
 
 
 def _layout(model, params):
-    from ..evaluator import n_rows
-    from ..workbook.layout import Layout
-
     return Layout.plan(model, params, n_rows(params))
 
 
@@ -80,10 +82,6 @@ def explain(name: str, params=None, at: float | None = None, row: int | None = N
     ``params``: a ParamSet (default the default vehicle on the default ramp); ``row``: the
     Excel row of the Simulation sheet whose formula is shown (default 100, or the row of
     ``at``); ``at``: a time (s): the value then and the values it was computed from."""
-    from ..evaluator import derived_values, model_of
-    from ..params import load_params
-    from ..workbook import layout as L
-
     params = load_params() if params is None else params
     model = model_of(params)
     index = _index(model)
@@ -126,8 +124,6 @@ def _row_of(at: float, params) -> int:
     t_end, dt = params["t_end"], params["dt"]
     if not (isinstance(at, (int, float)) and math.isfinite(at)) or at < -1e-12 or at > t_end + 1e-9:
         raise SheetsimError(f"--at {at:g}: expected a time from 0 to t_end = {t_end:g} s")
-    from ..evaluator import n_rows
-
     return min(int(round(at / dt)), n_rows(params) - 1)
 
 
@@ -155,8 +151,6 @@ def _detail(refs, index, lay, excel_row=None):
 
 
 def _explain_column(out, c, lay, row, first_row, params):
-    from ..workbook.layout import FormulaNames
-
     names = FormulaNames(lay)
     index = _index(lay.model)
     expr = c.init if (row == first_row and c.init is not None) else c.expr
@@ -176,10 +170,6 @@ def _explain_column(out, c, lay, row, first_row, params):
 
 
 def _explain_scalar(out, name, kind, index, lay, params, values):
-    from xlsxwriter.utility import xl_rowcol_to_cell
-
-    from ..workbook.layout import PARAM_SHEET, FormulaNames
-
     cell = f"{PARAM_SHEET}!{xl_rowcol_to_cell(lay.param_rows[name], 1, True, True)}"
     out.update(value=values[name], cell=cell)
     if kind == "parameter":
@@ -197,9 +187,6 @@ def _explain_scalar(out, name, kind, index, lay, params, values):
 
 
 def _explain_summary(out, item, lay):
-    from ..workbook.layout import SUMMARY_SHEET
-    from ..workbook.writer import summary_formula
-
     index = _index(lay.model)
     if item.kind == "last":
         py = f"{item.value}[-1]"
@@ -225,10 +212,6 @@ def _explain_table(out, name, index, params):
 def _at(out, kind, name, i, params, model, values) -> dict:
     if kind in ("parameter", "derived", "table"):
         return {"t": i * params["dt"], "value": out["value"]}
-    import numpy as np
-
-    from ..evaluator import simulate
-
     frame = _plain(simulate(params))
     inputs = []
     for r in out["reads_detail"]:
@@ -247,10 +230,6 @@ def _at(out, kind, name, i, params, model, values) -> dict:
 
 
 def _summary_at(item, params, model) -> dict:
-    import numpy as np
-
-    from ..evaluator import simulate, summarize
-
     frame = simulate(params)
     value = summarize(frame)[item.key]
     frame = _plain(frame)

@@ -7,8 +7,9 @@ from collections import deque
 
 from ..errors import SheetsimError
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
-from .columns import Model
-
+from ..model import Model, model_of
+from ..params import PARAM_BY_NAME, TABLE_BY_NAME, load_params
+from ..params.paramset import unknown_message
 
 # -- references ----------------------------------------------------------------------
 
@@ -51,8 +52,6 @@ class Index:
     """Every name of a model and who reads whom (both formulas of a state column)."""
 
     def __init__(self, model: Model):
-        from ..params import PARAM_BY_NAME, TABLE_BY_NAME
-
         self.model = model
         self.columns = {c.name: c for c in model.columns}
         self.derived = {d.name: d for d in model.derived}
@@ -88,8 +87,6 @@ class Index:
 
     def lookup(self, name: str) -> str:
         if name not in self.kind:
-            from ..params.paramset import unknown_message
-
             raise SheetsimError(unknown_message("name", name, list(self.kind)))
         return self.kind[name]
 
@@ -163,9 +160,6 @@ def path(start: str, goal: str, params=None) -> list[str] | None:
 
 
 def _index_for(params) -> Index:
-    from ..evaluator import model_of
-    from ..params import load_params
-
     return _index(model_of(load_params() if params is None else params))
 
 

@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from .nodes import ExprError
+from .exprerror import ExprError
 
 
 @dataclass(frozen=True)

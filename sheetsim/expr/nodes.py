@@ -13,11 +13,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Union
 
+from .exprerror import ExprError
+from .functions import check_call
+
 Number = Union[int, float]
-
-
-class ExprError(ValueError):
-    """A malformed expression (wrong kind, unknown function, bad arity)."""
 
 
 class Expr:
@@ -210,8 +209,7 @@ class Func(Expr):
     args: tuple[Expr, ...]
 
     def __post_init__(self):
-        from .functions import check_call  # the table is the one authority on signatures
-
+        # the function table is the one authority on signatures
         object.__setattr__(self, "kind", check_call(self.name, self.args))
 
     def children(self):

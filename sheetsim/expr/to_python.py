@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Protocol
 
 from .functions import FUNCTIONS
-from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows
+from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
 
 # Python precedence levels (higher binds tighter); `**` is right-associative in Python,
 # so both of its operands are parenthesised unless atomic.
@@ -205,8 +205,6 @@ def _row_body(columns, order, names, first: bool, indent: str, after: list[str])
 
 
 def _cols(expr):
-    from .nodes import walk
-
     return [n for n in walk(expr) if isinstance(n, Col)]
 
 

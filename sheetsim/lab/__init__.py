@@ -1,8 +1,10 @@
 """Crash-lab test data: ISO-MME tests (ISO/TS 13499) and CSVs of lab channels, read,
 mapped onto model columns (units and SAE J211 -> sheetsim signs), CFC filtered
-(SAE J211-1 / ISO 6487), put on the model's time base from the ramp toe.
+(SAE J211-1 / ISO 6487), time zero found: all on the test's own time base.  Putting a test
+onto a run's time base is ``sheetsim.compare`` (``sheetsim.load_test``):
 
-    from sheetsim.lab import load_test, read_test, cfc_filter
+    from sheetsim.lab import read_test, cfc_filter
+    from sheetsim.compare import load_test
     test = load_test("examples/corkscrew_test", ps, cfc=60, t0_from="10ZERO000000EV00:2.5")
 
 docs/lab.md describes the format handled, the mapping file, the filter and time zero.
@@ -10,11 +12,28 @@ docs/lab.md describes the format handled, the mapping file, the filter and time 
 from .cfc import cfc_filter, coefficients, design_frequency, gain, pad_length
 from .codes import DEFAULT_MAPPING, ChannelCode
 from .isomme import Channel, LabTest, read_isomme
-from .load import describe, load_test, prepare, read_test
+from .load import ProcessedTest, describe, process, read_test
 from .mapping import MapEntry, Mapping, load_mapping
 from .timezero import first_crossing, parse_t0_from
 from .write import ChannelData, write_isomme
 
 __all__ = ["Channel", "ChannelCode", "ChannelData", "DEFAULT_MAPPING", "LabTest", "MapEntry", "Mapping", "cfc_filter",
-           "coefficients", "describe", "design_frequency", "first_crossing", "gain", "load_mapping", "load_test",
-           "pad_length", "parse_t0_from", "prepare", "read_isomme", "read_test", "write_isomme"]
+           "coefficients", "describe", "design_frequency", "first_crossing", "gain", "load_mapping",
+           "pad_length", "parse_t0_from", "process", "ProcessedTest", "read_isomme", "read_test", "write_isomme"]
+
+
+# sheetsim.lab.load_test and .prepare moved to sheetsim.compare (they put a test onto a run,
+# which needs the model; this room does not know it).  The old names stay for one release as
+# a deprecated lookup by name: no import statement, so the layers hold.
+_MOVED = {"load_test": "sheetsim.compare", "prepare": "sheetsim.compare"}
+
+
+def __getattr__(name):
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        warnings.warn(f"sheetsim.lab.{name} moved to {_MOVED[name]}.{name}; the old name goes in the next release",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(_MOVED[name]), name)
+    raise AttributeError(f"module 'sheetsim.lab' has no attribute {name!r}")

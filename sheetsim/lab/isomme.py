@@ -24,6 +24,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from ..errors import SheetsimError
+from . import units
 from .codes import ChannelCode
 
 NOVALUE = "NOVALUE"
@@ -371,8 +372,6 @@ def _data(lines, start, where):
 
 
 def _explicit_times(test: LabTest):
-    from . import units
-
     for ch in test.channels:
         if not ch.ok or ch.reference != "explicit":
             continue

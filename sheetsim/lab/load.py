@@ -1,27 +1,21 @@
-"""A test, as the model compares it: the mapped channels converted to the columns' units and
-signs, CFC filtered where asked, shifted so the ramp toe is t = 0, and interpolated onto the
-model's time base, with the provenance of every column.
-
-``load_test(path, params, ...)`` takes an ISO-MME test (folder, .mme, .zip), a CSV of lab
-channels (columns named by channel code) or a CSV of Simulation columns (as before), and
-returns a DataFrame: ``t`` then one column per measured model column. ``frame.attrs``
-holds ``provenance`` (one dict per column), ``notes`` (channels left out and why),
-``source``, ``t0``, ``cfc``, ``cfc_standard`` and ``cfc_model``.
+"""A lab test's channels as the model's columns want them, on the test's own time base:
+mapped, converted to the columns' units and sheetsim's signs, CFC filtered where asked, and
+time zero found (the ramp toe).  Putting them onto a run's time base, and comparing, is
+``sheetsim.compare``'s job; this room knows column names and units, not the model.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
 from . import units
 from .cfc import STANDARDS, check_cfc, cfc_filter
 from .isomme import Channel, LabTest, looks_like_isomme, read_isomme
-from .mapping import Mapping, load_mapping
+from .labcsv import read_lab_csv
+from .mapping import Mapping
 from .timezero import first_crossing, parse_t0, parse_t0_from
 
 STANDARD_NAMES = {"J211": "SAE J211-1", "ISO6487": "ISO 6487"}
@@ -37,10 +31,20 @@ class Processed:
     provenance: dict
 
 
+@dataclass
+class ProcessedTest:
+    """A lab test's mapped channels on its own time base, with what was done to them."""
+
+    channels: list                     # Processed, one per mapped model column
+    notes: list                        # channels left out and why
+    t0: float                          # test time of the ramp toe (s)
+    t0_how: str
+    cfc: float | None                  # the class the channels were filtered to, if any
+    standard: str                      # J211 or ISO6487
+
+
 def read_test(path) -> LabTest:
     """An ISO-MME test or a CSV of lab channels, unmapped and unfiltered."""
-    from .labcsv import read_lab_csv
-
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file or folder")
@@ -49,65 +53,20 @@ def read_test(path) -> LabTest:
     return read_lab_csv(path)                    # any other file: a CSV of lab channels
 
 
-def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model=None,
-              t0=None, t0_from=None) -> pd.DataFrame:
-    """The measurements of ``path`` on the model's time base (see the module docstring).
-    ``params`` (a ParamSet, default the convertible) gives the columns, dt and g."""
-    from ..evaluator import model_of
-    from ..params import load_params
-    from ..testdata import load_test_data
-
-    params = params if params is not None else load_params("convertible")
-    model = model_of(params)
-    columns = model.column_names()
-    standard = _standard(standard)
-    if cfc_model is not None:
-        cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
-    path = Path(path)
-    if path.is_file() and not looks_like_isomme(path) and _plain_csv(path, columns):
-        for name, value in (("--channels", channels), ("--cfc", cfc), ("--t0-from", t0_from)):
-            if value is not None:
-                raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
-                                    "codes); this CSV's columns are already Simulation columns")
-        test = load_test_data(path, columns)
-        if t0 is not None:
-            test["t"] = test["t"] - parse_t0(t0)
-        test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
-                          t0_how="--t0" if t0 is not None else "", cfc=None, cfc_standard=standard,
-                          cfc_model=cfc_model, notes=[], provenance=[])
-        return test
-    lab = read_test(path)
-    return prepare(lab, params, mapping=load_mapping(channels, columns), cfc=cfc, standard=standard,
-                   cfc_model=cfc_model, t0=t0, t0_from=t0_from)
-
-
-def _standard(standard) -> str:
+def standard_key(standard) -> str:
     key = str(standard or "J211").upper().replace(" ", "").replace("-", "").replace("_", "")
     if key not in STANDARDS:
         raise SheetsimError(f"CFC standard {standard!r}: expected J211 or ISO6487")
     return key
 
 
-def _plain_csv(path: Path, columns) -> bool:
-    """True when every column after t is a Simulation column (or the header is not one of
-    lab channels at all: then the CSV reader names the bad column)."""
-    from .codes import ChannelCode
-    from .labcsv import read_csv_header
-
-    header = read_csv_header(path)
-    rest = [h for h in header[1:] if h]
-    if all(h in columns for h in rest):
-        return True
-    return not any(ChannelCode.parse(h) for h in rest)
-
-
-def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, standard: str = "J211",
-            cfc_model=None, t0=None, t0_from=None) -> pd.DataFrame:
-    from ..evaluator import model_of
-
-    model = model_of(params)
+def process(lab: LabTest, units_of: dict, g: float, *, mapping: Mapping | None = None, cfc=None,
+            standard: str = "J211", t0=None, t0_from=None) -> ProcessedTest:
+    """Every mapped channel of ``lab`` in its model column's unit (``units_of``: column name
+    -> unit) and sheetsim's signs, CFC filtered where asked, and time zero, on the test's own
+    time base; putting it onto a run's is ``sheetsim.compare``'s job."""
     mapping = mapping or Mapping.default()
-    standard = _standard(standard)
+    standard = standard_key(standard)
     if cfc is not None:
         cfc = check_cfc(cfc, None, standard)          # a number; checked against each channel's dt below
     if t0 is not None and t0_from is not None:
@@ -132,23 +91,19 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
             raise SheetsimError(f"{ch.file}: channels {other.channel.code} and {ch.code} both map to {entry.column} "
                                 f"({other.provenance['mapping']}, {entry.source}); choose one with a --channels "
                                 "mapping file (CODE = false leaves one out)")
-        p = _process(ch, entry, model, params, cfc, standard)
+        p = _process(ch, entry, units_of[entry.column], g, cfc, standard)
         processed.append(p)
         by_column[entry.column] = p
     if not processed:
         raise SheetsimError(f"{lab.path}: no channel maps to a model column ({len(lab.channels)} channels; see "
                             "'sheetsim lab info' and give a --channels mapping file)")
-    t0_value, t0_how = _time_zero(lab, processed, t0, t0_from, cfc, standard, params)
-    frame = _resample(processed, t0_value, params["dt"], lab)
+    t0_value, t0_how = _time_zero(lab, processed, t0, t0_from, cfc, standard, g)
     for p in processed:
         p.provenance.update(t0=t0_value, t0_how=t0_how)
     if t0 is None and t0_from is None:
         notes.append("t0 not given: test time 0 is taken as the moment the front ramp-side wheel reaches the toe "
                      "(give --t0 SECONDS or --t0-from CODE:LEVEL)")
-    frame.attrs.update(source=str(lab.path), kind=lab.kind, t0=t0_value, t0_how=t0_how, cfc=cfc,
-                       cfc_standard=standard, cfc_model=cfc_model, notes=notes,
-                       provenance=[p.provenance for p in processed])
-    return frame
+    return ProcessedTest(processed, notes, t0_value, t0_how, cfc, standard)
 
 
 def is_time_channel(lab: LabTest, ch: Channel) -> bool:
@@ -210,14 +165,13 @@ def _header_cfc(ch: Channel):
         return None
 
 
-def _process(ch: Channel, entry, model, params, cfc, standard) -> Processed:
+def _process(ch: Channel, entry, col_unit: str, g: float, cfc, standard) -> Processed:
     column = entry.column
-    col_unit = model.column(column).unit
     unit = entry.unit or ch.unit
     if unit is None:
         raise SheetsimError(f"{ch.file}: channel {ch.code} has no Unit; give unit = \"...\" for it in a --channels "
                             "mapping file")
-    factor = units.factor(unit, col_unit, g=params["g"], where=f"{ch.file}: channel {ch.code} -> {column}")
+    factor = units.factor(unit, col_unit, g=g, where=f"{ch.file}: channel {ch.code} -> {column}")
     iso = ch.iso
     if entry.axes == "sheetsim":
         axes_sign, reason = 1, "already in sheetsim's signs (axes = sheetsim)"
@@ -239,7 +193,7 @@ def _process(ch: Channel, entry, model, params, cfc, standard) -> Processed:
     return Processed(ch, column, t, values, raw, provenance)
 
 
-def _time_zero(lab, processed, t0, t0_from, cfc, standard, params):
+def _time_zero(lab, processed, t0, t0_from, cfc, standard, g):
     if t0 is not None:
         value = parse_t0(t0)
         return value, f"--t0 {value:g}"
@@ -267,28 +221,12 @@ def _time_zero(lab, processed, t0, t0_from, cfc, standard, params):
     if spec.unit:
         if unit is None:
             raise SheetsimError(f"--t0-from {t0_from}: {what} has no unit to convert {spec.unit!r} to")
-        level *= units.factor(spec.unit, unit, g=params["g"], where=f"--t0-from {t0_from}")
+        level *= units.factor(spec.unit, unit, g=g, where=f"--t0-from {t0_from}")
     crossing = first_crossing(t, y, level)
     if crossing is None:
         raise SheetsimError(f"--t0-from {t0_from}: {what} never crosses {level:g} {unit or ''} (it runs from "
                             f"{np.min(y):.4g} to {np.max(y):.4g})".replace("  ", " "))
     return crossing, f"--t0-from {t0_from}: first crossing of {level:g} {unit or ''} on {what}".replace("  ", " ")
-
-
-def _resample(processed, t0, dt, lab) -> pd.DataFrame:
-    lo = max(0.0, max(p.t[0] - t0 for p in processed))
-    hi = min(p.t[-1] - t0 for p in processed)
-    k0, k1 = int(math.ceil(lo / dt - 1e-9)), int(math.floor(hi / dt + 1e-9))
-    if k1 - k0 < 1:
-        span = f"{min(p.t[0] for p in processed) - t0:.4g} to {hi:.4g} s"
-        raise SheetsimError(f"{lab.path}: after t0 = {t0:g} s the test covers {span} of model time; it must reach "
-                            "past t = 0 by at least two model steps")
-    t = np.arange(k0, k1 + 1) * dt
-    data = {"t": t}
-    for p in processed:
-        data[p.column] = np.interp(t, p.t - t0, p.y)
-        p.provenance["resampled"] = f"{len(t)} points every {dt * 1000:g} ms, t = {t[0]:g} to {t[-1]:g} s"
-    return pd.DataFrame(data)
 
 
 def describe(p: dict) -> str:

@@ -359,8 +359,6 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
 
 
 def m_prev(name):
-    from ..expr import Col
-
     return Col(name, 1)
 
 

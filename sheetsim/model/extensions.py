@@ -6,7 +6,7 @@ paper's columns compute exactly what they computed before the extension existed.
 """
 from __future__ import annotations
 
-from ..expr import Abs, And, If, Match, Max, Min, Or, Param, Sqrt, TableAt
+from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
 
 P = Param
 
@@ -77,8 +77,6 @@ def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y):
 
 
 def m_prev(name):
-    from ..expr import Col
-
     return Col(name, 1)
 
 

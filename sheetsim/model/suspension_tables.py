@@ -24,7 +24,7 @@ gives bit-identical columns, and switching a table on changes nothing until it i
 """
 from __future__ import annotations
 
-from ..expr import If, Match, Max, Min, Param, TableAt, TableRows
+from ..expr import Col, If, Match, Max, Min, Param, TableAt, TableRows, flag
 
 P = Param
 KEYS = {"spring": "deflection", "damper": "velocity"}
@@ -113,8 +113,6 @@ def damper_range(m, sv: dict, corners):
     """How far a suspension speed has gone outside its damper table's velocity range, up to
     and including the first ground-contact row (the paper's caution: its damper data stopped
     at 1 m/s while the wheels reached over 4 m/s); 0 with damper tables off or inside them."""
-    from ..expr import Col, flag
-
     beyond = [Max(sv[c] - P(f"damper_v_max_{c[0]}"), P(f"damper_v_min_{c[0]}") - sv[c]) for c in corners]
     prev = Col("damper_beyond", 1)
     worst = m.state("damper_beyond", 0,

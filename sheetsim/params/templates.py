@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 from ..errors import ParamError
-from .files import apply_file, read_toml
+from .toml import apply_file, read_toml
 from .paramset import ParamSet, unknown_message
 
 DEFAULT_VEHICLE = "convertible"

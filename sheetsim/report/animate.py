@@ -22,6 +22,7 @@ import numpy as np
 from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from .geometry import VIEWS, Body, frame_geometry, ramp_shapes
+from ..engine import summarize
 
 FPS, SLOWMO, DPI = 25.0, 4.0, 80
 ALL_VIEWS = VIEWS + ("all",)
@@ -56,8 +57,6 @@ class Animation:
 
     def __init__(self, frame, params, view: str = "rear", fps: float = FPS, slowmo: float = SLOWMO,
                  to_end: bool = False, dpi: int = DPI, summary=None, title: str | None = None):
-        from ..evaluator import summarize
-
         if view not in ALL_VIEWS:
             raise SheetsimError(f"--view {view!r}: expected one of {', '.join(ALL_VIEWS)}")
         for name, v in (("--fps", fps), ("--slowmo", slowmo)):

@@ -14,7 +14,8 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..plots import BEYOND_SHORT, plot_run, valid_rows  # selects the headless backend (Agg)
+from ..compare import interpolate
+from .plots import BEYOND_SHORT, plot_run, valid_rows  # selects the headless backend (Agg)
 
 DETERMINISTIC = {"svg.hashsalt": "sheetsim-report", "svg.fonttype": "path", "path.simplify": True}
 
@@ -40,7 +41,7 @@ def png_uri(fig, dpi: int = 100) -> str:
 
 
 def figure_set(frame, summary, test=None) -> str:
-    """The paper's figure set and the rear cross-section (sheetsim.plots.plot_run)."""
+    """The paper's figure set and the rear cross-section (sheetsim.report.plots.plot_run)."""
     with matplotlib.rc_context(DETERMINISTIC):
         return svg_uri(plot_run(frame, test=test, summary=summary))
 
@@ -48,8 +49,6 @@ def figure_set(frame, summary, test=None) -> str:
 def comparison(frame, test, errors: dict) -> str:
     """Per measured channel: model and test against time, and their difference on the
     model's time base (the error the RMS and peak are taken of)."""
-    from ..testdata import interpolate
-
     channels = list(test.columns[1:])
     with matplotlib.rc_context(DETERMINISTIC):
         fig, axes = plt.subplots(len(channels), 2, figsize=(11, 2.6 * len(channels)), squeeze=False,

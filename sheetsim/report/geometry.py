@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import CORNERS
+from ..engine import derived_values
 
 VIEWS = ("rear", "side", "top")
 AXES = {"rear": (1, 2), "side": (0, 2), "top": (0, 1)}
@@ -116,8 +117,6 @@ def frame_geometry(frame, i: int, params, body: Body, view: str) -> dict:
 
 def ramp_shapes(params, view: str) -> dict:
     """The ramp (a polygon) and the ground (a line) in a view; the top view has no ground line."""
-    from ..evaluator import derived_values
-
     ramp_y = derived_values(params)["ramp_y"]
     dist = np.asarray(params.tables["ramp_profile"]["distance"], dtype=float)
     height = np.asarray(params.tables["ramp_profile"]["height"], dtype=float)

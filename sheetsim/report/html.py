@@ -18,7 +18,18 @@ import os
 import platform
 from pathlib import Path
 
+from .._version import __version__
+from ..compare import errors
+from ..engine import derived_values, simulate, summarize
 from ..errors import SheetsimError
+from ..outputs import atomic_write, check_output
+from ..params import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME, available
+from ..params.templates import template_dir
+from ..workbook.layout import SCHEMA_VERSION
+from . import figures
+from .animate import Animation, filmstrip
+from .figures import png_uri
+from .uq import band_channels, describe_dist
 
 GIF_LIMIT = 1_500_000          # bytes: above it the report shows the filmstrip only
 REPORT_ANIMATION = {"fps": 10.0, "slowmo": 2.0, "dpi": 64}
@@ -60,8 +71,6 @@ def sha256(path) -> str:
 
 def template_files(params) -> list[tuple[str, Path]]:
     """The bundled template files a parameter set was built on (those that exist)."""
-    from ..params.templates import template_dir
-
     base = template_dir()
     out = [("simulation defaults", base / "simulation.toml")]
     if params.vehicle:
@@ -73,14 +82,9 @@ def template_files(params) -> list[tuple[str, Path]]:
 
 def build_report(params, *, test=None, uq=None, date: str | None = None, files=(), options=(),
                  animation: bool = True) -> str:
-    """The report's HTML text.  ``test``: measurements (sheetsim.testdata); ``uq``: a
+    """The report's HTML text.  ``test``: measurements (sheetsim.compare); ``uq``: a
     UQResults (sheetsim.report.uq); ``files``: (role, path) of every input file;
     ``options``: the run options to show (e.g. ``["--set speed_kmh=75"]``)."""
-    from .. import __version__
-    from ..evaluator import derived_values, simulate, summarize
-    from ..workbook.layout import SCHEMA_VERSION
-    from . import figures
-
     frame = simulate(params)
     model = frame.attrs["model"]
     summary = summarize(frame)
@@ -136,8 +140,6 @@ def exact(v) -> str:
 
 
 def _descriptions(params) -> dict:
-    from ..params import available
-
     return {"vehicle": available("vehicles").get(params.vehicle, ""), "ramp": available("ramps").get(params.ramp, "")}
 
 
@@ -161,8 +163,6 @@ def validity(summary, params) -> str:
 
 
 def extensions_on(params) -> list[dict]:
-    from ..params import PARAM_BY_NAME
-
     on = [n for n in SWITCHES if params[n] > 0]
     if params["rr_coefficient"] > 0:
         on.append("rr_coefficient")
@@ -170,8 +170,6 @@ def extensions_on(params) -> list[dict]:
 
 
 def parameter_rows(params) -> list[dict]:
-    from ..params import PARAMS
-
     rows = []
     for spec in PARAMS:
         note = params.notes.get(spec.name, "")
@@ -182,8 +180,6 @@ def parameter_rows(params) -> list[dict]:
 
 
 def table_rows(params, model) -> list[dict]:
-    from ..params import TABLE_BY_NAME
-
     out = []
     for name, fields in model.tables.items():
         spec = TABLE_BY_NAME[name]
@@ -202,9 +198,6 @@ def _derived_rows(model, values) -> list[dict]:
 
 
 def _animation(frame, params, summary) -> dict:
-    from .animate import Animation, filmstrip
-    from .figures import png_uri
-
     anim = Animation(frame, params, "rear", summary=summary, **REPORT_ANIMATION)
     gif = anim.gif_bytes(colors=64)
     strip = png_uri(filmstrip(frame, params, summary), dpi=70)
@@ -216,9 +209,6 @@ def _animation(frame, params, summary) -> dict:
 
 
 def _test_section(frame, test) -> dict:
-    from ..testdata import errors
-    from . import figures
-
     model = frame.attrs["model"]
     errs = errors(frame, test)
     prov = test.attrs.get("provenance")
@@ -245,9 +235,6 @@ def _flatten(d, prefix="") -> list[tuple[str, str]]:
 
 
 def _uq_section(uq, frame, summary, params) -> dict:
-    from . import figures
-    from .uq import band_channels, describe_dist
-
     meta = uq.meta or {}
     warnings = list(uq.warnings)
     for key, ours in (("vehicle", params.vehicle), ("ramp", params.ramp)):
@@ -288,8 +275,6 @@ def _file_row(role: str, path) -> dict:
 
 def _display(path: Path) -> str:
     """A template by its place in the templates folder, any other file by its name."""
-    from ..params.templates import template_dir
-
     try:
         return "templates/" + path.resolve().relative_to(template_dir().resolve()).as_posix()
     except ValueError:
@@ -299,8 +284,6 @@ def _display(path: Path) -> str:
 def write_report(params, path, *, force: bool = False, pdf: bool = False, **kwargs) -> list[Path]:
     """Write the report (and with ``pdf`` the same beside it as .pdf) atomically; refuse
     to overwrite without ``force``.  Returns the paths written."""
-    from ..outputs import atomic_write, check_output
-
     path = check_output(path, force, (".html", ".htm"))
     pdf_path = check_output(path.with_suffix(".pdf"), force) if pdf else None
     if pdf:

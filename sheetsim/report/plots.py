@@ -12,8 +12,10 @@ if not os.environ.get("MPLBACKEND"):
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .outputs import atomic_write, check_output  # noqa: E402
-from .workbook.charts import BEYOND, chart_specs, rear_point_count  # noqa: E402
+from ..compare import model_values  # noqa: E402  (--cfc-model: the model as it is compared)
+from ..engine import summarize  # noqa: E402
+from ..outputs import atomic_write, check_output  # noqa: E402
+from ..workbook.charts import BEYOND, chart_specs, rear_point_count  # noqa: E402
 
 BEYOND_SHORT = "beyond the paper's model"
 
@@ -48,8 +50,6 @@ def _events(ax, summary):
 
 def plot_run(frame, test=None, summary=None, title: str = ""):
     """The paper's figure set against time plus the rear cross-section filmstrip."""
-    from .evaluator import summarize
-
     model = frame.attrs["model"]
     summary = summary or summarize(frame)
     specs = chart_specs(model)
@@ -62,8 +62,6 @@ def plot_run(frame, test=None, summary=None, title: str = ""):
         for column, name in series:
             y = frame[column].to_numpy()
             if test is not None and column in test.columns and test.attrs.get("cfc_model"):
-                from .testdata import model_values        # --cfc-model: the model as it is compared
-
                 y, name = model_values(frame, test, column), f"{name} (CFC {test.attrs['cfc_model']:g})"
             line, = ax.plot(t[:n_valid], y[:n_valid], lw=1.2, label=name)
             if test is not None and column in test.columns:

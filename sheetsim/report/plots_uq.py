@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .studies.uq import BAND_CHANNELS  # noqa: E402
+from ..studies.uq import BAND_CHANNELS  # noqa: E402
 
 _UNITS = {"roll_deg": "deg", "pitch_deg": "deg", "roll_rate_deg": "deg/s"}
 

@@ -24,6 +24,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import SheetsimError
+from ..params import PARAM_BY_NAME
+from ..params.paramset import unknown_message
 
 OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
            "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg",
@@ -82,9 +84,6 @@ def sidecar(path: Path, suffix: str) -> Path:
 def read_uq(path, known_outputs=None) -> UQResults:
     """Read and check RESULTS (and its sidecars when present); every problem is a
     one-line SheetsimError naming the file and column."""
-    from ..params import PARAM_BY_NAME
-    from ..params.paramset import unknown_message
-
     path = Path(path)
     table = _read_table(path)
     cols = list(table.columns)

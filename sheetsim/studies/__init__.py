@@ -3,7 +3,7 @@ target roll angle, corridors over estimated parameters, sensitivity, tuning to a
 the timestep study (how much of an answer is dt), uncertainty propagation (uq) and global
 sensitivity (global_sensitivity); executors run large studies on local processes or Dask.
 
-Each returns plain data (DataFrames, dataclasses); ``sheetsim.plots`` draws them and the
+Each returns plain data (DataFrames, dataclasses); ``sheetsim.report.plots`` draws them and the
 CLI prints and writes them.  All run through the batch engine (``simulate_batch``).
 """
 from .common import CORRIDOR_CHANNELS, HEADLINE

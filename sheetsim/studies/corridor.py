@@ -7,9 +7,8 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from ..batch import simulate_batch
 from ..errors import SheetsimError
-from ..evaluator import simulate
+from ..engine import simulate, simulate_batch
 from ..params import ParamSet
 from .common import CORRIDOR_CHANNELS, check_name
 

@@ -29,8 +29,11 @@ import json
 import math
 from dataclasses import dataclass, field
 
+from ..engine import derived_values, n_rows, simulate_batch, summarize_array, summary_columns
 from ..errors import SheetsimError
+from ..model import model_of
 from ..params import ParamSet
+from ..params.paramset import unknown_message
 from .common import announce
 
 DT_KEYS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
@@ -144,9 +147,6 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
     """Run ``base`` at dt, dt/2, ... dt/2^halvings (t_end and all else unchanged) and estimate,
     from the three finest runs, each headline value's order of convergence and its
     Richardson-extrapolated value."""
-    from ..batch import simulate_batch
-    from ..evaluator import model_of, n_rows, summarize_array, summary_columns
-
     if isinstance(halvings, bool) or not isinstance(halvings, int) or halvings < 2:
         raise SheetsimError(f"halvings = {halvings!r}: expected an integer of at least 2 (three runs give an order)")
     base = base.copy().validate()                          # dt itself: the usual one-line stability error
@@ -158,8 +158,6 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
         keys = list(dict.fromkeys(keys))
         for k in keys:
             if k not in items or k == "contact_point":
-                from ..params.paramset import unknown_message
-
                 known = [n for n in items if n != "contact_point"]
                 raise SheetsimError(unknown_message("summary value", k, known)
                                     if k not in items else f"{k}: a rear point number, not a quantity to converge")
@@ -210,7 +208,5 @@ def dt_label(i: int) -> str:
 def _row_times(base: ParamSet, keys, items) -> tuple[str, ...]:
     """The event times read as a row's t (multiples of each run's dt); with step_fraction the
     ramp exit, ground contact and body contact are interpolated instants instead."""
-    from ..evaluator import derived_values
-
     within = derived_values(base)["step_fraction"] > 0
     return tuple(k for k in keys if items[k].kind == "first_time" and (items[k].value == "t" or not within))

@@ -18,7 +18,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..engine import kernel_summaries, loops_of, n_rows, resolve
 from ..errors import SheetsimError
+from ..outputs import atomic_write
 from ..params import ParamSet
 
 CHUNK = 1000
@@ -84,24 +86,17 @@ def dask_client(address: str | None):
 
 
 def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> pd.DataFrame:
-    from ..summaries import kernel_summaries
-
     return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
 def _warm(base: ParamSet, engine: str, varied=()):
     """A worker process loads (or compiles) the kernel once, before its first chunk."""
-    from ..engine import loops_of
-
     loops_of(base, varied=varied).kernel(engine)
 
 
 def _engine_for(base: ParamSet, runs: int, engine: str, varied=()) -> str:
     """Decide once, here, whether the whole study pays for numba; compiling it here first
     puts it in the cache, so local workers load it instead of each compiling it."""
-    from ..engine import loops_of, resolve
-    from ..evaluator import n_rows
-
     loops = loops_of(base, varied=varied)
     chosen = resolve(engine)
     kernel = loops.kernel(chosen, runs=runs, rows=n_rows(base))
@@ -164,6 +159,4 @@ class _Parts:
         return table
 
     def save(self, i: int, table: pd.DataFrame):
-        from ..outputs import atomic_write
-
         atomic_write(self._path(i), lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g", na_rep="nan"))

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import SheetsimError
 from ..params import ParamSet
+from .executors import run_variants
 from .uncertain import Uncertain
 
 METHODS = ("sobol", "morris")
@@ -74,8 +75,6 @@ def model_evaluator(base: ParamSet, outputs=DEFAULT_OUTPUTS, **run) -> Callable[
     """The corkscrew model as ``evaluate`` for ``analyse``: the batch kernel over the rows
     (``run`` goes to ``executors.run_variants``); an event time that did not happen by
     t_end is taken as t_end (later than any seen), so it stays finite."""
-    from .executors import run_variants
-
     def evaluate(rows):
         table = run_variants(base, rows, **run)
         refused = table["refused"].to_numpy() > 0

@@ -5,9 +5,8 @@ import math
 
 import pandas as pd
 
-from ..batch import simulate_batch
 from ..errors import SheetsimError
-from ..evaluator import simulate, summarize
+from ..engine import simulate, simulate_batch, summarize
 from ..params import ParamSet
 from .common import HEADLINE, check_name
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SheetsimError
-from ..evaluator import simulate, summarize
+from ..engine import simulate, summarize
 from ..params import ParamSet
 from .common import announce
 from .sweep import sweep

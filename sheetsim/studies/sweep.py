@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from ..batch import simulate_batch
+from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import check_name
 

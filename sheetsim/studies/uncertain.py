@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SheetsimError
 from ..params import PARAM_BY_NAME, ParamSet
-from ..params.files import line_of, read_toml
+from ..params.toml import line_of, read_toml
 from ..params.paramset import unknown_message
 
 DISTS = ("uniform", "normal", "triangular", "lognormal")

@@ -16,7 +16,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from .._version import __version__
+from ..engine import kernel_summaries, simulate_batch
+from ..errors import SheetsimError
+from ..outputs import atomic_write, check_output
 from ..params import ParamSet
+from .executors import run_variants
 from .uncertain import Uncertain, sample
 
 HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
@@ -44,8 +49,6 @@ class UQResult:
 def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: str = "sobol", seed: int | None = 0,
            band_samples: int = 256, outputs=HEADLINE_OUTPUTS, **run) -> UQResult:
     """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress)."""
-    from .executors import run_variants
-
     rows = sample(entries, samples, method, seed)
     table = run_variants(base, rows, **run)
     inputs = pd.DataFrame(rows, columns=[e.name for e in entries])
@@ -58,8 +61,6 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     meta = {"samples": len(rows), "refused": int(results.refused.sum()), "method": method, "seed": seed,
             "uncertain": {e.name: e.spec() for e in entries}, "vehicle": base.vehicle, "ramp": base.ramp,
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
-    from .. import __version__
-
     meta["sheetsim_version"] = __version__
     return UQResult(results, stats, bands, meta)
 
@@ -79,8 +80,6 @@ def describe(values: pd.Series) -> dict:
 def run_bands(base: ParamSet, rows: list[dict], channels=BAND_CHANNELS) -> pd.DataFrame | None:
     """5-25-50-75-95 % bands of each channel against time over the runs of ``rows``,
     each run counted only while its model applies."""
-    from ..batch import simulate_batch
-
     if not rows:
         return None
     series = simulate_batch(rows, base, series=list(channels) + ["model_valid"], progress=False).series
@@ -107,8 +106,6 @@ def speed_for_roll_spread(base: ParamSet, entries: list[Uncertain], samples: int
     (scan then Brent, as ``speed_for_roll``, on the batch kernel); its statistics, and the
     samples for which the target is out of reach counted."""
     from scipy.optimize import brentq
-
-    from ..summaries import kernel_summaries
 
     rows = sample(entries, samples, method, seed)
     speeds = np.linspace(lo, hi, 25)
@@ -137,9 +134,6 @@ def speed_for_roll_spread(base: ParamSet, entries: list[Uncertain], samples: int
 def write_results(result: UQResult, path, force: bool = False):
     """RESULTS.(csv|parquet), with RESULTS.bands.csv and RESULTS.meta.json beside it."""
     from pathlib import Path
-
-    from ..errors import SheetsimError
-    from ..outputs import atomic_write, check_output
 
     path = Path(path)
     check_output(path, force, suffixes=(".csv", ".parquet"))

@@ -14,13 +14,14 @@ from __future__ import annotations
 import numpy as np
 from xlsxwriter.utility import xl_col_to_name, xl_rowcol_to_cell
 
+from ..errors import SheetsimError
+from ..lab.cfc import STANDARDS, cfc_passes, pad_length
 from . import layout as L
 
 
 def write_cfc_block(wb, ws, frame, channels, lay, fmt, first_row, col, cfc, standard):
     """Writes the block from column ``col``; returns {channel: cell address of the filtered
     model at model row i} as a function i -> 'Sheet!$X$r' for the error formulas."""
-    from ..lab.cfc import STANDARDS, cfc_passes, pad_length
 
     dt = float(frame["t"].iloc[1] - frame["t"].iloc[0])
     pad = pad_length(dt)
@@ -90,7 +91,5 @@ def write_cfc_block(wb, ws, frame, channels, lay, fmt, first_row, col, cfc, stan
 
 
 def _define(wb, name, ref):
-    from ..errors import SheetsimError
-
     if wb.define_name(name, ref) == -1:
         raise SheetsimError(f"internal: Excel refuses the defined name {name!r}")

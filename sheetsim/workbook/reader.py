@@ -19,6 +19,11 @@ from ..errors import SheetsimError
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from ..params.paramset import parse_value
 from . import layout as L
+from ..engine import n_rows
+from ..expr import to_excel
+from ..model import model_of
+from .testdata_sheet import read_test_data_sheet
+from .writer import _templates, summary_formula
 
 MAX_UNCOMPRESSED = 2 * 1024 ** 3       # bytes, whole package
 MAX_RATIO = 200                        # uncompressed/compressed, any member over 1 MB
@@ -142,10 +147,6 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
         ps.vehicle, ps.ramp = meta.get("sheetsim_vehicle", path.stem), meta.get("sheetsim_ramp", "")
         test_data = None
         if with_test_data and "TestData" in wb.sheetnames:
-            from ..testdata import read_test_data_sheet
-
-            from ..evaluator import model_of
-
             ps.validate()
             test_data = read_test_data_sheet(wb["TestData"], path, model_of(ps).column_names())
     finally:
@@ -160,9 +161,6 @@ def read_params(path) -> ParamSet:
 def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
     """Simulation cells that no longer hold the model's formula (overwritten by a value or
     by another formula), compared after normalising case and spaces."""
-    from ..evaluator import model_of, n_rows
-    from .writer import _templates
-
     model = model_of(params)
     lay = L.Layout.plan(model, params, n_rows(params))
     first, later = _templates(model, L.FormulaNames(lay))
@@ -207,9 +205,6 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
 
 def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
     """Derived cells on Parameters and the Summary formulas, against the model's."""
-    from ..expr import to_excel
-    from .writer import summary_formula
-
     names = L.FormulaNames(lay)
     out = []
     grid = _grid(wb[L.PARAM_SHEET])

@@ -1,14 +1,20 @@
 """The TestData sheet: the measurements as pasted (numbers only; text from a file is never
 a formula), the same channels interpolated onto the model's time base as formulas, and the
-error of the model against each, summarised on the Summary sheet. A lab test (sheetsim.lab)
+error of the model against each, summarised on the Summary sheet. A lab test (sheetsim.compare)
 adds its provenance (file, channel, unit converted from, filter, t0) to the right; with
 --cfc-model the model columns are CFC filtered by formulas (cfc_formulas.py) before the
 errors."""
 from __future__ import annotations
 
+import numpy as np
+import pandas as pd
 from xlsxwriter.utility import xl_col_to_name
 
+from ..compare.metrics import interpolate
+from ..compare.testcsv import parse_frame
+from ..errors import SheetsimError
 from . import layout as L
+from .cfc_formulas import write_cfc_block
 
 SHEET = "TestData"
 FIRST_ROW = 3           # 0-based row of the first measurement (header in row 2)
@@ -50,16 +56,10 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
     for j, ch in enumerate(channels):
         ws.write_string(FIRST_ROW - 1, c0 + 2 + 2 * j, f"{ch} measured", fmt["header"])
         ws.write_string(FIRST_ROW - 1, c0 + 3 + 2 * j, f"{ch} error ({model_label} - measured)", fmt["header"])
-    import numpy as np
-
-    from ..testdata import interpolate
-
     cp = c0 + 2 + 2 * len(channels) + 1           # provenance block, then the CFC filter block
     _write_provenance(ws, test, cp, fmt)
     filtered = {}
     if cfc:
-        from .cfc_formulas import write_cfc_block
-
         filtered = write_cfc_block(wb, ws, frame, channels, lay, fmt, FIRST_ROW, cp + len(PROVENANCE_FIELDS) + 1,
                                    cfc, test.attrs.get("cfc_standard", "J211"))
 
@@ -166,7 +166,26 @@ def read_provenance(rows) -> dict:
 
 
 def _define(wb, name, ref):
-    from ..errors import SheetsimError
-
     if wb.define_name(name, ref) == -1:
         raise SheetsimError(f"test data channel name {name!r} cannot be a defined name")
+
+
+def read_test_data_sheet(ws, path, columns=None) -> pd.DataFrame:
+    """The measurements block of a workbook's TestData sheet (header in row 3, data below)."""
+    values = [list(r) for r in ws.iter_rows(min_row=3, values_only=True)]
+    if not values:
+        raise SheetsimError(f"{path}: the TestData sheet is empty")
+    header = []
+    for cell in values[0]:
+        if cell is None or cell == "":
+            break
+        header.append(str(cell).strip())
+    body = []
+    for r in values[1:]:
+        cells = r[:len(header)]
+        if all(c is None for c in cells):
+            break
+        body.append(["" if c is None else c for c in cells])
+    frame = parse_frame(header, body, columns, lambda line: f"{path} TestData!row {line}", first_line=4)
+    frame.attrs.update(read_provenance(values))     # a lab test's provenance and --cfc-model, if any
+    return frame

@@ -15,14 +15,17 @@ import pandas as pd
 import xlsxwriter
 from xlsxwriter.utility import xl_rowcol_to_cell
 
+from ..compare import errors as test_errors
+from ..engine import derived_values, n_rows, run_array, summarize
 from ..errors import SheetsimError
-from ..outputs import atomic_write, check_output
-from ..evaluator import derived_values, model_of, n_rows, run_array, summarize
 from ..expr import to_excel
-from ..model import STEPS, Model
+from ..model import STEPS, Model, model_of
+from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
-from . import layout as L
 from . import charts, sheetdata, testdata_sheet
+from . import layout as L
+from .bands_sheet import write_bands
+from .corridor_sheet import write_corridor
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
@@ -34,7 +37,7 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
-    were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.testdata) adds the
+    were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.compare) adds the
     TestData sheet, chart overlays and error rows on Summary."""
     path = check_output(path, force, (".xlsx",))
     model = model_of(params)
@@ -66,8 +69,6 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
     overlays = {}
     if test_data is not None:
-        from ..testdata import errors as test_errors
-
         overlays, items = testdata_sheet.write_test_data(wb, test_data, model, lay, fmt,
                                                          test_errors(frame, test_data), frame)
         row = 3 + len(model.summary)
@@ -82,12 +83,8 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             row += 1
     charted = charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame, results)
     if corridor is not None:
-        from .corridor_sheet import write_corridor
-
         write_corridor(wb, corridor[0], corridor[1], lay, fmt)
     if bands is not None:                   # (bands DataFrame, label) from sheetsim uq
-        from .bands_sheet import write_bands
-
         write_bands(wb, bands[0], bands[1], lay, fmt)
     _columns_sheet(wb, model, names, fmt)
     wb.close()

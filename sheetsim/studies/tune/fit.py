@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SheetsimError
-from .tune_problem import Problem
+from ...errors import SheetsimError
+from .problem import Problem
 
 BATCH = 2048            # candidates per simulate_batch call (bounds the series kept in memory)
 MIN_SEPARATION = 0.1    # local fits start from points at least this far apart (unit cube, max norm)

@@ -10,10 +10,11 @@ from __future__ import annotations
 import json
 import math
 
-from ..params import PARAM_BY_NAME, PARAMS, ParamSet
-from ..params.files import to_toml
-from .tune import TuneResult
-from .tune_problem import T_OFFSET
+from ...params import PARAM_BY_NAME, PARAMS, ParamSet
+from ...params.files import to_toml
+from ...params.templates import is_template, template_params
+from .problem import T_OFFSET
+from .study import TuneResult
 
 
 def unit(name: str) -> str:
@@ -104,8 +105,6 @@ def _spread(name, value) -> str:
 
 def _differences(ps: ParamSet) -> list[str]:
     """Values of the tuning base that differ from its bundled templates."""
-    from ..params.templates import template_params
-
     template = template_params(ps.vehicle, ps.ramp)
     out = []
     for spec in PARAMS:
@@ -117,8 +116,6 @@ def _differences(ps: ParamSet) -> list[str]:
 
 
 def tuned_toml(r: TuneResult, base: ParamSet) -> str:
-    from ..params.templates import is_template
-
     q = json.dumps
     tuned = r.values
     names = ", ".join(tuned)

@@ -20,11 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..batch import simulate_batch
-from ..errors import ParamError, SheetsimError
-from ..evaluator import model_of, simulate
-from ..params import PARAM_BY_NAME, ParamSet
-from .common import check_name
+from ...errors import ParamError, SheetsimError
+from ...engine import simulate, simulate_batch
+from ...model import model_of
+from ...params import PARAM_BY_NAME, ParamSet
+from ..common import check_name
+from ...lab.cfc import cfc_filter
 
 T_OFFSET = "t_offset"          # not a model parameter: a shift of the measured time base (s)
 DEFAULT_FACTOR = 10.0          # default bounds: start / 10 .. start x 10
@@ -284,8 +285,6 @@ class Problem:
     def _model(self, column: np.ndarray) -> np.ndarray:
         if not self.cfc_model:
             return column
-        from ..lab.cfc import cfc_filter
-
         return cfc_filter(column, self.base["dt"], self.cfc_model, self.cfc_standard)
 
     def evaluate(self, U) -> list[np.ndarray | None]:

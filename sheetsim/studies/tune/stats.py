@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .tune_fit import STEP, LocalFit, local_fit
-from .tune_problem import T_OFFSET, Problem
+from .fit import STEP, LocalFit, local_fit
+from .problem import T_OFFSET, Problem
 
 CORRELATED = 0.95       # |r| above this: the channels cannot tell the two apart
 CORRELATED_NOISE = 0.5  # lag-1 correlation of a channel's residuals above this: a warning

@@ -6,10 +6,10 @@ sure it is.
 2. local least-squares fits from the best K distinct points; the best is kept, and whether
    the others ended at the same place is reported;
 3. the uncertainty at the optimum: standard errors, 95 % intervals, correlations, and
-   warnings for what the channels cannot tell apart (sheetsim.studies.tune_stats).
+   warnings for what the channels cannot tell apart (sheetsim.studies.tune.stats).
 
-The pieces: tune_problem (bounds, window, residuals), tune_fit (the two stages),
-tune_stats (uncertainty, agreement, profiles), tune_output (report, JSON, tuned TOML).
+The pieces: problem (bounds, window, residuals), fit (the two stages), stats
+(uncertainty, agreement, profiles), output (report, JSON, tuned TOML).
 """
 from __future__ import annotations
 
@@ -19,13 +19,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..errors import SheetsimError
-from ..params import ParamSet
-from .common import announce
-from .tune_fit import check_starts, global_stage, local_fit, pick_starts, start_point
-from .tune_problem import T_OFFSET, Problem, contact_end, free_parameters
-from .tune_stats import agreement, uncertainty
-from .tune_stats import profile as profile_of
+from ...errors import SheetsimError
+from ...params import ParamSet
+from ..common import announce
+from .fit import check_starts, global_stage, local_fit, pick_starts, start_point
+from .problem import T_OFFSET, Problem, contact_end, free_parameters
+from .stats import agreement, uncertainty
+from .stats import profile as profile_of
 
 ON_BOUND = 1e-3         # a fitted value this close to a bound (unit cube) is flagged
 

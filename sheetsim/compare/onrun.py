@@ -1,0 +1,95 @@
+"""A test put onto a run's time base: ``load_test(path, params, ...)`` takes an ISO-MME test
+(folder, .mme, .zip), a CSV of lab channels (columns named by channel code) or a CSV of
+Simulation columns, and returns a DataFrame: ``t`` (model time from the ramp toe, every
+``dt``) then one column per measured model column.  ``frame.attrs`` holds ``provenance`` (one
+dict per column), ``notes`` (channels left out and why), ``source``, ``t0``, ``cfc``,
+``cfc_standard`` and ``cfc_model``.
+
+The lab room (``sheetsim.lab``) reads, maps, converts, filters and finds time zero on the
+test's own time base; this room gives it the model's columns and units and resamples.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import SheetsimError
+from ..lab.cfc import check_cfc
+from ..lab.codes import ChannelCode
+from ..lab.isomme import LabTest, looks_like_isomme
+from ..lab.labcsv import read_csv_header
+from ..lab.load import process, read_test, standard_key
+from ..lab.mapping import Mapping, load_mapping
+from ..lab.timezero import parse_t0
+from ..model import model_of
+from ..params import load_params
+from .testcsv import load_test_data
+
+
+def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model=None,
+              t0=None, t0_from=None) -> pd.DataFrame:
+    """The measurements of ``path`` on the model's time base (see the module docstring).
+    ``params`` (a ParamSet, default the convertible) gives the columns, dt and g."""
+    params = params if params is not None else load_params("convertible")
+    columns = model_of(params).column_names()
+    standard = standard_key(standard)
+    if cfc_model is not None:
+        cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
+    path = Path(path)
+    if path.is_file() and not looks_like_isomme(path) and _plain_csv(path, columns):
+        for name, value in (("--channels", channels), ("--cfc", cfc), ("--t0-from", t0_from)):
+            if value is not None:
+                raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
+                                    "codes); this CSV's columns are already Simulation columns")
+        test = load_test_data(path, columns)
+        if t0 is not None:
+            test["t"] = test["t"] - parse_t0(t0)
+        test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
+                          t0_how="--t0" if t0 is not None else "", cfc=None, cfc_standard=standard,
+                          cfc_model=cfc_model, notes=[], provenance=[])
+        return test
+    lab = read_test(path)
+    return prepare(lab, params, mapping=load_mapping(channels, columns), cfc=cfc, standard=standard,
+                   cfc_model=cfc_model, t0=t0, t0_from=t0_from)
+
+
+def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, standard: str = "J211",
+            cfc_model=None, t0=None, t0_from=None) -> pd.DataFrame:
+    """A test already read (``sheetsim.lab.read_test``) on the run's time base."""
+    model = model_of(params)
+    units_of = {c.name: c.unit for c in model.columns}
+    done = process(lab, units_of, params["g"], mapping=mapping, cfc=cfc, standard=standard, t0=t0, t0_from=t0_from)
+    frame = _resample(done.channels, done.t0, params["dt"], lab)
+    frame.attrs.update(source=str(lab.path), kind=lab.kind, t0=done.t0, t0_how=done.t0_how, cfc=done.cfc,
+                       cfc_standard=done.standard, cfc_model=cfc_model, notes=done.notes,
+                       provenance=[p.provenance for p in done.channels])
+    return frame
+
+
+def _plain_csv(path: Path, columns) -> bool:
+    """True when every column after t is a Simulation column (or the header is not one of
+    lab channels at all: then the CSV reader names the bad column)."""
+    header = read_csv_header(path)
+    rest = [h for h in header[1:] if h]
+    if all(h in columns for h in rest):
+        return True
+    return not any(ChannelCode.parse(h) for h in rest)
+
+
+def _resample(processed, t0, dt, lab) -> pd.DataFrame:
+    lo = max(0.0, max(p.t[0] - t0 for p in processed))
+    hi = min(p.t[-1] - t0 for p in processed)
+    k0, k1 = int(math.ceil(lo / dt - 1e-9)), int(math.floor(hi / dt + 1e-9))
+    if k1 - k0 < 1:
+        span = f"{min(p.t[0] for p in processed) - t0:.4g} to {hi:.4g} s"
+        raise SheetsimError(f"{lab.path}: after t0 = {t0:g} s the test covers {span} of model time; it must reach "
+                            "past t = 0 by at least two model steps")
+    t = np.arange(k0, k1 + 1) * dt
+    data = {"t": t}
+    for p in processed:
+        data[p.column] = np.interp(t, p.t - t0, p.y)
+        p.provenance["resampled"] = f"{len(t)} points every {dt * 1000:g} ms, t = {t[0]:g} to {t[-1]:g} s"
+    return pd.DataFrame(data)

@@ -1,0 +1,48 @@
+"""Which engine to use, and what a compile costs on this machine: the rule ``Loops`` applies
+(see sheetsim.engine.loops).  ``SHEETSIM_ENGINE`` (numba or python) wins over ``auto``."""
+from __future__ import annotations
+
+import math
+import os
+
+from ..errors import SheetsimError
+from ..expr.to_python import cache_dir
+
+ENGINES = ("auto", "numba", "python")
+# measured here (benchmarks/bench_engine.py): the first compile of the ~400-column loop
+# specialised on the paper configuration's switches (row loop 44 s, batch kernel 35 s; the
+# generic ones 65 and 73 s), and the Python engine per row; the compile estimate is replaced
+# by the last measured one
+COMPILE_SECONDS = 45.0
+PYTHON_SECONDS_PER_ROW = 1.2e-4
+_LAST_COMPILE = "compile_seconds"
+
+
+def resolve(engine: str) -> str:
+    if engine not in ENGINES:
+        raise SheetsimError(f"engine {engine!r}: expected one of {', '.join(ENGINES)}")
+    forced = os.environ.get("SHEETSIM_ENGINE", "").strip().lower()
+    if engine == "auto" and forced:
+        if forced not in ("numba", "python"):
+            raise SheetsimError(f"SHEETSIM_ENGINE={forced!r}: expected numba or python")
+        return forced
+    return engine
+
+
+def compile_estimate() -> float:
+    """The last compile's duration on this machine, or the default when none is known."""
+    try:
+        seconds = float((cache_dir() / _LAST_COMPILE).read_text())
+    except (OSError, ValueError):
+        return COMPILE_SECONDS
+    return seconds if math.isfinite(seconds) and seconds >= 1.0 else COMPILE_SECONDS
+
+
+def save_compile_time(seconds: float):
+    path = cache_dir() / _LAST_COMPILE
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    try:
+        tmp.write_text(f"{seconds:.1f}\n")
+        os.replace(tmp, path)
+    except OSError:
+        pass
