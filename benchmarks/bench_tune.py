@@ -38,7 +38,7 @@ def synthetic(base, shift=0.0, seed=0):
 
 def runs_per_stage(base, test, free, starts, local):
     """Model runs of the global stage alone (the first batch) and of the whole tuning."""
-    import sheetsim.studies.tune.problem as problem
+    from sheetsim.studies.tune import problem
 
     sizes = []
     real = problem.simulate_batch

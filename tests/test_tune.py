@@ -229,7 +229,7 @@ def test_weights_scale_a_channel_and_zero_leaves_it_out(base):
 
 
 def test_the_global_stage_is_one_batch(base, monkeypatch):
-    import sheetsim.studies.tune.problem as problem
+    from sheetsim.studies.tune import problem
 
     calls = []
     real = problem.simulate_batch
