@@ -4,8 +4,9 @@ synthetic ISO-MME test of the convertible on the ADAC corkscrew ramp.
     python examples/make_example_test.py            # refuses to overwrite
     python examples/make_example_test.py --force    # the same bytes again (seeded)
 
-What it is: the convertible template's run (its template values play the truth, as in
-notebook 03), sampled at 10 kHz by linear interpolation between the model's 1 ms rows, as a
+What it is: the run of examples/corkscrew_truth.toml (the convertible template with the
+three tuned unknowns c_t_f, k_t_f and k_t_r 25-30 % off the template's values: the truth a
+tuning from the templates should find), sampled at 10 kHz by linear interpolation between the model's 1 ms rows, as a
 lab would deliver it: test time from -0.1 s (pre-trigger) to 1.4 s, the ramp toe at test
 time 0.0523 s (a tape switch, 10ZERO000000EV00, steps 0 -> 5 V there), in the lab's units
 (deg/s, mm, g) and SAE J211 signs (z down), unfiltered (filter class 0), with sensor noise
@@ -24,22 +25,23 @@ sys.path.insert(0, str(HERE.parent))            # run from a checkout without in
 
 import sheetsim  # noqa: E402
 from sheetsim.lab.synthetic import ROLL_ANGLE, SENSORS, write_model_as_test  # noqa: E402
-from sheetsim.params import load_params  # noqa: E402
+from sheetsim.params.files import load_toml_params  # noqa: E402
 
 NAME = "corkscrew"
 FOLDER = HERE / "corkscrew_test"
+TRUTH = HERE / "corkscrew_truth.toml"
 SEED = 13499
 T0 = 0.0523                 # test time of the ramp toe (s)
 T_FIRST, T_LAST, DT = -0.1, 1.4, 1e-4
 
 
 def make(folder: Path = FOLDER, force: bool = False) -> Path:
-    truth = load_params("convertible").with_values(t_end=1.35)
+    truth = load_toml_params(TRUTH).with_values(t_end=1.35)
     frame = sheetsim.simulate(truth)
     header = {"Test date": "2024-06-11", "Test type": "Corkscrew rollover, ADAC ramp (synthetic)",
-              "Laboratory name": "sheetsim (synthetic example)", "Test object": "Vehicle: convertible template",
+              "Laboratory name": "sheetsim (synthetic example)", "Test object": "Vehicle: convertible (examples/corkscrew_truth.toml)",
               "Impact velocity": f"{truth['speed_kmh']:g}",
-              "Comments": ["Synthetic: sheetsim convertible run, 10 kHz, noise",
+              "Comments": ["Synthetic: sheetsim convertible run (c_t_f, k_t_f, k_t_r off the template), 10 kHz, noise",
                            f"Ramp toe at test time {T0} s: tape switch",
                            "Channel 008 (roll angle) failed"]}
     return write_model_as_test(frame, folder, NAME, t0=T0, t_first=T_FIRST, t_last=T_LAST, dt=DT,

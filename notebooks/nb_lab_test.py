@@ -21,7 +21,8 @@ model columns (units and signs), filters them the way SAE J211-1 says (CFC 60), 
 time zero at the ramp toe and interpolates onto the model's 1 ms time base.
 
 The test here is the one shipped with sheetsim, `examples/corkscrew_test` (made by
-`examples/make_example_test.py`): the convertible template's run as a lab would record it,
+`examples/make_example_test.py`): the run of `examples/corkscrew_truth.toml` (the convertible
+with its three tuned unknowns 25-30 % off the template's values) as a lab would record it,
 with sensor noise, structural ringing, a tape switch at the ramp toe and one failed channel.
 Its truth is known, so we can tune the paper's three unknowns to it and see them come back.
 """),
@@ -76,7 +77,9 @@ channels, time zero at the first crossing of 2.5 V on the tape switch, and the i
 onto t = 0, 1 ms, 2 ms, ... Each column says where it came from.
 """),
     code("""
-truth = load_params("convertible")
+from sheetsim.params.files import load_toml_params
+
+truth = load_toml_params(EXAMPLE.parent / "corkscrew_truth.toml")
 test = load_test(EXAMPLE, truth, cfc=60, t0_from="10ZERO000000EV00:2.5")
 print(f"t0 = {test.attrs['t0']:.6f} s ({test.attrs['t0_how']})")
 for p in test.attrs["provenance"]:
@@ -91,7 +94,8 @@ assert list(test.columns) == ["t", "roll_rate_deg", "pitch_rate_deg", "az_g", "s
 
 As in notebook 03, but on the lab's test: start `c_t_f`, `k_t_f` and `k_t_r` from wrong values
 and let `sheetsim.studies.tune` fit them over the ramp phase and early flight (t <= 0.6 s).
-The template values are the truth the test was made from.
+The truth the test was made from is `examples/corkscrew_truth.toml`. The model is filtered
+like the test (CFC 60) before they are compared: `load_test`'s default `cfc_model="same"`.
 """),
     code("""
 from sheetsim.studies import tune

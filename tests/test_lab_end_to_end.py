@@ -106,8 +106,9 @@ def test_t0_from_the_tape_switch_and_from_the_roll_rate(lab_run):
 
 
 def test_the_shipped_example_reads_back_at_the_noise_level(capsys):
-    summary, err = run_json(capsys, "--set", "t_end=1.5", "--test-data", str(EXAMPLE), "--cfc", "60",
-                            "--cfc-model", "60", "--t0-from", "10ZERO000000EV00:2.5")
+    # the example's truth is examples/corkscrew_truth.toml (the template with the stops off)
+    summary, err = run_json(capsys, "--params", str(EXAMPLE.parent / "corkscrew_truth.toml"), "--set", "t_end=1.5",
+                            "--test-data", str(EXAMPLE), "--cfc", "60", "--t0-from", "10ZERO000000EV00:2.5")
     assert "10VEHCCG0000ANX0: left out, Data status 'channel failed'" in err
     assert "10ZERO000000EV00: not mapped to a model column" in err
     limits = {"roll_rate_deg": 0.6, "pitch_rate_deg": 0.6, "az_g": 0.05, "s_fl": 1e-4, "s_fr": 1e-4,
@@ -194,14 +195,23 @@ def test_tune_fits_to_an_iso_mme_test(tmp_path, capsys):
     folder = write_model_as_test(sheetsim.simulate(ps), tmp_path / "T", "T", t0=T0, seed=9)
     assert main(["tune", "--test-data", str(folder), "--t0-from", "10ZERO000000EV00:2.5", "--cfc", "60",
                  "--set", "t_end=0.35", "--set", "k_t_r=180000", "--free", "k_t_r", "--json"]) == 0
-    result = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    result = json.loads(captured.out)
+    assert "model outputs filtered CFC 60 (J211) for the comparison as the test" in captured.err
     assert result["success"] and result["fitted"]["k_t_r"] == pytest.approx(ps["k_t_r"], rel=0.05)
     assert result["start"]["k_t_r"] == 180000
-    # like for like: the model filtered the way the test was (--cfc-model) fits it at least as well
+    # like for like is the default: the model filtered the way the test was; unfiltered
+    # (--cfc-model none) it fits no better, and the model's filter reached the fit
+    assert main(["tune", "--test-data", str(folder), "--t0-from", "10ZERO000000EV00:2.5", "--cfc", "60",
+                 "--cfc-model", "none", "--set", "t_end=0.35", "--set", "k_t_r=180000", "--free", "k_t_r",
+                 "--json"]) == 0
+    captured = capsys.readouterr()
+    plain = json.loads(captured.out)
+    assert "model outputs compared unfiltered (--cfc-model none)" in captured.err
+    assert plain["fitted"]["k_t_r"] == pytest.approx(ps["k_t_r"], rel=0.05)
+    assert plain["fitted"]["k_t_r"] != result["fitted"]["k_t_r"]            # the filter reached the fit
+    assert sum(result["residual_rms"].values()) <= sum(plain["residual_rms"].values()) * 1.02
     assert main(["tune", "--test-data", str(folder), "--t0-from", "10ZERO000000EV00:2.5", "--cfc", "60",
                  "--cfc-model", "60", "--set", "t_end=0.35", "--set", "k_t_r=180000", "--free", "k_t_r",
                  "--json"]) == 0
-    alike = json.loads(capsys.readouterr().out)
-    assert alike["fitted"]["k_t_r"] == pytest.approx(ps["k_t_r"], rel=0.05)
-    assert alike["fitted"]["k_t_r"] != result["fitted"]["k_t_r"]            # the filter reached the fit
-    assert sum(alike["residual_rms"].values()) <= sum(result["residual_rms"].values()) * 1.02
+    assert json.loads(capsys.readouterr().out)["fitted"] == result["fitted"]     # 60 is what the default took

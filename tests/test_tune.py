@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import tomllib
 
@@ -109,9 +110,10 @@ def test_intervals_cover_the_truth_and_shrink_with_the_noise(base):
         assert widths[0.5][n] / widths[1.0][n] == pytest.approx(0.5, abs=0.08), widths
 
 
-def test_correlated_noise_is_named_with_how_much_too_narrow_the_intervals_are(base):
-    """Noise filtered over 9 samples (lag-1 correlation 8/9): far fewer independent errors
-    than samples, which the intervals assume; the report says so and by how much."""
+def test_correlated_noise_widens_the_intervals_and_says_by_how_much(base):
+    """Noise filtered over 9 samples (lag-1 correlation 8/9): 9 times fewer independent errors
+    than samples.  The headline intervals are widened for it, by about x3 (sqrt 9); the
+    report names the channel, and the independent-error intervals are kept beside them."""
     ps = base.with_values(t_end=1.1, c_t_f=5000.0, k_t_f=3e6, k_t_r=4e5)
     test = synthetic(ps)
     white = np.random.default_rng(8).normal(0.0, 3.0 * 3, len(test) + 8)
@@ -119,7 +121,16 @@ def test_correlated_noise_is_named_with_how_much_too_narrow_the_intervals_are(ba
     r = tune(ps, test, FREE, starts=0)
     assert r.autocorrelation["roll_rate_deg"] == pytest.approx(8 / 9, abs=0.03)
     (warning,) = [w for w in r.warnings if w.startswith("the residuals of roll_rate_deg are correlated")]
-    assert "too narrow, by about x4" in warning
+    assert re.search(r"too narrow, by about x(2\.[6-9]|3\.[0-3])", warning), warning
+    assert 7 <= r.correlation_lags["roll_rate_deg"] <= 14            # the moving average's 8 lags, and the fit's
+    for n in FREE:
+        lo, hi = r.ci95[n]
+        ilo, ihi = r.ci95_independent[n]
+        assert lo < ilo < ihi < hi
+        assert r.widening[n] == pytest.approx(math.log(hi / lo) / math.log(ihi / ilo), rel=1e-9)
+        assert 2.0 < r.widening[n] < 4.0
+    # the paper's row switches with correlated residuals: said too (tests/test_tune_intervals.py)
+    assert any("switches forces at whole rows" in w for w in r.warnings)
 
 
 def test_the_channels_that_cannot_separate_two_values_are_flagged(base):
@@ -291,7 +302,8 @@ def test_cli_tunes_writes_a_partial_file_that_predicts_another_vehicle(base, tmp
                  "local fits:", "they agree"):
         assert text in printed, text
     data = tomllib.loads(out.read_text())
-    assert set(data) == {"vehicle", "ramp", "params"} and data["vehicle"] == "convertible"
+    assert set(data) == {"vehicle", "ramp", "params", "fit"} and data["vehicle"] == "convertible"
+    assert data["fit"]["names"] == [n for n in data["params"]] and data["fit"]["space"] == "log"
     assert set(data["params"]) == set(FREE)
     for n in FREE:
         assert data["params"][n]["value"] == pytest.approx(truth[n], rel=1e-3)

@@ -53,6 +53,16 @@ def params_from(args, workbook=None):
     return ps.validate()
 
 
+def fit_from(args):
+    """The [fit] block of a tuned --params file (None for templates, workbooks, plain files)."""
+    from ..params.fit import read_fit
+
+    path = getattr(args, "params", None)
+    if path is None or path.suffix.lower() != ".toml":
+        return None
+    return read_fit(path)
+
+
 def load_param_file(path: Path, vehicle: str | None = None, ramp: str | None = None):
     from ..params.files import load_toml_params
     from ..workbook.reader import read_params
@@ -137,8 +147,9 @@ def add_test_data_args(p, required: bool = False, model_filter: bool = True):
                    help="CFC filter the test's unfiltered channels (e.g. 60) before comparison")
     p.add_argument("--cfc-standard", dest="lab_cfc_standard", choices=("J211", "ISO6487"), action=_TestDataAction,
                    help="the CFC definition: SAE J211-1 (2.0775 x CFC, default) or ISO 6487 (25/12 x CFC)")
-    p.add_argument("--cfc-model", dest="lab_cfc_model", type=float, metavar="CFC", action=_TestDataAction,
-                   help="filter the model's outputs the same way (on the model's own time step)")
+    p.add_argument("--cfc-model", dest="lab_cfc_model", metavar="CFC", action=_TestDataAction,
+                   help="filter the model's outputs by this class before comparing (on the model's own time "
+                        "step): the test's --cfc by default; none compares them unfiltered")
     p.add_argument("--t0", dest="lab_t0", type=float, metavar="SECONDS", action=_TestDataAction,
                    help="test time at which the front ramp-side wheel reaches the ramp toe (model t = 0)")
     p.add_argument("--t0-from", dest="lab_t0_from", metavar="CODE:LEVEL", action=_TestDataAction,
@@ -170,8 +181,12 @@ def test_data_from(path, params, *, quiet: bool = False, **options):
         for note in a["notes"]:
             print(f"  {note}", file=sys.stderr)
         if a.get("cfc_model"):
-            print(f"  model outputs filtered CFC {a['cfc_model']:g} ({a['cfc_standard']}) for the comparison",
+            same = " as the test (--cfc-model none compares them unfiltered)" if a.get("cfc") == a["cfc_model"] else ""
+            print(f"  model outputs filtered CFC {a['cfc_model']:g} ({a['cfc_standard']}) for the comparison{same}",
                   file=sys.stderr)
+        elif a.get("cfc"):
+            print("  model outputs compared unfiltered (--cfc-model none), the test filtered CFC "
+                  f"{a['cfc']:g}", file=sys.stderr)
     return test
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLES, available
+from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
 from .common import EXIT_OK, add_params_args, params_from, test_data_from
 
 
@@ -31,6 +32,7 @@ def register(sub):
     p.add_argument("--dt-study", action="store_true",
                    help="run at dt, dt/2 and dt/4: each headline value, its observed order of convergence and "
                         "its Richardson-extrapolated value (how much of the answer is the timestep)")
+    add_budget_args(p, "each headline value with its error budget")
     p.set_defaults(func=cmd_run)
 
 
@@ -71,9 +73,11 @@ def cmd_run(args) -> int:
                 raise SheetsimError(f"--dt-study runs three timesteps and prints their headline values; {flag} "
                                     "belongs to a single run (give it without --dt-study, with --set dt=... "
                                     "for another timestep)")
+    check_budget_args(args)
     ps, test = run_params(args)
     if args.dt_study:
         return cmd_dt_study(args, ps)
+    budget = budget_for(args, ps) if args.budget else None
     if args.test_data is not None:
         test = test_data_from(args.test_data, ps)
     if args.csv is not None:
@@ -88,9 +92,14 @@ def cmd_run(args) -> int:
     if args.csv is not None:
         atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
     if args.json:
-        print(json.dumps(_public(summary), indent=2))
+        out = _public(summary)
+        if budget is not None:
+            out["budget"] = budget[0]
+        print(json.dumps(out, indent=2, allow_nan=False))
     else:
         print(format_summary(summary, ps))
+        if budget is not None:
+            print("\n".join(budget_lines(*budget)))
         for key in (k for k in summary if k.startswith("test_rms_")):
             ch = key[len("test_rms_"):]
             rms, peak = summary[key], summary[f"test_peak_{ch}"]
@@ -116,6 +125,10 @@ def run_params(args):
         contents = read_workbook(args.workbook)
         ps = params_from(args, workbook=args.workbook) if args.sets else contents.params
         test = contents.test_data
+        if contents.budget == "stale":
+            print(f"note: {args.workbook}'s Budget sheet was computed for other parameters (they were edited "
+                  "since); its error budget no longer applies: 'sheetsim workbook --budget' makes a new one, or "
+                  "'sheetsim run --budget' prints it", file=sys.stderr)
         if not args.ignore_edits:
             edits = find_edits(args.workbook, contents.params, limit=50)
             if edits:

@@ -8,7 +8,8 @@ import shutil
 from pathlib import Path
 
 from ..errors import SheetsimError
-from .common import add_params_args, outputs_free, params_from
+from .budget import budget_lines
+from .common import add_params_args, fit_from, outputs_free, params_from
 
 
 def add_executor_args(p):
@@ -76,6 +77,7 @@ def cmd_uq(args):
     if args.output is not None:
         write_results(result, args.output, force=args.force or args.resume)
         shutil.rmtree(parts, ignore_errors=True)        # finished: nothing left to resume
+    budget = _budget(args, ps, entries, result)
     extra = {}
     if args.speed_for_roll is not None:
         base = ps if any(s.startswith("t_end") for s in args.sets) else ps.with_values(t_end=max(ps["t_end"], 2.5))
@@ -83,11 +85,13 @@ def cmd_uq(args):
                                       seed=args.seed)
     if args.json:
         out = result.to_json()
+        out["budget"] = budget[0]
         if extra:
             out["speed_for_roll"] = extra
-        print(json.dumps(out, indent=2))
+        print(json.dumps(out, indent=2, allow_nan=False))
     else:
         _print(result, ps, args, extra)
+        print("\n".join(budget_lines(*budget)))
     if args.plot:
         from ..report.plots import save
         from ..report.plots_uq import plot_uq
@@ -101,6 +105,26 @@ def cmd_uq(args):
         write_workbook(ps, args.workbook, force=args.force,
                        bands=(result.bands, f"{len(entries)} uncertain inputs, {result.meta['band_samples']} runs"))
     return 0
+
+
+def _budget(args, ps, entries, result):
+    """The study's statistics as the estimates part of each headline value's error budget,
+    beside the timestep (and the fit's covariance, when --params is a tuned file and the
+    study did not sample it already)."""
+    from ..model import model_of
+    from ..studies.budget import BUDGET_KEYS, budget
+
+    fit = fit_from(args)
+    in_estimates = fit is not None and any(set(getattr(e, "names", ())) & set(fit.names) for e in entries)
+    keys = [k for k in BUDGET_KEYS if k in result.stats]
+    b = budget(ps, keys=keys, uq_stats=result.stats, uq_inputs=sum(getattr(e, "dim", 1) for e in entries), fit=fit,
+               fit_in_estimates=in_estimates)
+    how = {"estimates": f"this study ({len(result.results)} samples)"}
+    if fit is not None:
+        how["calibration"] = (f"the fit's covariance ({args.params.name})"
+                              + (", sampled in this study" if in_estimates else ", linearised"))
+    units = {item.key: item.unit for item in model_of(ps).summary}
+    return b, {k: units[k] for k in b}, how
 
 
 def _print(result, ps, args, extra):
@@ -136,8 +160,10 @@ def _init(args, ps):
     if args.output is None:
         raise SheetsimError("uq --init needs -o U.toml")
     outputs_free(args, "output")
-    text = init_text(ps)
+    fit = fit_from(args)
+    text = init_text(ps, fit, args.params.name if fit is not None else "")
     atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
-    count = sum(1 for line in text.splitlines() if line and not line.startswith(("#", "[")))
-    print(f"wrote {args.output}: {count} uncertain inputs of {ps.vehicle} on {ps.ramp}")
+    count = sum(1 for line in text.split("[uncertain.")[0].splitlines() if line and not line.startswith(("#", "[")))
+    joint = f", and the fitted {', '.join(fit.names)} as one joint entry (the fit's correlation)" if fit else ""
+    print(f"wrote {args.output}: {count} uncertain inputs of {ps.vehicle} on {ps.ramp}{joint}")
     return 0

@@ -5,6 +5,8 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from ..params import PARAMS, TABLES, parse_set
+from ..outputs import check_output
+from .budget import add_budget_args, budget_for, check_budget_args
 from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, test_data_from
 
 
@@ -14,6 +16,8 @@ def register(sub):
     p.add_test_data_args()                        # TestData sheet, overlays, errors; lab options
     p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx")
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    add_budget_args(p, "add a Budget sheet (values: the workbook cannot run dt/2 itself) with each headline value's "
+                       "error budget")
     p.set_defaults(func=cmd_workbook)
     p = sub.add_parser("regen", help="write a fresh workbook from an edited one (parameters, notes, TestData kept)")
     p.add_argument("workbook", type=Path, help="the edited sheetsim workbook")
@@ -33,20 +37,34 @@ def cmd_workbook(args) -> int:
     from ..model import model_of
     from ..workbook import write_workbook
 
+    check_budget_args(args)
     ps = params_from(args)
     test = test_data_from(args.test_data, ps) if args.test_data is not None else None
-    path = write_workbook(ps, args.output, force=args.force, test_data=test)
+    budget = None
+    if args.budget:
+        check_output(args.output, args.force, (".xlsx",))         # before the budget's runs
+        b, units, how = budget_for(args, ps)
+        note = ("Computed by 'sheetsim workbook --budget' when this workbook was written, not by its formulas: "
+                "the timestep error from runs at dt, dt/2 and dt/4 (Richardson)"
+                + (f"; estimates: {how['estimates']}" if how.get("estimates") else "")
+                + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")
+                + ". 95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd (docs/uq.md).")
+        budget = (b, units, note)
+    path = write_workbook(ps, args.output, force=args.force, test_data=test, budget=budget)
     model = model_of(ps)
     print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
-          f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula")
+          f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula"
+          + ("; the Budget sheet holds the error budget as values" if budget else ""))
     return EXIT_OK
 
 
 def cmd_verify(args) -> int:
     from ..engine import simulate, summarize
     from ..recalc import RecalcError, recalculate
-    from ..workbook.verify import agrees, compare_frames, compare_summary
-    from ..workbook.reader import read_params
+    from ..studies.budget import budget
+    from ..workbook.budget_sheet import flat
+    from ..workbook.reader import budget_rows, read_params
+    from ..workbook.verify import agrees, compare_budget, compare_frames, compare_summary
 
     ps = read_params(args.workbook)
     try:
@@ -55,6 +73,12 @@ def cmd_verify(args) -> int:
         raise SheetsimError(str(exc)) from None
     frame = simulate(ps)
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], summarize(frame))
+    rows = budget_rows(args.workbook)
+    if rows is not None:
+        # the Budget sheet's timestep part, recomputed for the workbook's parameters (the
+        # estimates and calibration parts came from files verify does not have)
+        want = {k: v for k, v in flat(budget(ps)).items() if ".numerical." in k}
+        diffs += compare_budget(rows, want)
     ok = agrees(diffs, args.rtol)
     print(f"{'column':<28} {'worst rel. diff':>16} {'abs diff':>12}  at t")
     for d in diffs:

@@ -29,13 +29,17 @@ from ..params import load_params
 from .testcsv import load_test_data
 
 
-def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model=None,
+def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model="same",
               t0=None, t0_from=None) -> pd.DataFrame:
     """The measurements of ``path`` on the model's time base (see the module docstring).
-    ``params`` (a ParamSet, default the convertible) gives the columns, dt and g."""
+    ``params`` (a ParamSet, default the convertible) gives the columns, dt and g.
+    ``cfc_model``: the class the model's outputs are filtered by before they are compared;
+    "same" (the default) is ``cfc``, the test's own (none when the test is not filtered),
+    None or "none" compares them unfiltered."""
     params = params if params is not None else load_params("convertible")
     columns = model_of(params).column_names()
     standard = standard_key(standard)
+    cfc_model = model_class(cfc_model, cfc)
     if cfc_model is not None:
         cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
     path = Path(path)
@@ -56,10 +60,30 @@ def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J2
                    cfc_model=cfc_model, t0=t0, t0_from=t0_from)
 
 
+def model_class(cfc_model, cfc):
+    """--cfc-model as given (a class, "same" or "none") -> the class, or None."""
+    if isinstance(cfc_model, str):
+        key = cfc_model.strip().lower()
+        if key == "same":
+            return cfc
+        if key == "none":
+            return None
+        try:
+            return float(key)
+        except ValueError:
+            raise SheetsimError(f"--cfc-model {cfc_model!r}: expected a CFC class (e.g. 60), same (the test's "
+                                "--cfc, the default) or none (the model unfiltered)") from None
+    return cfc_model
+
+
 def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, standard: str = "J211",
-            cfc_model=None, t0=None, t0_from=None) -> pd.DataFrame:
+            cfc_model="same", t0=None, t0_from=None) -> pd.DataFrame:
     """A test already read (``sheetsim.lab.read_test``) on the run's time base."""
     model = model_of(params)
+    cfc_model = model_class(cfc_model, cfc)
+    if cfc_model is not None:
+        cfc_model = check_cfc(cfc_model, params["dt"], standard_key(standard),
+                              what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
     units_of = {c.name: c.unit for c in model.columns}
     done = process(lab, units_of, params["g"], mapping=mapping, cfc=cfc, standard=standard, t0=t0, t0_from=t0_from)
     frame = _resample(done.channels, done.t0, params["dt"], lab)

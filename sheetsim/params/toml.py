@@ -18,7 +18,7 @@ from .paramset import ParamSet, unknown_message
 from .schema import PARAM_BY_NAME, TABLE_BY_NAME
 
 # top-level keys that are not parameters
-_HEADER_KEYS = ("vehicle", "ramp", "description", "params", "tables")
+_HEADER_KEYS = ("vehicle", "ramp", "description", "params", "tables", "fit")   # fit: params.fit
 _TABLE_KEYS = ("source", "estimate")
 
 

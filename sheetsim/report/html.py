@@ -25,6 +25,7 @@ from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME, available
 from ..params.templates import template_dir
+from ..studies.budget import Z95, budget
 from ..workbook.layout import SCHEMA_VERSION
 from . import figures
 from .animate import Animation, filmstrip
@@ -81,18 +82,21 @@ def template_files(params) -> list[tuple[str, Path]]:
 
 
 def build_report(params, *, test=None, uq=None, date: str | None = None, files=(), options=(),
-                 animation: bool = True) -> str:
+                 animation: bool = True, fit=None) -> str:
     """The report's HTML text.  ``test``: measurements (sheetsim.compare); ``uq``: a
     UQResults (sheetsim.report.uq); ``files``: (role, path) of every input file;
-    ``options``: the run options to show (e.g. ``["--set speed_kmh=75"]``)."""
+    ``options``: the run options to show (e.g. ``["--set speed_kmh=75"]``); ``fit``: a
+    tuned file's ``[fit]`` block (the calibration part of the error budget)."""
     frame = simulate(params)
     model = frame.attrs["model"]
     summary = summarize(frame)
+    units = {item.key: item.unit for item in model.summary}
     ctx = {
         "title": f"sheetsim report: {params.vehicle or 'custom vehicle'} on {params.ramp or 'custom ramp'}",
         "date": report_date(date), "params": params, "vehicle": params.vehicle or "custom",
         "ramp": params.ramp or "custom", "descriptions": _descriptions(params), "options": list(options),
         "summary": _summary_rows(model, summary), "validity": validity(summary, params),
+        "budget": _budget_rows(params, uq, fit, units),
         "valid_until": summary["model_valid_until_s"], "extensions": extensions_on(params),
         "parameters": parameter_rows(params), "tables": table_rows(params, model),
         "derived": _derived_rows(model, derived_values(params, model)),
@@ -148,6 +152,18 @@ def _summary_rows(model, summary) -> list[dict]:
     for item in model.summary:
         rows.append({"key": item.key, "value": summary[item.key], "unit": item.unit, "description": item.description})
     return rows
+
+
+def _budget_rows(params, uq, fit, units) -> dict:
+    """The headline values with their error budget: the timestep always (dt, dt/2, dt/4 in
+    one batch-kernel call), the estimates with --uq, the calibration with a tuned file."""
+    stats = {row["output"]: row for row in uq.spreads()} if uq is not None else None
+    inputs = len(uq.params) if uq is not None else None
+    in_estimates = fit is not None and uq is not None and set(fit.names) <= set(uq.params)
+    b = budget(params, uq_stats=stats, uq_inputs=inputs, fit=fit, fit_in_estimates=in_estimates)
+    rows = [{"key": k, "unit": units[k], **e} for k, e in b.items()]
+    return {"rows": rows, "estimates": uq is not None, "calibration": fit is not None, "in_estimates": in_estimates,
+            "z": Z95}
 
 
 def validity(summary, params) -> str:

@@ -209,15 +209,22 @@ def _check_meta(res: UQResults):
         res.warnings.append(f"{res.meta_path.name} says {meta['samples']} samples; {res.path.name} has {n} rows")
     if "refused" in meta and meta["refused"] != k:
         res.warnings.append(f"{res.meta_path.name} says {meta['refused']} refused; {res.path.name} marks {k}")
-    for name in (meta.get("uncertain") or {}):
-        if name not in res.params:
-            res.warnings.append(f"{res.meta_path.name} lists {name} as uncertain; {res.path.name} has no column for it")
+    for group, spec in (meta.get("uncertain") or {}).items():
+        members = spec.get("names", [group]) if isinstance(spec, dict) else [group]      # a joint entry: several
+        for name in members:
+            if name not in res.params:
+                res.warnings.append(f"{res.meta_path.name} lists {name} as uncertain; {res.path.name} has no column "
+                                    "for it")
 
 
 def describe_dist(spec) -> str:
     """A distribution spec from the meta file as one short line."""
     if not isinstance(spec, dict):
         return str(spec)
+    if spec.get("dist") == "joint_lognormal":
+        names = spec.get("names", [])
+        return (f"joint lognormal of {', '.join(names)} (sd of ln {', '.join(_short(v) for v in spec.get('sigma', []))}"
+                ", correlated: the fit's covariance)")
     parts = [str(spec.get("dist", spec.get("type", "")))]
     parts += [f"{k} {_short(v)}" for k, v in spec.items() if k not in ("dist", "type")]
     return ", ".join(p for p in parts if p)

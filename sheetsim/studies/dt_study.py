@@ -29,12 +29,11 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from ..engine import derived_values, n_rows, simulate_batch, summarize_array, summary_columns
+from ..engine import as_summary, derived_values, kernel_summaries, n_rows
 from ..errors import SheetsimError
 from ..model import model_of
 from ..params import ParamSet
 from ..params.paramset import unknown_message
-from .common import announce
 
 DT_KEYS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
            "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg",
@@ -173,17 +172,14 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
                 raise SheetsimError(f"timestep study, the {dt_label(k)} run: {exc}") from None
         assert ps["t_end"] == base["t_end"]
         runs.append(ps)
-    if engine == "auto":
-        announce(base, 2 ** (halvings + 1) - 1)               # the work ahead in base runs: 1 + 2 + 4 + ...
-    columns = summary_columns(model)
-    summaries = []
-    for i, ps in enumerate(runs):
-        try:
-            frame = simulate_batch([ps], series=columns, engine=engine, progress=False).series[0]
-        except SheetsimError as exc:
-            raise SheetsimError(f"timestep study, the {dt_label(i)} run (dt = {ps['dt']:g} s): "
-                                + str(exc).replace("variant 0: ", "")) from None
-        summaries.append(summarize_array(frame.to_numpy(), model, list(frame.columns)))
+    # one call of the batch kernel: the three timesteps are three variants of the base
+    # (each summary equals its single run's, bit for bit)
+    variants = [{}] + [{"dt": ps["dt"]} for ps in runs[1:]]
+    try:
+        table = kernel_summaries(base, variants, engine=engine, varied=["dt"])
+    except SheetsimError as exc:
+        raise SheetsimError("timestep study: " + str(exc)) from None
+    summaries = [as_summary(row, model) for row in table.to_dict("records")]
     study = DtStudy(dts=[ps["dt"] for ps in runs], t_end=base["t_end"],
                     t_last=[(n_rows(ps) - 1) * ps["dt"] for ps in runs],
                     units={k: items[k].unit for k in keys},

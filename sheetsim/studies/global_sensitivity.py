@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import SheetsimError
 from ..params import ParamSet
 from .executors import run_variants
-from .uncertain import Uncertain
+from .uncertain import Uncertain, columns_of, transform
 
 METHODS = ("sobol", "morris")
 DEFAULT_OUTPUTS = ("roll_at_contact_deg", "pitch_at_contact_deg", "ground_contact_time_s")
@@ -39,8 +39,11 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     if method == "sobol" and (samples < 2 or samples & (samples - 1)):
         raise SheetsimError(f"--samples {samples}: Sobol' indices need a power of 2 (base samples; the model runs "
                             f"N x (parameters + 2) times)")
-    names = [e.name for e in entries]
+    names = columns_of(entries)
     problem = {"num_vars": len(names), "names": names, "bounds": [[0.0, 1.0]] * len(names)}
+    factors = [e.name for e in entries]             # a joint entry is one factor: SALib's groups
+    if len(factors) != len(names):
+        problem["groups"] = [e.name for e in entries for _ in getattr(e, "names", (e.name,))]
     if method == "sobol":
         u = sobol_sample.sample(problem, samples, calc_second_order=False, scramble=True, seed=seed)
     else:
@@ -48,8 +51,8 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     # Morris's levels include 0 and 1, where unbounded marginals have infinite ppf: keep
     # the unit values a hair inside
     u = np.clip(u, 1e-9, 1 - 1e-9)
-    x = np.column_stack([np.asarray(e.ppf(u[:, k]), dtype=float) for k, e in enumerate(entries)])
-    rows = [dict(zip(names, map(float, r))) for r in x]
+    values = transform(entries, u)
+    rows = [{n: float(values[n][i]) for n in names} for i in range(len(u))]
     outputs = evaluate(rows)
     result = {}
     for key, y in outputs.items():
@@ -62,12 +65,12 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
             s = sobol_analyze.analyze(problem, y, calc_second_order=False, num_resamples=num_resamples,
                                       conf_level=0.95, seed=seed)
             result[key] = {n: {"S1": float(s["S1"][k]), "S1_conf": float(s["S1_conf"][k]),
-                               "ST": float(s["ST"][k]), "ST_conf": float(s["ST_conf"][k])} for k, n in enumerate(names)}
+                               "ST": float(s["ST"][k]), "ST_conf": float(s["ST_conf"][k])} for k, n in enumerate(factors)}
         else:
             s = morris_analyze.analyze(problem, u, y, num_resamples=num_resamples, conf_level=0.95,
                                        num_levels=levels, seed=seed)
             result[key] = {n: {"mu_star": float(s["mu_star"][k]), "mu_star_conf": float(s["mu_star_conf"][k]),
-                               "sigma": float(s["sigma"][k])} for k, n in enumerate(names)}
+                               "sigma": float(s["sigma"][k])} for k, n in enumerate(factors)}
     return result
 
 

@@ -8,8 +8,17 @@ scipy.stats.qmc (scrambled Sobol by default) and mapped through scipy.stats marg
     c_t_f   = { dist = "uniform", low = 5000, high = 12000 }
     k_t_f   = { dist = "lognormal", median = 2e6, sigma = 0.4 }   # sigma of ln(value)
 
-Every entry may carry ``source = "..."`` (why this spread).  Errors name the file, line and
-parameter.
+Every entry may carry ``source = "..."`` (why this spread).  Parameters that vary together
+(the values a tuning fitted) are one joint entry named for their group (``studies.joint``):
+
+    [uncertain.fit]
+    dist = "joint_lognormal"
+    names = ["c_t_f", "k_t_f", "k_t_r"]
+    median = [7942.0, 2.0e6, 2.5e5]
+    sigma = [0.011, 0.034, 0.012]
+    correlation = [[1, 0.8, -0.2], [0.8, 1, 0.1], [-0.2, 0.1, 1]]
+
+Errors name the file, line and parameter.
 """
 from __future__ import annotations
 
@@ -21,8 +30,9 @@ import numpy as np
 
 from ..errors import SheetsimError
 from ..params import PARAM_BY_NAME, ParamSet
-from ..params.toml import line_of, read_toml
 from ..params.paramset import unknown_message
+from ..params.toml import line_of, read_toml
+from .joint import Joint, is_joint, parse_joint
 
 DISTS = ("uniform", "normal", "triangular", "lognormal")
 _KEYS = {"uniform": ("low", "high"), "normal": ("mean", "sd"), "triangular": ("low", "mode", "high"),
@@ -59,8 +69,44 @@ def load_uncertain(path, base: ParamSet) -> list[Uncertain]:
     table = data.get("uncertain")
     if not isinstance(table, dict) or not table:
         raise SheetsimError(f"{path}: expected an [uncertain] section with one entry per parameter, "
-                            "e.g. I_pitch = {{ pct = 15 }}")
-    return [parse_entry(name, entry, base, f"{path}:{line_of(text, name)}") for name, entry in table.items()]
+                            "e.g. I_pitch = { pct = 15 }")
+    entries, seen = [], {}
+    for name, entry in table.items():
+        where = f"{path}:{line_of(text, name) or _table_line(text, name)}"
+        e = parse_joint(name, entry, base, where) if is_joint(entry) else parse_entry(name, entry, base, where)
+        for n in getattr(e, "names", (e.name,)):
+            if n in seen:
+                raise SheetsimError(f"{n} ({where}): already uncertain in {seen[n]}; give each parameter one spread")
+            seen[n] = f"{name} ({where})"
+        entries.append(e)
+    return entries
+
+
+def _table_line(text: str, name: str) -> int:
+    """The line of an ``[uncertain.NAME]`` header."""
+    for i, line in enumerate(text.splitlines(), 1):
+        if line.strip().replace(" ", "") == f"[uncertain.{name}]":
+            return i
+    return 0
+
+
+def columns_of(entries) -> list[str]:
+    """The sampled parameters, in the design's column order (a joint entry gives several)."""
+    return [n for e in entries for n in getattr(e, "names", (e.name,))]
+
+
+def transform(entries, u: np.ndarray) -> dict[str, np.ndarray]:
+    """The design's uniforms (n x columns) as parameter values: each marginal through its
+    quantile function, each joint entry through the normal quantile and its Cholesky factor."""
+    out, k = {}, 0
+    for e in entries:
+        if isinstance(e, Joint):
+            out.update(e.transform(u[:, k:k + e.dim]))
+            k += e.dim
+        else:
+            out[e.name] = np.asarray(e.ppf(u[:, k]), dtype=float)
+            k += 1
+    return out
 
 
 def parse_entry(name: str, entry, base: ParamSet, where: str) -> Uncertain:
@@ -146,14 +192,15 @@ def _check_physical(u: Uncertain, rule: str, where: str):
 
 
 def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | None = 0) -> list[dict]:
-    """``n`` samples (dicts name -> value) of the joint distribution (independent marginals)."""
+    """``n`` samples (dicts name -> value): independent marginals, and each joint entry with its
+    correlation, all from one quasi-random design."""
     from scipy.stats import qmc
 
     if method not in METHODS:
         raise SheetsimError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
     if n < 2:
         raise SheetsimError(f"--samples {n}: expected at least 2")
-    d = len(entries)
+    d = len(columns_of(entries))
     if method == "sobol":
         if n & (n - 1):
             raise SheetsimError(f"--samples {n}: a Sobol sample needs a power of 2 (e.g. {1 << n.bit_length() - 1} "
@@ -163,5 +210,6 @@ def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | 
         u = qmc.LatinHypercube(d, seed=seed).random(n)
     else:
         u = np.random.default_rng(seed).random((n, d))
-    columns = [np.asarray(e.ppf(u[:, k]), dtype=float) for k, e in enumerate(entries)]
-    return [{e.name: float(columns[k][i]) for k, e in enumerate(entries)} for i in range(n)]
+    values = transform(entries, u)
+    names = columns_of(entries)
+    return [{name: float(values[name][i]) for name in names} for i in range(n)]

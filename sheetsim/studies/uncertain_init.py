@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 
 from ..params import PARAMS, ParamSet
+from ..params.fit import FitBlock
+from .joint import from_fit, joint_toml
 
 # (parameter-name prefix, percent, why): first match wins
 DEFAULT_SPREADS = (
@@ -44,8 +46,10 @@ _SWITCH_OF = {"air_density": "aero_on", "frontal_area": "aero_on", "arch_clearan
 NOT_MODEL_INPUTS = ("body_length", "body_width", "front_overhang")
 
 
-def init_text(ps: ParamSet) -> str:
-    """The TOML text of a starting ``[uncertain]`` file for ``ps``."""
+def init_text(ps: ParamSet, fit: FitBlock | None = None, fit_file: str = "") -> str:
+    """The TOML text of a starting ``[uncertain]`` file for ``ps``; with ``fit`` (a tuned
+    file's ``[fit]`` block) the fitted values are one joint entry with the fit's correlation
+    and (widened) standard errors, in place of their default spreads."""
     def q(text):
         return json.dumps(text, ensure_ascii=False)
 
@@ -56,7 +60,10 @@ def init_text(ps: ParamSet) -> str:
              "#   h_cg = { dist = \"triangular\", low = 0.22, mode = 0.25, high = 0.30 }",
              "# Tables (ramp profile, body points) are not sampled.", "", "[uncertain]"]
     skipped = []
+    fitted = set(fit.names) if fit is not None else set()
     for spec in PARAMS:
+        if spec.name in fitted:
+            continue
         note = ps.notes.get(spec.name, "")
         if not note.startswith("Estimate: ") or spec.rule in ("switch", "side", "choice") or spec.name in NOT_MODEL_INPUTS:
             continue
@@ -80,4 +87,10 @@ def init_text(ps: ParamSet) -> str:
                      f"   # base {ps[spec.name]:g} {spec.unit}")
     if skipped:
         lines += ["", "# estimates not sampled: " + ", ".join(skipped)]
+    if fit is not None:
+        joint = from_fit(fit, source=f"the fit's joint distribution from {fit_file or 'the tuned file'} "
+                                     f"(normal in ln(value), widened for correlated residuals): {fit.source}")
+        lines += ["", f"# the tuned values ({', '.join(fit.names)}) vary together, as the fit found them; the",
+                  "# study samples them with this correlation from its own design (docs/uq.md)"]
+        lines += joint_toml(joint)
     return "\n".join(lines) + "\n"

@@ -22,7 +22,7 @@ from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import ParamSet
 from .executors import run_variants
-from .uncertain import Uncertain, sample
+from .uncertain import Uncertain, columns_of, sample
 
 HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
                     "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg",
@@ -51,7 +51,7 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress)."""
     rows = sample(entries, samples, method, seed)
     table = run_variants(base, rows, **run)
-    inputs = pd.DataFrame(rows, columns=[e.name for e in entries])
+    inputs = pd.DataFrame(rows, columns=columns_of(entries))
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
                          inputs, table[list(outputs)]], axis=1)

@@ -22,6 +22,8 @@ from . import layout as L
 from ..engine import n_rows
 from ..expr import to_excel
 from ..model import model_of
+from .budget_sheet import SHEET as BUDGET_SHEET
+from .budget_sheet import budget_state
 from .testdata_sheet import read_test_data_sheet
 from .writer import _templates, summary_formula
 
@@ -46,6 +48,7 @@ class WorkbookContents:
     schema: int
     notes: dict[str, str] = field(default_factory=dict)     # parameter -> note column text
     test_data: object = None                               # pandas DataFrame or None
+    budget: str | None = None                              # the Budget sheet: None, "current" or "stale"
 
 
 def check_package(path) -> Path:
@@ -149,9 +152,20 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
         if with_test_data and "TestData" in wb.sheetnames:
             ps.validate()
             test_data = read_test_data_sheet(wb["TestData"], path, model_of(ps).column_names())
+        budget = (budget_state(list(wb[BUDGET_SHEET].iter_rows(values_only=True)), ps)
+                  if BUDGET_SHEET in wb.sheetnames else None)
     finally:
         wb.close()
-    return WorkbookContents(path, ps.validate(), version, notes, test_data)
+    return WorkbookContents(path, ps.validate(), version, notes, test_data, budget)
+
+
+def budget_rows(path) -> list | None:
+    """The Budget sheet's rows (values), or None when the workbook has none."""
+    wb = _open(check_package(path))
+    try:
+        return list(wb[BUDGET_SHEET].iter_rows(values_only=True)) if BUDGET_SHEET in wb.sheetnames else None
+    finally:
+        wb.close()
 
 
 def read_params(path) -> ParamSet:

@@ -25,6 +25,7 @@ from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import charts, sheetdata, testdata_sheet
 from . import layout as L
 from .bands_sheet import write_bands
+from .budget_sheet import write_budget
 from .corridor_sheet import write_corridor
 
 # fixed document time: the same inputs give the same bytes
@@ -33,21 +34,22 @@ _STEP_COLOURS = {1: "#D9D9D9", 2: "#DDEBF7", 3: "#FCE4D6", 4: "#E2EFDA", 5: "#FF
 
 
 def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool = True,
-                   sentinel: float | None = None, test_data=None, corridor=None, bands=None) -> Path:
+                   sentinel: float | None = None, test_data=None, corridor=None, bands=None, budget=None) -> Path:
     """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
     were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.compare) adds the
-    TestData sheet, chart overlays and error rows on Summary."""
+    TestData sheet, chart overlays and error rows on Summary; ``budget`` (the error budget,
+    the headline values' units, a note on how it was made) adds the Budget sheet of values."""
     path = check_output(path, force, (".xlsx",))
     model = model_of(params)
     values = run_array(params, model) if cached else np.zeros((n_rows(params), len(model.columns)))
-    atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor, bands))
+    atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor, bands, budget))
     return path
 
 
 def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel, test_data=None,
-           corridor=None, bands=None):
+           corridor=None, bands=None, budget=None):
     lay = L.Layout.plan(model, params, values.shape[0])
     wb = xlsxwriter.Workbook(filename, {"constant_memory": False, "strings_to_formulas": False,
                                         "strings_to_urls": False})
@@ -87,6 +89,8 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     if bands is not None:                   # (bands DataFrame, label) from sheetsim uq
         write_bands(wb, bands[0], bands[1], lay, fmt)
     _columns_sheet(wb, model, names, fmt)
+    if budget is not None:                  # last: the sheets before it keep their numbers
+        write_budget(wb, params, *budget, fmt)
     wb.close()
     first, later = _templates(model, names)
     cached = values if sentinel is None else np.full_like(values, sentinel)

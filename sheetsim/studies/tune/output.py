@@ -12,6 +12,7 @@ import math
 
 from ...params import PARAM_BY_NAME, PARAMS, ParamSet
 from ...params.files import to_toml
+from ...params.fit import FitBlock, check_correlation, fit_toml
 from ...params.templates import is_template, template_params
 from .problem import T_OFFSET
 from .study import TuneResult
@@ -25,6 +26,8 @@ def to_json(r: TuneResult) -> dict:
     """Plain data (null where a quantity is undetermined)."""
     return {
         "fitted": r.fitted, "start": r.start, "std_error": r.std_error, "ci95": r.ci95,
+        "std_error_independent": r.std_error_independent, "ci95_independent": r.ci95_independent,
+        "widening": r.widening, "correlation_lags": r.correlation_lags,
         "correlation": r.correlation, "residual_rms": r.residual_rms, "starts": r.starts, "agree": r.agree,
         "evaluations": r.evaluations, "global_samples": r.global_samples, "spread": r.spread,
         "bounds": {k: list(v) for k, v in r.bounds.items()}, "on_bound": r.on_bound,
@@ -58,13 +61,16 @@ def report(r: TuneResult) -> str:
                      f"local fits from the best {len(r.starts)} distinct points")
     else:
         lines.append("global stage skipped (--starts 0): one local fit from the start")
-    lines.append(f"  {'':<12} {'start':>11} {'fitted':>11} {'std error':>11}   95 % interval")
+    lines.append(f"  {'':<12} {'start':>11} {'fitted':>11} {'std error':>11}   95 % interval"
+                 "   (if errors were independent)")
     for n in names:
-        ci = r.ci95.get(n)
+        ci, ci_ind = r.ci95.get(n), r.ci95_independent.get(n)
         interval = f"[{_g(ci[0])}, {_g(ci[1])}]" if ci else "not determined"
+        plain = f"   ([{_g(ci_ind[0])}, {_g(ci_ind[1])}], x{r.widening[n]:.2g} narrower)" if (
+            ci_ind and r.widening.get(n) and r.widening[n] > 1.05) else ""
         flag = "  ON BOUND" if n in r.on_bound else ""
         lines.append(f"  {n:<12} {_g(r.start[n]):>11} {_g(r.fitted[n]):>11} {_g(r.std_error.get(n), 3):>11}   "
-                     f"{interval} {unit(n)}{flag}")
+                     f"{interval} {unit(n)}{flag}{plain}")
     if len(names) > 1:
         lines.append("correlation:")
         lines.append("  " + " " * 12 + "".join(f"{n[:9]:>10}" for n in names))
@@ -132,7 +138,9 @@ def tuned_toml(r: TuneResult, base: ParamSet) -> str:
     if not bundled:                      # no bundled base to name: the complete set
         head.append(f"# The base ({base.vehicle} on {base.ramp}) is not bundled, so every value is listed; the "
                     f"tuned ones ({names}) carry their interval in their source.")
-        return "\n".join(head) + "\n" + to_toml(r.params)
+        block = fit_block(r)
+        return ("\n".join(head) + "\n" + to_toml(r.params)
+                + ("\n" + "\n".join(fit_toml(block)) + "\n" if block is not None else ""))
     head += ["# Only the tuned values are listed; everything else comes from the base named below, so",
              "#   sheetsim run --params THIS.toml                       the tuned vehicle",
              "#   sheetsim run --params THIS.toml --vehicle midsize     the tuned values on another vehicle"]
@@ -143,4 +151,24 @@ def tuned_toml(r: TuneResult, base: ParamSet) -> str:
     for name, value in tuned.items():
         lines.append(f"{name} = {{ value = {float(value)!r}, source = {q(r.params.notes[name], ensure_ascii=False)} }}"
                      f"   # {unit(name)}")
+    block = fit_block(r)
+    if block is not None:
+        lines += [""] + fit_toml(block)
     return "\n".join(lines) + "\n"
+
+
+def fit_block(r: TuneResult) -> FitBlock | None:
+    """The fitted values' joint distribution (normal in ln(value), the headline widened
+    standard errors and their correlation), for uq and the error budget; None when no
+    fitted value has a finite standard error."""
+    names = [n for n in r.values if r.std_error.get(n) is not None and r.log_space.get(n, True)
+             and all(r.correlation[n].get(m) is not None for m in r.values if r.std_error.get(m) is not None)]
+    if not names:
+        return None
+    value = tuple(float(r.fitted[n]) for n in names)
+    log_sd = tuple(float(r.std_error[n] / r.fitted[n]) for n in names)
+    ind = tuple(float(r.std_error_independent[n] / r.fitted[n]) for n in names)
+    corr = check_correlation([[r.correlation[a][b] for b in names] for a in names], len(names), "tune")
+    where = f"{', '.join(r.channels)} over {r.window[0]:.3f}-{r.window[1]:.3f} s"
+    return FitBlock(tuple(names), value, log_sd, tuple(map(tuple, corr.tolist())), ind,
+                    tuple(a / b if b > 0 else 1.0 for a, b in zip(log_sd, ind)), f"sheetsim tune to {r.test_name}: {where}")

@@ -1,15 +1,27 @@
 """How sure a fit is: standard errors, 95 % intervals and correlations from the Jacobian at
 the optimum; whether the multi-start optima agree; profiles.
 
-The covariance is curve_fit's (SVD of the Jacobian, tiny singular values dropped), with the
-residual variance estimated per channel (a sandwich, J+ Sigma J+^T), since each channel has
-its own noise relative to its scale; with one channel it is exactly curve_fit's
-``cov = V S^-2 V^T * 2 cost / (m - n)``.  It assumes independent errors from row to row and
-holds only locally, inside the spring segments active at the optimum (docs/calibration.md).
+The covariance is a sandwich around the Jacobian's pseudo-inverse (SVD, tiny singular
+values dropped), A B A with A = (J^T W J)^+, and the residual variance estimated per
+channel, since each channel has its own noise relative to its scale.  Its meat B takes the
+residuals' correlation from sample to sample into account (filtered noise, oversampled
+channels, model error): per channel, the residuals' sample autocorrelation rho(k) up to the
+lag where it first falls inside the band 2/sqrt(n) of independent noise, and
+
+    B_c = sigma_c^2 [G_c^T G_c + sum_k rho_c(k) (G_c[:-k]^T G_c[k:] + transposed)],  G = W J,
+
+a HAC (heteroscedasticity and autocorrelation consistent) estimate; the quantile is
+Student's t for the effective degrees of freedom (each channel's samples divided by its
+variance inflation 1 + 2 sum rho).  That is the headline interval.  The independent-error
+one (rho = 0, curve_fit's ``cov = V S^-2 V^T * 2 cost / (m - n)`` with one channel) is kept
+beside it.  Both hold only locally, inside the spring segments active at the optimum
+(docs/calibration.md).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+import math
 
 import numpy as np
 
@@ -21,6 +33,7 @@ CORRELATED_NOISE = 0.5  # lag-1 correlation of a channel's residuals above this:
 SAME_PLACE = 0.01       # local fits within 1 % (or 2 standard errors) of the best ended at the same place
 BETTER = 0.5           # a profile point this much lower in chi-square than the fit: a better fit exists
 NUMERICAL = 1e-6        # a residual below this (of its channel's spread) is rounding, not misfit
+BAND = 2.0              # rho(k) below BAND / sqrt(n): no longer told from independent noise
 
 
 @dataclass
@@ -30,10 +43,16 @@ class Uncertainty:
     std_error: dict[str, float | None]      # in the parameter's own unit
     ci95: dict[str, list[float] | None]
     correlation: dict[str, dict[str, float | None]]
+    std_error_independent: dict[str, float | None]   # the same if the errors were independent
+    ci95_independent: dict[str, list[float] | None]
+    widening: dict[str, float | None]       # std error / independent std error, per parameter
     noise: dict[str, float]                 # residual standard deviation per channel, in its unit
     autocorrelation: dict[str, float]       # lag-1 correlation of each channel's residuals
     sigma2: np.ndarray                      # per residual: its channel's variance (weighted, scaled)
     naive: np.ndarray                       # (J^T W J)^+ in fit coordinates
+    cov_independent: np.ndarray             # A B A with independent errors
+    lags: dict[str, int]                    # lags of residual correlation kept, per channel
+    inflation: dict[str, float]             # 1 + 2 sum rho(k), per channel
     s2: float                               # mean weighted residual square, 2 cost / (m - n)
     dof: int
     dropped: int                            # singular values dropped
@@ -67,7 +86,46 @@ def jacobian(problem: Problem, u) -> tuple[np.ndarray, np.ndarray]:
     return r0, J
 
 
-def uncertainty(problem: Problem, u, level: float = 0.95) -> Uncertainty:
+def residual_correlation(r: np.ndarray) -> np.ndarray:
+    """rho(0), rho(1), ... of a channel's residuals: the sample autocorrelation, up to the lag
+    before it first falls inside the band BAND/sqrt(n) of independent noise (at most a
+    quarter of the samples)."""
+    n = r.size
+    d = r - r.mean()
+    var = float(d @ d)
+    rho = [1.0]
+    if n < 8 or var <= 0:
+        return np.array(rho)
+    band = BAND / math.sqrt(n)
+    for k in range(1, n // 4 + 1):
+        value = float(d[:-k] @ d[k:]) / var
+        if value < band:
+            break
+        rho.append(value)
+    return np.array(rho)
+
+
+def _meat(G: np.ndarray, rho: np.ndarray) -> np.ndarray:
+    """G^T R G with R the Toeplitz matrix of rho (Bartlett-tapered if the flat sum is not
+    positive semi-definite)."""
+    def total(weights):
+        B = G.T @ G
+        for k in range(1, len(rho)):
+            M = G[:-k].T @ G[k:]
+            B = B + weights[k] * rho[k] * (M + M.T)
+        return B
+
+    B = total(np.ones(len(rho)))
+    eig = np.linalg.eigvalsh((B + B.T) / 2) if B.size else np.zeros(1)
+    if eig.size and eig.min() < -1e-10 * max(abs(eig.max()), 1e-300):
+        B = total(1.0 - np.arange(len(rho)) / len(rho))
+    return B
+
+
+def uncertainty(problem: Problem, u, level: float = 0.95, noise_correlation: dict | None = None) -> Uncertainty:
+    """The fit's covariance, intervals and correlations at ``u`` (module docstring).
+    ``noise_correlation``: channel -> rho(0..K) to use instead of the residuals' own (a test
+    with known noise computes the intervals the true correlation gives)."""
     from scipy.stats import t as student_t
 
     free = problem.free
@@ -77,7 +135,7 @@ def uncertainty(problem: Problem, u, level: float = 0.95) -> Uncertainty:
     dof = max(m - n, 1)
     w = problem.weight(r)                    # 1 for the linear loss; IRLS weights otherwise
     sigma2 = np.empty(m)
-    noise, lag1 = {}, {}
+    noise, lag1, rhos = {}, {}, {}
     for c, sl in problem.slices.items():
         rc = r[sl]
         if problem.loss == "linear":
@@ -88,39 +146,54 @@ def uncertainty(problem: Problem, u, level: float = 0.95) -> Uncertainty:
         noise[c] = float(np.sqrt(s2)) * problem.scale[c] / problem.weights[c]
         d = rc - rc.mean()
         lag1[c] = float(np.sum(d[1:] * d[:-1]) / np.sum(d * d)) if np.sum(d * d) > 0 else 0.0
+        given = (noise_correlation or {}).get(c)
+        rhos[c] = np.asarray(given, dtype=float) if given is not None else residual_correlation(rc)
     Jw = J * np.sqrt(w)[:, None]
     _, s, vt = np.linalg.svd(Jw, full_matrices=False)
     keep = s > np.finfo(float).eps * max(Jw.shape) * (s[0] if s.size else 0.0)
     a = (vt[keep].T / s[keep] ** 2) @ vt[keep]          # (J^T W J)^+
-    b = (J * w[:, None]).T @ ((J * w[:, None]) * sigma2[:, None])
-    cov = a @ b @ a
+    G = J * w[:, None]
+    b = G.T @ (G * sigma2[:, None])
+    B = sum(sigma2[sl][0] * _meat(G[sl], rhos[c]) for c, sl in problem.slices.items())
+    cov_ind, cov = a @ b @ a, a @ B @ a
+    inflation = {c: float(1 + 2 * rho[1:].sum()) for c, rho in rhos.items()}
+    m_eff = sum((sl.stop - sl.start) / max(inflation[c], 1.0) for c, sl in problem.slices.items())
+    dof_eff = max(m_eff - n, 1.0)
     # a direction the Jacobian does not see has no finite variance: mark what lies in it
     undetermined = np.zeros(n, dtype=bool)
     if not keep.all():
         undetermined = np.sum(vt[~keep] ** 2, axis=0) > 1e-6
-    cov[undetermined, :] = np.nan
-    cov[:, undetermined] = np.nan
-    q = float(student_t.ppf(0.5 + level / 2, dof))
+    for matrix in (cov, cov_ind):
+        matrix[undetermined, :] = np.nan
+        matrix[:, undetermined] = np.nan
+    q = float(student_t.ppf(0.5 + level / 2, dof_eff))
+    q_ind = float(student_t.ppf(0.5 + level / 2, dof))
     warnings = []
     for c, rho in lag1.items():
-        # errors correlated from sample to sample (filtered or oversampled noise, or model
-        # error) carry less information than their count: AR(1) inflation of the variance
+        # errors correlated from sample to sample carry less information than their count
         if rho > CORRELATED_NOISE and noise[c] > NUMERICAL * problem.scale[c]:
-            warnings.append(f"the residuals of {c} are correlated from sample to sample (lag-1 r = {rho:.2f}: "
-                            "filtered noise or model error); the intervals assume independent errors and are then "
-                            f"too narrow, by about x{np.sqrt((1 + rho) / (1 - rho)):.1f}")
+            warnings.append(f"the residuals of {c} are correlated from sample to sample (lag-1 r = {rho:.2f}, "
+                            f"{len(rhos[c]) - 1} lags: filtered noise or model error): its samples count as "
+                            f"{(problem.slices[c].stop - problem.slices[c].start) / inflation[c]:.0f} independent "
+                            f"ones, and the intervals are widened for it (the independent-error ones would be too "
+                            f"narrow, by about x{math.sqrt(inflation[c]):.1f})")
     theta = np.array([f.theta(f.from_unit(x)) for f, x in zip(free, u)])
     se_t = np.sqrt(np.clip(np.diag(cov), 0, None))
-    std_error, ci, corr = {}, {}, {}
+    se_i = np.sqrt(np.clip(np.diag(cov_ind), 0, None))
+    std_error, ci, corr, std_ind, ci_ind, widening = {}, {}, {}, {}, {}, {}
     for j, f in enumerate(free):
         value = f.from_unit(u[j])
         if undetermined[j]:
-            std_error[f.name], ci[f.name] = None, None
+            for d in (std_error, ci, std_ind, ci_ind, widening):
+                d[f.name] = None
             warnings.append(f"{f.name}: not determined by these channels in this window (no effect on them, "
                             "or only together with another free parameter); fix it or compare a channel it moves")
             continue
-        std_error[f.name] = float(se_t[j] * (value if f.log else 1.0))     # delta method for log
+        scale = value if f.log else 1.0                                     # delta method for log
+        std_error[f.name], std_ind[f.name] = float(se_t[j] * scale), float(se_i[j] * scale)
         ci[f.name] = [float(f.value(theta[j] - q * se_t[j])), float(f.value(theta[j] + q * se_t[j]))]
+        ci_ind[f.name] = [float(f.value(theta[j] - q_ind * se_i[j])), float(f.value(theta[j] + q_ind * se_i[j]))]
+        widening[f.name] = float(q * se_t[j] / (q_ind * se_i[j])) if se_i[j] > 0 else None
         if 2 * q * se_t[j] > f.span:
             warnings.append(f"{f.name}: its 95 % interval [{ci[f.name][0]:.4g}, {ci[f.name][1]:.4g}] is wider than "
                             f"its bounds; these channels hardly determine it")
@@ -146,7 +219,10 @@ def uncertainty(problem: Problem, u, level: float = 0.95) -> Uncertainty:
                 warnings.append(f"{names[i]} and {names[j]}: correlation {rij:+.3f}; these channels cannot tell them "
                                 "apart (fix one, or compare a channel that separates them)")
     s2 = 2 * problem.cost(r) / dof
-    return Uncertainty(theta, cov, std_error, ci, corr, noise, lag1, sigma2, a, s2, dof, int((~keep).sum()), q, warnings)
+    return Uncertainty(theta, cov, std_error, ci, corr, std_ind, ci_ind, widening, noise, lag1, sigma2, a, cov_ind,
+                       {c: len(rho) - 1 for c, rho in rhos.items()}, inflation, s2, dof, int((~keep).sum()), q, warnings)
+
+
 
 
 def delta(cost: float, best_cost: float, unc: Uncertainty) -> float:

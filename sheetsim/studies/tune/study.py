@@ -21,10 +21,11 @@ import pandas as pd
 
 from ...errors import SheetsimError
 from ...params import ParamSet
+from ...engine import derived_values
 from ..common import announce
 from .fit import check_starts, global_stage, local_fit, pick_starts, start_point
 from .problem import T_OFFSET, Problem, contact_end, free_parameters
-from .stats import agreement, uncertainty
+from .stats import CORRELATED_NOISE, agreement, uncertainty
 from .stats import profile as profile_of
 
 ON_BOUND = 1e-3         # a fitted value this close to a bound (unit cube) is flagged
@@ -45,6 +46,10 @@ class TuneResult:
     std_error: dict[str, float | None] = field(default_factory=dict)
     ci95: dict[str, list[float] | None] = field(default_factory=dict)
     correlation: dict[str, dict[str, float | None]] = field(default_factory=dict)
+    std_error_independent: dict[str, float | None] = field(default_factory=dict)   # as if errors were independent
+    ci95_independent: dict[str, list[float] | None] = field(default_factory=dict)
+    widening: dict[str, float | None] = field(default_factory=dict)  # ci95 width / independent width
+    correlation_lags: dict[str, int] = field(default_factory=dict)   # lags of residual correlation, per channel
     noise: dict[str, float] = field(default_factory=dict)   # estimated residual sd per channel
     autocorrelation: dict[str, float] = field(default_factory=dict)   # lag-1, of the residuals
     starts: list[dict] = field(default_factory=list)        # one per local fit: start, end, cost, ...
@@ -64,6 +69,9 @@ class TuneResult:
     batches: int = 0                        # simulate_batch calls
     test_name: str = "test data"
     known_offset: float = 0.0               # t_offset used when it is not free
+    problem: object = field(default=None, repr=False)       # what was fitted (stats.uncertainty can redo it)
+    u: object = field(default=None, repr=False)             # the optimum in the unit cube
+    log_space: dict[str, bool] = field(default_factory=dict)  # fitted in ln(value)
 
     @property
     def values(self) -> dict[str, float]:
@@ -171,6 +179,15 @@ def _result(base, problem, spec, best, fits, unc, agreed, profiles, seconds, sta
         warnings.append(f"{name} = {fitted[name]:.4g} is on its {side} bound [{f.low:.4g}, {f.high:.4g}]: the best "
                         "fit may lie beyond it (widen --bounds); its interval assumes the bound does not bind")
     warnings += agreed["warnings"] + unc.warnings
+    if (derived_values(problem.base)["step_fraction"] == 0
+            and any(rho > CORRELATED_NOISE for rho in unc.autocorrelation.values())):
+        # measured (tests/test_tune_intervals.py, docs/calibration.md): with correlated
+        # residuals and forces switched at whole rows the estimates scatter more than the
+        # curvature says (c_t_f about x4.5); white noise, or step_events fraction, do not
+        warnings.append("the model switches forces at whole rows (step_events row, the paper's tyre law) and the "
+                        "residuals are correlated: the objective is rugged at the scale of one row, and the intervals "
+                        "of a parameter acting through those switches (the stops: c_t, k_t) can still be too narrow; "
+                        "--profile NAME shows the cost around it, --set tyre_limit=stiff moves the events smoothly")
     for name, prof in profiles.items():
         ci, f = unc.ci95.get(name), spec[problem.names.index(name)]
         if prof["interval"] and ci and _reaches_beyond(f, prof["interval"], ci):
@@ -185,6 +202,9 @@ def _result(base, problem, spec, best, fits, unc, agreed, profiles, seconds, sta
         params.set(f.name, fitted[f.name], origin="tune")
         ci = unc.ci95[f.name]
         interval = f"95 % interval [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else "95 % interval: not determined"
+        widen = unc.widening.get(f.name)
+        if ci and widen is not None and widen > 1.05:
+            interval += f" (widened x{widen:.1f} for correlated residuals)"
         params.notes[f.name] = (f"tuned to {test_name} by sheetsim tune: {', '.join(problem.channels)} over "
                                 f"{window}, from {f.start:.4g}; {interval}")
     params.validate()
@@ -193,13 +213,15 @@ def _result(base, problem, spec, best, fits, unc, agreed, profiles, seconds, sta
         residual_rms=problem.channel_rms(best.r), cost=best.cost, evaluations=problem.runs,
         success=best.success, message=best.message,
         bounds={f.name: (f.low, f.high) for f in spec}, bound_notes={f.name: f.note for f in spec},
-        std_error=unc.std_error, ci95=unc.ci95, correlation=unc.correlation, noise=unc.noise,
-        autocorrelation=unc.autocorrelation,
+        std_error=unc.std_error, ci95=unc.ci95, correlation=unc.correlation,
+        std_error_independent=unc.std_error_independent, ci95_independent=unc.ci95_independent,
+        widening=unc.widening, correlation_lags=unc.lags, noise=unc.noise, autocorrelation=unc.autocorrelation,
         starts=agreed["fits"], global_samples=starts, agree=agreed["agree"], spread=agreed["spread"],
         on_bound=on_bound, window=problem.window, window_note=problem.window_note, channels=problem.channels,
         weights=problem.weights, units=problem.units, loss=problem.loss, warnings=warnings,
         profiles={n: {k: v for k, v in p.items() if k != "better"} for n, p in profiles.items()},
-        seconds=seconds, batches=problem.batches, test_name=test_name, known_offset=problem.t_offset0)
+        seconds=seconds, batches=problem.batches, test_name=test_name, known_offset=problem.t_offset0,
+        problem=problem, u=np.array(best.u), log_space={f.name: bool(f.log) for f in spec})
 
 
 def _reaches_beyond(f, profile_interval, ci, slack=0.25) -> bool:

@@ -1,0 +1,92 @@
+"""The error budget as text, for run, uq and workbook (the numbers: studies.budget)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import SheetsimError
+from .common import fit_from
+
+Z95 = 1.959963984540054     # as studies.budget (not imported here: the command line starts quickly)
+
+
+def add_budget_args(p, what: str):
+    p.add_argument("--budget", action="store_true",
+                   help=f"{what}: the timestep (dt, dt/2, dt/4), the estimates (with --uncertain) and the "
+                        "calibration (a --params file from tune), and the total")
+    p.add_argument("--uncertain", type=Path, metavar="U.toml",
+                   help="with --budget: the uncertain inputs whose spread is the estimates part (a uq study)")
+    p.add_argument("--samples", type=int, default=64,
+                   help="with --budget --uncertain: uq samples (a power of 2; default 64)")
+
+
+def check_budget_args(args):
+    if not args.budget and args.uncertain is not None:
+        raise SheetsimError("--uncertain goes with --budget (the estimates part of the error budget); for the "
+                            "uncertainty study itself use 'sheetsim uq --uncertain ...'")
+
+
+def _num(v, unit, signed=False):
+    if v is None:
+        return "-"
+    spec = {"s": ".4f", "deg": ".2f", "deg/s": ".1f", "m/s": ".3f", "m": ".3f"}.get(unit, ".4g")
+    return f"{v:+{spec}}" if signed else f"{v:{spec}}"
+
+
+def budget_lines(b: dict, units: dict, how: dict) -> list[str]:
+    """A table: each headline value, its numerical error (with status and order), the
+    estimates' and calibration's sd, and the total 95 % interval."""
+    lines = ["error budget (95 %; docs/uq.md): numerical = Richardson value - value from dt, dt/2, dt/4"
+             + (f"; estimates: {how['estimates']}" if how.get("estimates") else "; estimates: none given (--uncertain)")
+             + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")]
+    width = max(len(f"{k} [{units[k]}]") for k in b) + 2
+    lines.append(f"  {'value':<{width}}{'run':>10}  {'numerical (dt)':<26}{'estimates':>13}{'calibration':>15}"
+                 f"   total interval")
+    for k, e in b.items():
+        u, num = units[k], e["numerical"]
+        if num["error"] is None:
+            numerical = num["status"]
+        else:
+            sign = "+-" if num["two_sided"] else ""
+            order = "" if num["order"] is None else f" p={num['order']:.2f}"
+            numerical = f"{sign}{_num(abs(num['error']) if sign else num['error'], u, not sign)} {num['status']}{order}"
+        est = "-" if not e["estimates"] else f"sd {_num(e['estimates']['sd'], u)}"
+        cal = e["calibration"]
+        cal = "-" if not cal else ("in estimates" if cal.get("sd") is None and "sampled" in cal.get("note", "")
+                                   else "-" if cal.get("sd") is None else f"sd {_num(cal['sd'], u)}")
+        t = e["total"]
+        interval = "-" if t["low"] is None else f"[{_num(t['low'], u)}, {_num(t['high'], u)}]"
+        lines.append(f"  {f'{k} [{u}]':<{width}}{_num(num['value'], u):>10}  {numerical:<26}{est:>13}{cal:>15}"
+                     f"   {interval}")
+    rough = [k for k, e in b.items() if e["numerical"]["status"] == "rough"]
+    if rough:
+        lines.append("  rough: the three timesteps are not in the asymptotic range (order far from 1, or not "
+                     "monotone); take the numerical error as an order of magnitude: " + ", ".join(rough))
+    lines.append(f"  total: value + min(0, error) - {Z95:.2f} sd .. value + max(0, error) + {Z95:.2f} sd, "
+                 "sd = sqrt(sd_estimates^2 + sd_calibration^2); the timestep is a bias with a sign, not a spread")
+    return lines
+
+
+def budget_for(args, ps):
+    """(budget, units, how) for --budget: the dt study always, a quick uq over --uncertain,
+    and the [fit] block of a tuned --params file."""
+    from ..model import model_of
+    from ..studies.budget import budget
+    from ..studies.uncertain import load_uncertain
+    from ..studies.uq import run_uq
+
+    if args.samples < 2:
+        raise SheetsimError(f"--samples {args.samples}: expected at least 2")
+    fit = fit_from(args)
+    stats, inputs, how, in_estimates = None, None, {}, False
+    if args.uncertain is not None:
+        entries = load_uncertain(args.uncertain, ps)
+        result = run_uq(ps, entries, args.samples, band_samples=0)
+        stats, inputs = result.stats, sum(getattr(e, "dim", 1) for e in entries)
+        in_estimates = fit is not None and any(set(getattr(e, "names", ())) & set(fit.names) for e in entries)
+        how["estimates"] = f"{args.samples} Sobol samples of {inputs} uncertain inputs ({args.uncertain.name})"
+    if fit is not None:
+        how["calibration"] = (f"the fit's covariance of {', '.join(fit.names)} ({args.params.name})"
+                              + (", sampled with the estimates" if in_estimates else ", linearised"))
+    b = budget(ps, uq_stats=stats, uq_inputs=inputs, fit=fit, fit_in_estimates=in_estimates)
+    units = {item.key: item.unit for item in model_of(ps).summary}
+    return b, {k: units[k] for k in b}, how
