@@ -55,7 +55,7 @@ def test_run_budget_json_numerical_error_is_the_richardson_error_of_single_runs(
     t = b[KEY]["total"]
     assert t["low"] == pytest.approx(values[0]) and t["high"] == pytest.approx(values[0] + error)
     assert b[KEY]["estimates"] is None and b[KEY]["calibration"] is None
-    assert set(b) == {"ramp_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
+    assert set(b) == {"ramp_exit_time_s", "roll_at_exit_deg", "pitch_at_exit_deg", "roll_rate_at_exit_deg_s",
                       "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", KEY, "pitch_at_contact_deg"}
 
 
@@ -111,7 +111,7 @@ def test_workbook_budget_sheet_is_values_with_keys_of_its_own(convertible, tmp_p
     rows = list(wb[SHEET].iter_rows(values_only=True))
     summary_keys = {r[0] for r in wb["Summary"].iter_rows(values_only=True) if r and isinstance(r[0], str)}
     budget_keys = {r[0] for r in rows if r and isinstance(r[0], str) and r[0].startswith("budget.")}
-    assert len(budget_keys) == 7 * 7 + 1 and not budget_keys & summary_keys
+    assert len(budget_keys) == 8 * 7 + 1 and not budget_keys & summary_keys
     assert not any(isinstance(c, str) and c.startswith("=") for r in rows for c in r)      # values only
     got = {r[0]: r[1] for r in rows if r and isinstance(r[0], str)}
     error, _, _ = _richardson(convertible, KEY)

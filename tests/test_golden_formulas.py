@@ -64,7 +64,7 @@ GOLDEN = {
     "stop_share_fl": "=IF(step_fraction>0,IF(ABS(MF9*dt)>0,MIN(1,MAX(0,(MAX(H10,H10+MF9*dt)-d_t_f)/ABS(MF9*dt))),"
                      "IF(H10>d_t_f,1,0)),IF(H10>d_t_f,1,0))",
     "contact_share": "=IF(step_fraction>0,IF(AND(NA9>0,NA10<=0),NA9/(NA9-NA10),1),1)",
-    "contact_roll_deg": "=IF(step_fraction>0,MJ9+OG10*(MJ10-MJ9),MJ10)",
+    "contact_roll_deg": "=IF(step_fraction>0,MJ9+OH10*(MJ10-MJ9),MJ10)",     # OH: after exit_pitch_deg
 }
 
 

@@ -27,8 +27,8 @@ NOISE = {"roll_rate_deg": 3.0, "pitch_rate_deg": 2.0, "s_fl": 0.003, "s_rr": 0.0
 TRUTH = {"c_t_f": 5000.0, "k_t_f": 3e6, "k_t_r": 4e5}
 TRIALS = 200
 SIGMA_MS = 7.5          # Gaussian smoothing of white noise: correlation exp(-(k dt)^2 / (4 sigma^2)), 0.37 at 15 ms
-# 95 % nominal over 200 trials: at least 181 covered (a true coverage of 95 % gives fewer than
-# 181 with probability 0.1 %; independent-error intervals here cover far less, see below)
+# 95 % nominal over 200 trials: at least 179 covered (a true coverage of 95 % gives fewer than
+# 179 with probability 0.1 %; independent-error intervals here cover far less, see below)
 LOWEST = int(stats.binom.ppf(0.001, TRIALS, 0.95))
 
 

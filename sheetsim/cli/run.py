@@ -219,6 +219,7 @@ def format_summary(s: dict, ps) -> str:
         f"  rear wheel leaves the ramp         {num(s['rear_exit_time_s'], 's')}",
         f"  roll at exit                       {num(s['roll_at_exit_deg'], 'deg', '.1f')}",
         f"  roll rate at exit                  {num(s['roll_rate_at_exit_deg_s'], 'deg/s', '.1f')}",
+        f"  pitch at exit                      {num(s['pitch_at_exit_deg'], 'deg', '.1f')}",
         f"  peak roll rate on the ramp         {num(s['peak_roll_rate_on_ramp_deg_s'], 'deg/s', '.1f')}",
         f"  first ground contact               {num(s['ground_contact_time_s'], 's')}"
         + ("" if s["contact_point"] is None else f" (rear point {s['contact_point']})"),

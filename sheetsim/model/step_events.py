@@ -81,7 +81,7 @@ def event_columns(m):
     contact, first body contact."""
     x, xp, lip = Col("ramp_front_x"), Col("ramp_front_x", 1), P("ramp_length")
     _read_at(m, "exit", If(And(xp <= lip, x > lip), (lip - xp) / (x - xp), 1.0),
-             "the front ramp-side wheel passed the lip", ("t", "roll_deg", "roll_rate_deg"))
+             "the front ramp-side wheel passed the lip", ("t", "roll_deg", "roll_rate_deg", "pitch_deg"))
     z, zp = Col("rear_min_z"), Col("rear_min_z", 1)
     _read_at(m, "contact", If(And(zp > 0, z <= 0), zp / (zp - z), 1.0),
              "the lowest rear point reached the ground", ("t", "roll_deg", "pitch_deg"))

@@ -21,6 +21,8 @@ def summary_items(m: ModelBuilder):
     m.item("roll_at_exit_deg", "at_first", "deg", "Roll angle at ramp exit", flag="exited", value="exit_roll_deg")
     m.item("roll_rate_at_exit_deg_s", "at_first", "deg/s", "Roll rate at ramp exit", flag="exited",
            value="exit_roll_rate_deg")
+    m.item("pitch_at_exit_deg", "at_first", "deg", "Pitch angle at ramp exit (ours: the error budget's headline)",
+           flag="exited", value="exit_pitch_deg")
     m.item("peak_roll_rate_on_ramp_deg_s", "last", "deg/s", "Peak roll rate on the ramp",
            value="peak_roll_rate_ramp")
     m.item("ground_contact_time_s", "first_time", "s", "First rear point touches the ground",

@@ -30,7 +30,8 @@ from ..params import ParamSet
 from ..params.fit import FitBlock
 from .dt_study import DtStudy, dt_study
 
-BUDGET_KEYS = ("ramp_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s", "peak_roll_rate_on_ramp_deg_s",
+BUDGET_KEYS = ("ramp_exit_time_s", "roll_at_exit_deg", "pitch_at_exit_deg", "roll_rate_at_exit_deg_s",
+               "peak_roll_rate_on_ramp_deg_s",
                "ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg")
 FORMAL_ORDER = 1.0          # explicit (semi-implicit) Euler: first order in dt
 ASYMPTOTIC = 0.5            # an observed order this close to the formal one looks asymptotic

@@ -35,7 +35,7 @@ from ..model import model_of
 from ..params import ParamSet
 from ..params.paramset import unknown_message
 
-DT_KEYS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
+DT_KEYS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s", "pitch_at_exit_deg",
            "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg",
            "max_wheel_speed_m_s")
 SLIDE_KEYS = ("rest_time_s", "final_roll_deg", "sliding_distance_m")     # added when slide_on = 1

@@ -24,7 +24,7 @@ from ..params import ParamSet
 from .executors import run_variants
 from .uncertain import Uncertain, columns_of, sample
 
-HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
+HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s", "pitch_at_exit_deg",
                     "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg",
                     "pitch_at_contact_deg", "max_wheel_speed_m_s")
 BAND_CHANNELS = ("roll_deg", "pitch_deg", "roll_rate_deg")
