@@ -22,7 +22,7 @@ def _check(sheets, ps):
     frame = sheetsim.simulate(ps)
     diffs = compare_frames(sheets["Simulation"], frame)
     diffs += compare_summary(sheets["Summary"], sheetsim.summarize(frame))
-    bad = [d for d in diffs if d.worst > RTOL or d.problem]
+    bad = [d for d in diffs if not d.worst <= RTOL or d.problem]     # a NaN is bad too
     assert not bad, "; ".join(f"{d.name}: {d.worst:.3g} {d.problem}" for d in bad[:5])
     assert len(diffs) == frame.shape[1] + len(frame.attrs["model"].summary)
     cells = [v for row in sheets["Simulation"][2:] for v in row]
@@ -38,6 +38,9 @@ def test_libreoffice_recalculation_equals_evaluator(vehicle, workbook_dir):
     # the events the summary reports did happen, so the comparison covers real numbers
     summary = {d.name: d for d in diffs}
     assert summary["ground_contact_time_s"].worst <= RTOL
+    happened = sheetsim.summarize(sheetsim.simulate(ps))
+    for key in ("ramp_exit_time_s", "ground_contact_time_s", "roll_at_contact_deg", "roll_at_exit_deg"):
+        assert happened[key] is not None, key          # compare_summary alone passes when both sides are empty
     # where the paper's model stops: the workbook's flag is the evaluator's, row for row
     # (it falls to 0 after the contact row, so the comparison sees both values)
     frame = sheetsim.simulate(ps)

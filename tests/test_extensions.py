@@ -186,7 +186,7 @@ def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible)
     ps = convertible.with_values(**switches)
     frame = sheetsim.simulate(ps)
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
-    bad = [d for d in diffs if d.worst > RTOL or d.problem]
+    bad = [d for d in diffs if not d.worst <= RTOL or d.problem]     # a NaN is bad too
     assert not bad, [(d.name, d.worst, d.problem) for d in bad[:5]]
     paper = sheetsim.simulate(convertible)
     if "slide_on" in switches:

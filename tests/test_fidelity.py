@@ -146,7 +146,7 @@ def test_edited_tables_agree_with_libreoffice_through_the_named_ranges(workbook_
     ps = _edited(convertible)
     frame = sheetsim.simulate(ps)
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
-    bad = [d for d in diffs if d.worst > RTOL or d.problem]
+    bad = [d for d in diffs if not d.worst <= RTOL or d.problem]     # a NaN is bad too
     assert not bad, [(d.name, d.worst, d.problem) for d in bad[:5]]
     header = sheets["Simulation"][0]
     segs = {row[header.index("spring_seg_fl")] for row in sheets["Simulation"][2:]}

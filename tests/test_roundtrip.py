@@ -12,7 +12,7 @@ from openpyxl import load_workbook
 import sheetsim
 from sheetsim.cli import main
 from sheetsim.recalc import recalculate, save_as
-from sheetsim.workbook.verify import RTOL, compare_frames, compare_summary
+from sheetsim.workbook.verify import RTOL, agrees, compare_frames, compare_summary
 from sheetsim.workbook import write_workbook
 from sheetsim.workbook.reader import find_edits, read_workbook
 
@@ -69,7 +69,7 @@ def test_libreoffice_edit_runs_like_set_and_regen_agrees(tmp_path, short, capsys
     ps = read_workbook(fresh).params
     frame = sheetsim.simulate(ps)
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
-    assert max(d.worst for d in diffs) <= RTOL and not any(d.problem for d in diffs)
+    assert agrees(diffs, RTOL)
 
 
 def test_overwritten_simulation_cells_are_named_and_restored(tmp_path, short, capsys):

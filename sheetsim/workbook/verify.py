@@ -47,6 +47,12 @@ def compare_frames(sheet_rows: list[list], frame: pd.DataFrame) -> list[ColumnDi
 
 
 def _diff(name, got: np.ndarray, want: np.ndarray) -> ColumnDiff:
+    got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
+    odd = ~(np.isfinite(got) & np.isfinite(want))
+    if odd.any():                  # a NaN or infinity on either side never agrees (nan > tol is False)
+        i = int(np.flatnonzero(odd)[0])
+        return ColumnDiff(name, np.inf, np.inf, i, f"not a finite number at t-row {i}: sheet {got[i]!r}, "
+                                                   f"evaluator {want[i]!r}")
     scale = float(np.max(np.abs(want))) if want.size else 0.0
     floor = max(COLUMN_FLOOR * scale, ABS_FLOOR)
     diff = np.abs(got - want)
