@@ -65,9 +65,14 @@ def test_libreoffice_edit_runs_like_set_and_regen_agrees(tmp_path, short, capsys
     assert main(["regen", str(edited), "-o", str(fresh)]) == 0
     out = capsys.readouterr().out
     assert "I_pitch: 2150 -> 2300" in out and "c_t_f: 8000 -> 9500" in out and "t_end: 1.5 -> 0.4" in out
-    sheets = recalculate(fresh)
+    # LibreOffice recalculates the regenerated workbook with the speed changed in it: the values
+    # sheetsim cached are for the old speed, so agreeing with a run at the new one proves the
+    # formulas, not our cache, made the numbers
+    sheets = recalculate(fresh, overrides={"speed_kmh": 74.0})
     ps = read_workbook(fresh).params
-    frame = sheetsim.simulate(ps)
+    frame = sheetsim.simulate(ps.with_values(speed_kmh=74.0))
+    cached = sheetsim.summarize(sheetsim.simulate(ps))
+    assert cached["roll_at_exit_deg"] != sheetsim.summarize(frame)["roll_at_exit_deg"]
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
     assert agrees(diffs, RTOL)
 
