@@ -25,7 +25,13 @@ def test_ishigami_indices_match_their_known_values():
     for k, name in enumerate(("x1", "x2", "x3")):
         for index in ("S1", "ST"):
             want = ISHIGAMI_INDICES[index][k]
-            assert abs(got[name][index] - want) < max(0.03, 1.5 * got[name][f"{index}_conf"]), (name, index)
+            conf = got[name][f"{index}_conf"]
+            # a fixed tolerance, not one made of the code's own interval (at N = 2048 the
+            # estimates land within 0.001 here); the interval itself neither collapsed nor
+            # inflated, and it covers the known value
+            assert abs(got[name][index] - want) < 0.02, (name, index, got[name][index])
+            assert 0.005 < conf < 0.08, (name, index, conf)
+            assert abs(got[name][index] - want) <= conf, (name, index)
     # Morris ranks x2 and x1 above x3 by mu* on this function's scale
     screen = analyse(entries, ishigami, 64, method="morris", seed=2)["y"]
     assert screen["x3"]["mu_star"] < screen["x2"]["mu_star"] and screen["x2"]["sigma"] > 0
