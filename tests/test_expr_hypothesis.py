@@ -65,7 +65,8 @@ def check_engine(engine: str, got: Outcome, py: Outcome, events: set, what: str)
 
 # -- Hypothesis: to_excel through `formulas` vs to_python ---------------------------------
 
-HYPOTHESIS = settings(deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomized: the same examples every run, so a failure comes back (issue 23); no database to drift
+HYPOTHESIS = settings(deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 @settings(HYPOTHESIS, max_examples=300)
