@@ -103,3 +103,29 @@ def _letters(ps):
 
     names = sheetsim.simulate(ps.with_values(t_end=0.002)).columns
     return {n: xl_col_to_name(i) for i, n in enumerate(names)}
+
+
+@pytest.mark.parametrize("column", ["roll_deg", "contact_roll_deg", "z"])
+def test_a_planted_nan_in_the_evaluator_makes_the_agreement_check_fail(column, tmp_path, monkeypatch):
+    """The helper every agreement test here uses (_check), given sheets that equal the run
+    (the workbook's own values, read back), fails once one evaluator cell is NaN."""
+    from openpyxl import load_workbook
+
+    ps = load_params("convertible").with_values(t_end=0.3)
+    path = write_workbook(ps, tmp_path / "cached.xlsx")
+    wb = load_workbook(path, read_only=True, data_only=True)          # the values we cached, as read back
+    sheets = {name: [list(r) for r in wb[name].iter_rows(values_only=True)] for name in ("Simulation", "Summary")}
+    wb.close()
+    for row in sheets["Simulation"][2:]:                 # the cells as floats, as LibreOffice returns them
+        row[:] = [float(v) if isinstance(v, (int, float)) else v for v in row]
+    _check(sheets, ps)                                   # equal: passes
+    real = sheetsim.simulate
+
+    def planted(params, **kw):
+        frame = real(params, **kw)
+        frame.loc[len(frame) // 2, column] = np.nan
+        return frame
+
+    monkeypatch.setattr(sheetsim, "simulate", planted)
+    with pytest.raises(AssertionError, match=column):
+        _check(sheets, ps)
