@@ -70,8 +70,8 @@ def budget_for(args, ps):
     """(budget, units, how) for --budget: the dt study always, a quick uq over --uncertain,
     and the [fit] block of a tuned --params file."""
     from ..model import model_of
-    from ..studies.budget import budget
-    from ..studies.uncertain import load_uncertain
+    from ..studies.budget import budget, fit_sampled
+    from ..studies.uncertain import columns_of, load_uncertain
     from ..studies.uq import run_uq
 
     if args.samples < 2:
@@ -81,8 +81,8 @@ def budget_for(args, ps):
     if args.uncertain is not None:
         entries = load_uncertain(args.uncertain, ps)
         result = run_uq(ps, entries, args.samples, band_samples=0)
-        stats, inputs = result.stats, sum(getattr(e, "dim", 1) for e in entries)
-        in_estimates = fit is not None and any(set(getattr(e, "names", ())) & set(fit.names) for e in entries)
+        stats, inputs = result.stats, len(columns_of(entries))
+        in_estimates = fit_sampled(fit, columns_of(entries))
         how["estimates"] = f"{args.samples} Sobol samples of {inputs} uncertain inputs ({args.uncertain.name})"
     if fit is not None:
         how["calibration"] = (f"the fit's covariance of {', '.join(fit.names)} ({args.params.name})"

@@ -112,12 +112,13 @@ def _budget(args, ps, entries, result):
     beside the timestep (and the fit's covariance, when --params is a tuned file and the
     study did not sample it already)."""
     from ..model import model_of
-    from ..studies.budget import BUDGET_KEYS, budget
+    from ..studies.budget import BUDGET_KEYS, budget, fit_sampled
+    from ..studies.uncertain import columns_of
 
     fit = fit_from(args)
-    in_estimates = fit is not None and any(set(getattr(e, "names", ())) & set(fit.names) for e in entries)
+    in_estimates = fit_sampled(fit, columns_of(entries))
     keys = [k for k in BUDGET_KEYS if k in result.stats]
-    b = budget(ps, keys=keys, uq_stats=result.stats, uq_inputs=sum(getattr(e, "dim", 1) for e in entries), fit=fit,
+    b = budget(ps, keys=keys, uq_stats=result.stats, uq_inputs=len(columns_of(entries)), fit=fit,
                fit_in_estimates=in_estimates)
     how = {"estimates": f"this study ({len(result.results)} samples)"}
     if fit is not None:

@@ -25,7 +25,7 @@ from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME, available
 from ..params.templates import template_dir
-from ..studies.budget import Z95, budget
+from ..studies.budget import Z95, budget, fit_sampled
 from ..workbook.layout import SCHEMA_VERSION
 from . import figures
 from .animate import Animation, filmstrip
@@ -159,7 +159,7 @@ def _budget_rows(params, uq, fit, units) -> dict:
     one batch-kernel call), the estimates with --uq, the calibration with a tuned file."""
     stats = {row["output"]: row for row in uq.spreads()} if uq is not None else None
     inputs = len(uq.params) if uq is not None else None
-    in_estimates = fit is not None and uq is not None and set(fit.names) <= set(uq.params)
+    in_estimates = uq is not None and fit_sampled(fit, uq.params)
     b = budget(params, uq_stats=stats, uq_inputs=inputs, fit=fit, fit_in_estimates=in_estimates)
     rows = [{"key": k, "unit": units[k], **e} for k, e in b.items()]
     return {"rows": rows, "estimates": uq is not None, "calibration": fit is not None, "in_estimates": in_estimates,

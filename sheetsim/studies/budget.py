@@ -90,6 +90,12 @@ def calibration_spread(base: ParamSet, fit: FitBlock, keys=BUDGET_KEYS, engine: 
     return out
 
 
+def fit_sampled(fit: FitBlock | None, sampled) -> bool:
+    """Whether a uq study sampled the fit's values (``sampled``: the names it varied): then
+    the calibration part is inside the estimates part and is not counted twice."""
+    return fit is not None and bool(set(fit.names) & set(sampled))
+
+
 def estimates_part(stats: dict | None, inputs: int | None = None) -> dict | None:
     """A uq study's statistics of one key as the budget's estimates part."""
     if not stats or stats.get("sd") is None:
