@@ -22,15 +22,16 @@ def register(sub):
 def channel_rows(test, mapping, model, g) -> list[dict]:
     """What `lab info` shows, one dict per channel."""
     from ..lab import units
-    from ..lab.load import is_time_channel
+    from ..lab.load import channel_filter_class, is_time_channel
 
     rows = []
     for ch in test.channels:
         iso = ch.iso
+        fc = channel_filter_class(ch)
         row = {"number": ch.number, "code": ch.code, "name": ch.name, "unit": ch.unit, "status": ch.status,
                "samples": ch.n_samples if ch.ok else None, "interval_s": ch.dt if ch.ok else None,
                "t_first_s": ch.t_first if ch.ok else None,
-               "filter": iso.filter_text() if iso else "unknown (not an ISO code)",
+               "filter": fc.short, "filter_class": fc.text, "filter_conflict": fc.conflict or None,
                "description": iso.describe() if iso else "", "column": None, "maps": ""}
         entry = mapping.resolve(ch.code)
         if not ch.ok:

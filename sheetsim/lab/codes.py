@@ -29,10 +29,23 @@ MAIN_LOCATIONS = {"VEHC": "vehicle", "WARC": "wheel arch", "WHEL": "wheel", "SUU
                   "AXLE": "axle", "ROPS": "rollover protection system", "ROOF": "roof", "SEAT": "seat",
                   "BPIL": "B-pillar", "APIL": "A-pillar", "SILB": "sill beam", "FLOR": "floor", "ENGN": "engine",
                   "RAMP": "ramp", "ZERO": "time zero", "TIRS": "time reference signal", "SENS": "sensor",
-                  "TEST": "test signal", "GRND": "ground", "0000": "undefined"}
+                  "TEST": "test signal", "GRND": "ground", "HEAD": "head", "NECK": "neck", "CHST": "chest",
+                  "THSP": "thoracic spine", "LUSP": "lumbar spine", "PELV": "pelvis", "FEMR": "femur",
+                  "TIBI": "tibia", "0000": "undefined"}
 FINE_LOCATIONS = {"00": "-", "CG": "c.g.", "LE": "left", "RI": "right", "FR": "front", "RE": "rear",
                   "UP": "upper", "LO": "lower", "MI": "middle", "IN": "inner", "OU": "outer", "TP": "top",
                   "BO": "bottom", "CX": "centre in X", "CY": "centre in Y", "CZ": "centre in Z"}
+# fine location 3 names the dummy on dummy channels (RED B 1.6.2), e.g. 11HEAD0000H3ACXA
+DUMMIES = {"H2": "Hybrid II 50th male", "H3": "Hybrid III 50th male", "HF": "Hybrid III 5th female",
+           "HM": "Hybrid III 95th male", "HA": "FAA Hybrid III 50th", "HB": "FAA Hybrid III 95th",
+           "TH": "THOR 50th male", "TF": "THOR 5th female", "T3": "THOR with Hybrid III legs",
+           "BR": "BioRID", "BS": "BioSID", "E1": "EuroSID-1", "E2": "ES-2", "ER": "ES-2re (rib extensions)",
+           "S2": "SID-IIs", "SI": "US SID", "SH": "SID-H3", "WS": "WorldSID 50th male",
+           "WF": "WorldSID 5th female", "Q0": "Q0", "Q1": "Q1", "Q2": "Q1.5", "Q3": "Q3", "Q4": "Q3s",
+           "Q6": "Q6", "QA": "Q10", "QB": "Q10 (Euro NCAP)", "P0": "P0 newborn", "P1": "P3/4", "P2": "P1.5",
+           "P3": "P3", "P4": "P6", "P5": "P10", "Y1": "CRABI 6 month", "Y2": "CRABI 12 month",
+           "Y3": "CRABI 18 month", "Y6": "Hybrid III 3 year old", "Y7": "Hybrid III 6 year old",
+           "YA": "Hybrid III 10 year old", "MD": "motorcycle dummy"}
 DIMENSIONS = {"AC": "acceleration", "AV": "angular velocity", "AA": "angular acceleration", "AN": "angle",
               "DS": "displacement", "DC": "distance", "DV": "displacement (integrated velocity)",
               "VE": "velocity", "VA": "velocity (integrated acceleration)", "VD": "velocity (differentiated)",
@@ -70,6 +83,11 @@ class ChannelCode:
     dimension = property(lambda self: self.code[12:14])
     direction = property(lambda self: self.code[14])
     filter_class = property(lambda self: self.code[15])
+
+    @property
+    def dummy(self) -> str | None:
+        """The dummy a dummy channel names in fine location 3 (H3: Hybrid III 50th male)."""
+        return DUMMIES.get(self.fine_locations[2])
 
     @property
     def axis(self) -> str | None:
@@ -110,7 +128,10 @@ class ChannelCode:
         return sign, f"{origin}{what}: x{sign:+d}"
 
     def describe(self) -> str:
-        fl = [FINE_LOCATIONS.get(f, f) for f in self.fine_locations if f != "00"]
+        fl = [FINE_LOCATIONS.get(f, f) for f in self.fine_locations[:2] if f != "00"]
+        third = self.fine_locations[2]
+        if third != "00":
+            fl.append(FINE_LOCATIONS.get(third) or (f"dummy {DUMMIES[third]}" if third in DUMMIES else third))
         parts = [TEST_OBJECTS.get(self.test_object, f"object {self.test_object}")]
         if self.position != "0":
             parts.append(POSITIONS.get(self.position, f"position {self.position}"))

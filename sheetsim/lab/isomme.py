@@ -5,7 +5,8 @@
   extensions match case-insensitively; the folder may sit one level down in a zip.
 - Header lines are ``key :value``, split on the first colon and stripped (the colon in
   column 29, or a tab before or after it); keys compare case- and space-insensitively.
-  Lines end in CR LF or LF; text is UTF-8, else ISO-8859-1. ``NOVALUE`` is missing.
+  Lines end in CR LF or LF; text is UTF-8, else Windows-1252 (ISO-8859-1 for its five
+  unassigned bytes). ``NOVALUE`` is missing. Free text (``Comments``) may repeat: a list.
 - A channel file's data start at its first line that is not ``key :value``: one number a
   line, ``NOVALUE`` a missing sample. ``Reference channel :implicit`` (or none): time =
   ``Time of first sample + i x Sampling interval``; ``explicit``: the times are the channel
@@ -28,6 +29,7 @@ from . import units
 from .codes import ChannelCode
 
 NOVALUE = "NOVALUE"
+FREE_TEXT = {"comments", "comment", "remarks", "remark", "notes", "note"}   # keys that may repeat: kept as a list
 
 
 @dataclass
@@ -99,11 +101,19 @@ def _norm(key: str) -> str:
 
 
 def decode(raw: bytes) -> str:
-    """UTF-8 (a BOM dropped), else ISO-8859-1 (which decodes any byte)."""
-    try:
-        return raw.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        return raw.decode("iso-8859-1")
+    """UTF-8 (a BOM dropped), else Windows-1252 (what Windows tools write: the euro sign and
+    dashes in 0x80-0x9F), else ISO-8859-1 (which decodes any byte)."""
+    return decode_as(raw)[0]
+
+
+def decode_as(raw: bytes) -> tuple[str, str]:
+    """(text, the encoding that decoded it)."""
+    for encoding, name in (("utf-8-sig", "UTF-8"), ("cp1252", "Windows-1252")):
+        try:
+            return raw.decode(encoding), name
+        except UnicodeDecodeError:
+            pass
+    return raw.decode("iso-8859-1"), "ISO-8859-1"
 
 
 def text_lines(raw: bytes) -> list[str]:
@@ -266,8 +276,10 @@ def _header_block(lines, where, whole=False):
                 raise SheetsimError(f"{where}:{i + 1}: {line.strip()[:40]!r} is not a 'key :value' line")
             return header, i
         key = _norm(kv[0])
-        if key == "comments" and key in header:
-            key = f"comments {i + 1}"
+        if key in FREE_TEXT:                 # may repeat: every line kept, in order
+            if kv[1] is not None:
+                header.setdefault(key, ([], i + 1))[0].append(kv[1])
+            continue
         header.setdefault(key, (kv[1], i + 1))
     return header, len(lines)
 

@@ -13,6 +13,7 @@ import numpy as np
 from ..errors import SheetsimError
 from . import units
 from .cfc import STANDARDS, check_cfc, cfc_filter
+from .filterclass import FilterClass, filter_class, plan
 from .isomme import Channel, LabTest, looks_like_isomme, read_isomme
 from .labcsv import read_lab_csv
 from .mapping import Mapping
@@ -92,6 +93,8 @@ def process(lab: LabTest, units_of: dict, g: float, *, mapping: Mapping | None =
                                 f"({other.provenance['mapping']}, {entry.source}); choose one with a --channels "
                                 "mapping file (CODE = false leaves one out)")
         p = _process(ch, entry, units_of[entry.column], g, cfc, standard)
+        if p.provenance["warning"]:
+            notes.append(f"{ch.code}: warning: {p.provenance['warning']}")
         processed.append(p)
         by_column[entry.column] = p
     if not processed:
@@ -132,37 +135,25 @@ def _series(ch: Channel):
 
 
 def _filter(ch: Channel, t, y, cfc, standard):
-    """(y, text): the channel CFC filtered when it is unfiltered and a CFC is asked for."""
-    iso = ch.iso
-    header_cfc = _header_cfc(ch)
-    if iso is not None and iso.filtered_cfc is not None:
-        already = f"already CFC {iso.filtered_cfc} in the test (filter class {iso.filter_class})"
-    elif iso is not None and not iso.unfiltered and iso.filter_class != "S":
-        already = f"already filtered in the test: {iso.filter_text()}"
-    elif header_cfc is not None:
-        already = f"already CFC {header_cfc:g} in the test (Channel frequency class)"
-    else:
-        already = None
-    if already:
-        return y, already + (f": left as is (--cfc {cfc:g} filters unfiltered channels only)" if cfc else "")
-    state = "unfiltered" if iso is not None else "filter class unknown (not an ISO code)"
-    if cfc is None:
-        return y, f"none ({state}; --cfc 60 would filter it)"
+    """(y, text, warning): the channel filtered to ``cfc`` as sheetsim.lab.filterclass says."""
+    fc = channel_filter_class(ch)
+    run, text, warning = plan(fc, cfc, STANDARD_NAMES[standard])
+    if fc.conflict:
+        text += f"; {fc.conflict}"
+    if not run:
+        return y, text, warning
     dt = float(np.median(np.diff(t)))
     steps = np.diff(t)
     if steps.size and (steps.max() - steps.min()) > 0.01 * dt:
         raise SheetsimError(f"{ch.file}: channel {ch.code}: the sampling interval varies ({steps.min():.6g} to "
                             f"{steps.max():.6g} s); CFC filtering needs evenly spaced samples")
     check_cfc(cfc, dt, standard, what=f"channel {ch.code} (sampling interval {dt:.6g} s)")
-    return cfc_filter(y, dt, cfc, standard), f"CFC {cfc:g} ({STANDARD_NAMES[standard]}) by sheetsim ({state} in the test)"
+    return cfc_filter(y, dt, cfc, standard), text, warning
 
 
-def _header_cfc(ch: Channel):
-    v = ch.get("Channel frequency class")
-    try:
-        return float(v) if v is not None and float(v) > 0 else None
-    except ValueError:
-        return None
+def channel_filter_class(ch: Channel) -> FilterClass:
+    """The filter class ``lab info`` shows and the loader acts on (one function for both)."""
+    return filter_class(ch.code, ch.get("Channel frequency class"))
 
 
 def _process(ch: Channel, entry, col_unit: str, g: float, cfc, standard) -> Processed:
@@ -180,7 +171,7 @@ def _process(ch: Channel, entry, col_unit: str, g: float, cfc, standard) -> Proc
     else:
         axes_sign, reason = iso.sign_to_sheetsim()
     t, y, gap_note = _series(ch)
-    raw, filter_text = _filter(ch, t, y, cfc, standard)
+    raw, filter_text, warning = _filter(ch, t, y, cfc, standard)
     sign = entry.sign * axes_sign
     values = sign * entry.scale * factor * raw + entry.offset
     provenance = {
@@ -189,6 +180,7 @@ def _process(ch: Channel, entry, col_unit: str, g: float, cfc, standard) -> Proc
             "; sign = -1 in the mapping" if entry.sign == -1 else ""),
         "scale": entry.scale, "offset": entry.offset, "mapping": entry.source, "filter": filter_text,
         "samples": int(ch.values.size), "dt": ch.dt, "t_first": float(t[0]), "note": gap_note,
+        "warning": warning,
     }
     return Processed(ch, column, t, values, raw, provenance)
 
@@ -215,7 +207,7 @@ def _time_zero(lab, processed, t0, t0_from, cfc, standard, g):
             t, y = done.t, done.raw
         else:
             t, y, _ = _series(ch)
-            y, _ = _filter(ch, t, y, cfc, standard)
+            y = _filter(ch, t, y, cfc, standard)[0]
         unit, what = ch.unit, f"channel {ch.code}"
     level = spec.level
     if spec.unit:

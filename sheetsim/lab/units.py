@@ -1,7 +1,8 @@
 """Units of test channels and how they convert to the model's columns.
 
 A unit string is read from the channel's ``Unit`` header (or a mapping file); it is
-normalised (case of the prefix kept, spaces dropped, ``°`` = deg, ``²`` = ^2, ``sec`` = s)
+normalised (case of the prefix kept, spaces dropped, ``°`` = deg, ``²`` = ^2, ``sec`` = s,
+``µ`` = u)
 and must be one of the units below. An unknown unit is an error, never a guess.
 """
 from __future__ import annotations
@@ -17,12 +18,13 @@ STANDARD_GRAVITY = 9.80665          # m/s^2, the "g" of accelerometer channels (
 _UNITS = {
     "angular velocity": {"rad/s": 1.0, "deg/s": math.pi / 180.0, "rpm": 2.0 * math.pi / 60.0},
     "angle": {"rad": 1.0, "deg": math.pi / 180.0},
-    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2},
+    # um: NHTSA chest deflections; in, ft: US labs (exact, by the 1959 yard)
+    "length": {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "um": 1e-6, "in": 0.0254, "ft": 0.3048},
     "acceleration": {"m/s^2": 1.0, "g": STANDARD_GRAVITY, "mm/s^2": 1e-3},
     "angular acceleration": {"rad/s^2": 1.0, "deg/s^2": math.pi / 180.0},
     "velocity": {"m/s": 1.0, "km/h": 1.0 / 3.6, "mm/s": 1e-3},
     "time": {"s": 1.0, "ms": 1e-3},
-    "force": {"N": 1.0, "kN": 1e3},
+    "force": {"N": 1.0, "kN": 1e3, "lbf": 4.4482216152605},     # lbf: 0.45359237 kg x standard gravity
     "voltage": {"V": 1.0, "mV": 1e-3},
     "dimensionless": {"1": 1.0, "-": 1.0},
 }
@@ -36,6 +38,7 @@ _ALIASES = {
     "rad/(s*s)": "rad/s^2", "rad/s/s": "rad/s^2", "rad/s2": "rad/s^2", "rad/(s^2)": "rad/s^2",
     "deg/(s*s)": "deg/s^2", "deg/s/s": "deg/s^2", "deg/s2": "deg/s^2",
     "sec": "s", "msec": "ms", "kph": "km/h",
+    "micron": "um", "microns": "um", "inch": "in", "inches": "in", "foot": "ft", "feet": "ft",
 }
 
 
@@ -45,6 +48,7 @@ def normalise(unit: str | None) -> str | None:
         return None
     u = str(unit).strip().replace(" ", "").replace("\u00b0", "deg").replace("\u00ba", "deg")
     u = u.replace("\u00b2", "^2").replace("\u2212", "-")
+    u = re.sub("^[\u00b5\u03bc]", "u", u)               # micro sign or Greek mu: um
     u = re.sub(r"(?i)^deg(rees?)?", "deg", u)
     u = re.sub(r"(?i)sec$", "s", u) if u.lower() not in ("sec", "msec") else u
     for candidate in (u, u.lower()):
