@@ -153,7 +153,8 @@ def test_old_import_paths_answer_for_one_release():
 def test_start_up_loads_no_heavy_library():
     # what `sheetsim --help` and a single `sheetsim run` import before they run anything
     code = ("import sys, sheetsim, sheetsim.cli, sheetsim.cli.run, sheetsim.cli.common\n"
-            "print(','.join(m for m in ('numba', 'scipy', 'matplotlib', 'SALib', 'jinja2', 'openpyxl', 'dask')"
+            "print(','.join(m for m in ('numba', 'scipy', 'matplotlib', 'SALib', 'jinja2', 'openpyxl', 'dask',"
+            " 'nptdms', 'asammdf')"
             " if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr

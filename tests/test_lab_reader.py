@@ -188,13 +188,26 @@ MALFORMED = ["missing channel file", "sample count", "unparsable number", "chann
              "no sampling interval", "not a header line", "no mme", "unknown time reference"]
 
 
+# one channel's timing or values: that channel cannot be read, the others can (issue 20); the
+# test fails when it is mapped (channel 1 is, the roll rate)
+ONE_CHANNEL = {"sample count", "unparsable number", "sampling interval", "no sampling interval",
+               "unknown time reference"}
+
+
 @pytest.mark.parametrize("how", MALFORMED)
 def test_malformed_test_is_one_error_naming_file_and_line(tmp_path, how, capsys):
     folder, expect = _malformed(tmp_path, how)
-    with pytest.raises(SheetsimError) as exc:
-        read_isomme(folder)
+    if how in ONE_CHANNEL:
+        bad = read_isomme(folder).channels[0]
+        assert not bad.ok and bad.error.startswith(expect), bad.error
+        with pytest.raises(SheetsimError) as exc:
+            load_test(folder, load_params("convertible"), t0=0.0)
+        assert main(["run", "--test-data", str(folder), "--t0", "0"]) == 2
+    else:
+        with pytest.raises(SheetsimError) as exc:
+            read_isomme(folder)
+        assert main(["lab", "info", str(folder)]) == 2
     assert str(exc.value).startswith(expect), str(exc.value)
-    assert main(["lab", "info", str(folder)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"sheetsim: error: {expect}") and len(err.strip().splitlines()) == 1
 

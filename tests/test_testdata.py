@@ -22,7 +22,7 @@ def write_csv(path, header, rows):
 
 @pytest.mark.parametrize("header, rows, expect", [
     (["t", "roll_rat"], [[0, 1], [0.1, 2]], "1: column 2 'roll_rat' is not a Simulation column; did you mean roll_rate"),
-    (["time", "roll_deg"], [[0, 1], [0.1, 2]], "1: the first column must be 't'"),
+    (["x", "roll_deg"], [[0, 1], [0.1, 2]], "1: the first column must be 't'"),       # (time, Time [ms] are read)
     (["t", "roll_deg"], [[0, 1], [0.2, 2], [0.1, 3]], "4: t = 0.1 goes back from the previous time 0.2"),
     (["t", "roll_deg"], [[0, 1], [0.1, 2], [0.1, 3]], "4: t = 0.1 repeats the previous time 0.1"),
     (["t", "roll_deg"], [[0, 1], [0.1, "n/a"]], "3: column roll_deg = 'n/a'; expected a finite number"),

@@ -138,13 +138,15 @@ def add_test_data_args(p, required: bool = False, model_filter: bool = True):
     --cfc, --cfc-standard, --cfc-model, --t0, --t0-from. ``model_filter`` False: the command
     cannot filter the model's outputs, so --cfc-model is refused."""
     p.add_argument("--test-data", type=Path, required=required, metavar="TEST", action=_TestDataAction,
-                   help="measurements: a CSV (t plus Simulation columns, or t plus channel codes), an ISO-MME "
-                        "test folder, its .mme file or a .zip (see docs/lab.md)")
+                   help="measurements: a CSV (t plus Simulation columns, or t plus channel codes or names; "
+                        "';', tab and decimal commas read), an ISO-MME test (folder, .mme, .zip, or any channel "
+                        "file or .chn of it), a TDMS or MDF file (see docs/lab.md)")
     p.add_argument("--channels", dest="lab_channels", type=Path, metavar="MAP.toml", action=_TestDataAction,
                    help="channel code or pattern -> model column mapping (scale, offset, sign, unit); "
                         "in front of the built-in mapping")
     p.add_argument("--cfc", dest="lab_cfc", type=float, metavar="CFC", action=_TestDataAction,
-                   help="CFC filter the test's unfiltered channels (e.g. 60) before comparison")
+                   help="CFC filter the test's channels to this class (e.g. 60) before comparison: unfiltered "
+                        "ones and ones of a higher class (a lower class is left as is, with a warning)")
     p.add_argument("--cfc-standard", dest="lab_cfc_standard", choices=("J211", "ISO6487"), action=_TestDataAction,
                    help="the CFC definition: SAE J211-1 (2.0775 x CFC, default) or ISO 6487 (25/12 x CFC)")
     p.add_argument("--cfc-model", dest="lab_cfc_model", metavar="CFC", action=_TestDataAction,

@@ -13,7 +13,8 @@ def register(sub):
     p = sub.add_parser("lab", help="crash-lab test data (ISO-MME): channels, codes, mapping")
     lab_sub = p.add_subparsers(dest="lab_command", required=True, parser_class=Parser, metavar="info")
     q = lab_sub.add_parser("info", help="list a test's channels and the model column each maps to")
-    q.add_argument("test", type=Path, help="ISO-MME test folder, its .mme file or a .zip; or a CSV of lab channels")
+    q.add_argument("test", type=Path, help="ISO-MME test (folder, .mme, .zip, or any channel file or .chn of it); "
+                   "a CSV of lab channels; a TDMS or MDF file")
     q.add_argument("--channels", type=Path, metavar="MAP.toml", help="mapping file in front of the built-in mapping")
     q.add_argument("--json", action="store_true", help="one JSON object per channel")
     q.set_defaults(func=cmd_info)
@@ -34,7 +35,12 @@ def channel_rows(test, mapping, model, g) -> list[dict]:
                "filter": fc.short, "filter_class": fc.text, "filter_conflict": fc.conflict or None,
                "description": iso.describe() if iso else "", "column": None, "maps": ""}
         entry = mapping.resolve(ch.code)
-        if not ch.ok:
+        row["error"] = ch.error
+        if ch.error is not None:
+            mapped = entry is not None and entry.column is not None
+            row["maps"] = (f"cannot be read ({'mapped to ' + entry.column + ': a run fails' if mapped else 'left out'}):"
+                           f" {ch.error}")
+        elif not ch.ok:
             row["maps"] = f"left out: Data status {ch.status!r}"
         elif is_time_channel(test, ch):
             row["maps"] = "time channel"
@@ -69,7 +75,7 @@ def cmd_info(args) -> int:
     rows = channel_rows(test, mapping, model, ps["g"])
     if args.json:
         print(json.dumps({"test": str(args.test), "kind": test.kind, "name": test.name, "header": test.header,
-                          "channels": rows}, indent=2, default=str))
+                          "notes": test.notes, "channels": rows}, indent=2, default=str))
         return EXIT_OK
     about = "; ".join(str(test.header[k]) for k in ("test type", "test date") if test.header.get(k))
     print(f"{args.test}: {test.kind} test {test.name!r}, {len(test.channels)} channels" + (f" ({about})" if about else ""))
@@ -82,4 +88,6 @@ def cmd_info(args) -> int:
                  "-" if r["interval_s"] is None else f"{r['interval_s']:.6g}",
                  "-" if r["t_first_s"] is None else f"{r['t_first_s']:.4g}", r["filter"], r["maps"]]
         print("  " + " ".join(f"{c:<{w}}" for c, (_, w) in zip(cells, cols)).rstrip())
+    for note in test.notes:
+        print(f"  note: {note}")
     return EXIT_OK

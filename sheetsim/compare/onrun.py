@@ -19,9 +19,9 @@ import pandas as pd
 from ..errors import SheetsimError
 from ..lab.cfc import check_cfc
 from ..lab.codes import ChannelCode
-from ..lab.isomme import LabTest, looks_like_isomme
+from ..lab.isomme import LabTest
 from ..lab.labcsv import read_csv_header
-from ..lab.load import process, read_test, standard_key
+from ..lab.load import process, read_test, source_kind, standard_key
 from ..lab.mapping import Mapping, load_mapping
 from ..lab.timezero import parse_t0
 from ..model import model_of
@@ -43,20 +43,21 @@ def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J2
     if cfc_model is not None:
         cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
     path = Path(path)
-    if path.is_file() and not looks_like_isomme(path) and _plain_csv(path, columns):
+    mapping = load_mapping(channels, columns)
+    if source_kind(path) == "CSV" and path.is_file() and _plain_csv(path, columns, mapping):
         for name, value in (("--channels", channels), ("--cfc", cfc), ("--t0-from", t0_from)):
             if value is not None:
                 raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
                                     "codes); this CSV's columns are already Simulation columns")
-        test = load_test_data(path, columns)
+        test = load_test_data(path, columns, {c.name: c.unit for c in model_of(params).columns})
         if t0 is not None:
             test["t"] = test["t"] - parse_t0(t0)
         test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
                           t0_how="--t0" if t0 is not None else "", cfc=None, cfc_standard=standard,
-                          cfc_model=cfc_model, notes=[], provenance=[])
+                          cfc_model=cfc_model, provenance=[])
         return test
     lab = read_test(path)
-    return prepare(lab, params, mapping=load_mapping(channels, columns), cfc=cfc, standard=standard,
+    return prepare(lab, params, mapping=mapping, cfc=cfc, standard=standard,
                    cfc_model=cfc_model, t0=t0, t0_from=t0_from)
 
 
@@ -93,14 +94,15 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
     return frame
 
 
-def _plain_csv(path: Path, columns) -> bool:
+def _plain_csv(path: Path, columns, mapping: Mapping) -> bool:
     """True when every column after t is a Simulation column (or the header is not one of
-    lab channels at all: then the CSV reader names the bad column)."""
+    lab channels at all, no code and no name the mapping knows: then the CSV reader names the
+    bad column)."""
     header = read_csv_header(path)
     rest = [h for h in header[1:] if h]
     if all(h in columns for h in rest):
         return True
-    return not any(ChannelCode.parse(h) for h in rest)
+    return not any(ChannelCode.parse(h) or mapping.resolve(h) for h in rest)
 
 
 def _resample(processed, t0, dt, lab) -> pd.DataFrame:

@@ -3,7 +3,6 @@ the workbook's TestData sheet shares: every problem names the file (or sheet), l
 """
 from __future__ import annotations
 
-import csv
 import difflib
 import math
 from pathlib import Path
@@ -11,41 +10,47 @@ from pathlib import Path
 import pandas as pd
 
 from ..errors import SheetsimError
+from ..lab import units
+from ..lab.dialect import read_table
 
 
-def load_test_data(path, columns) -> pd.DataFrame:
-    """CSV with a ``t`` column and any Simulation column names; every problem is an error
+def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
+    """CSV with a ``t`` column and any Simulation column names, in any dialect
+    sheetsim.lab.dialect reads (its ``detected`` in ``attrs["notes"]``); a units row is
+    converted to the columns' units (``units_of``: column -> unit). Every problem is an error
     naming the file, line and column."""
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file")
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise SheetsimError(f"{path}: not a UTF-8 text (CSV) file") from None
-    rows = list(csv.reader(text.splitlines()))
-    if not rows or not any(cell.strip() for cell in rows[0]):
-        raise SheetsimError(f"{path}: empty; expected a header line 't,<channel>,...'")
-    header = [h.strip() for h in rows[0]]
-    return parse_frame(header, rows[1:], columns, lambda line: f"{path}:{line}", first_line=2)
+    table = read_table(path)
+    first = table.rows[0][0] if table.rows else 2
+    frame = parse_frame(table.names, [cells for _, cells in table.rows], columns, lambda line: f"{path}:{line}",
+                        first_line=first, header_line=1)
+    frame["t"] = frame["t"] * table.time_scale
+    for name, unit in zip(table.names[1:], table.units[1:]):
+        if unit is not None and units_of is not None and name in units_of:
+            frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:2: column {name}")
+    frame.attrs["notes"] = [table.detected]
+    return frame
 
 
-def parse_frame(header, body, columns, where, first_line):
+def parse_frame(header, body, columns, where, first_line, header_line=None):
     """Rows of cells under ``header`` as a frame of floats; ``where(line)`` names a line."""
+    header_line = header_line or first_line - 1
     if not header or header[0] != "t":
-        raise SheetsimError(f"{where(first_line - 1)}: the first column must be 't' (time, s), got "
+        raise SheetsimError(f"{where(header_line)}: the first column must be 't' (time, s), got "
                             f"{header[0] if header else 'nothing'!r}")
     if len(set(header)) != len(header):
         dup = next(h for h in header if header.count(h) > 1)
-        raise SheetsimError(f"{where(first_line - 1)}: column {dup!r} appears twice")
+        raise SheetsimError(f"{where(header_line)}: column {dup!r} appears twice")
     if columns is not None:
         for k, name in enumerate(header[1:], 2):
             if name not in columns or name == "t":
                 close = difflib.get_close_matches(name, list(columns), n=1, cutoff=0.6)
                 hint = f"; did you mean {close[0]}?" if close else ""
-                raise SheetsimError(f"{where(first_line - 1)}: column {k} {name!r} is not a Simulation column{hint}")
+                raise SheetsimError(f"{where(header_line)}: column {k} {name!r} is not a Simulation column{hint}")
     if len(header) < 2:
-        raise SheetsimError(f"{where(first_line - 1)}: no measured channels after 't'")
+        raise SheetsimError(f"{where(header_line)}: no measured channels after 't'")
     data = []
     for i, row in enumerate(body):
         line = first_line + i

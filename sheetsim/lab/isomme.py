@@ -12,92 +12,24 @@
   ``Time of first sample + i x Sampling interval``; ``explicit``: the times are the channel
   named by ``Reference channel name`` (its code or name), in s or ms.
 - A channel whose ``Data status`` is not ``ok`` is kept, with status, but its data are not
-  read (it is reported and left out by the loader).
+  read (it is reported and left out by the loader). So is one whose timing or values cannot
+  be read (``Channel.error``): the loader fails only when it is mapped.
 Everything malformed is a SheetsimError naming the file and line.
 """
 from __future__ import annotations
 
 import re
 import zipfile
-from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 import numpy as np
 
 from ..errors import SheetsimError
 from . import units
-from .codes import ChannelCode
+from .channels import Channel, LabTest, norm as _norm
 
 NOVALUE = "NOVALUE"
 FREE_TEXT = {"comments", "comment", "remarks", "remark", "notes", "note"}   # keys that may repeat: kept as a list
-
-
-@dataclass
-class Channel:
-    number: int                      # the entry in the channel list (1-based)
-    code: str
-    name: str
-    unit: str | None
-    file: str                        # where it was read from, for messages
-    header: dict                     # normalised key -> (value or None, line)
-    status: str = "ok"
-    values: np.ndarray | None = None  # NaN for NOVALUE; None when not read (status not ok)
-    dt: float | None = None
-    t_first: float | None = None
-    time: np.ndarray | None = None    # explicit time axis (s); None: implicit
-    reference: str = "implicit"
-    data_line: int = 0
-    missing: int = 0
-
-    @property
-    def ok(self) -> bool:
-        return self.status.strip().lower() == "ok"
-
-    @property
-    def iso(self) -> ChannelCode | None:
-        return ChannelCode.parse(self.code)
-
-    @property
-    def n_samples(self) -> int:
-        return 0 if self.values is None else int(self.values.size)
-
-    def t(self) -> np.ndarray:
-        """The channel's time axis (s), test time."""
-        if self.time is not None:
-            return self.time
-        return self.t_first + np.arange(self.n_samples) * self.dt
-
-    def get(self, key, default=None):
-        v = self.header.get(_norm(key))
-        return default if v is None or v[0] is None else v[0]
-
-
-@dataclass
-class LabTest:
-    path: Path
-    name: str
-    header: dict = field(default_factory=dict)
-    channels: list[Channel] = field(default_factory=list)
-    kind: str = "ISO-MME"
-
-    def channel(self, key: str) -> Channel | None:
-        """A channel by code (case-insensitive), entry number or name."""
-        k = str(key).strip()
-        for ch in self.channels:
-            if ch.code.upper() == k.upper():
-                return ch
-        if k.isdigit():
-            for ch in self.channels:
-                if ch.number == int(k):
-                    return ch
-        for ch in self.channels:
-            if ch.name.strip().lower() == k.lower():
-                return ch
-        return None
-
-
-def _norm(key: str) -> str:
-    return " ".join(key.strip().lower().split())
 
 
 def decode(raw: bytes) -> str:
@@ -226,7 +158,10 @@ def read_isomme(path) -> LabTest:
         if name is None:
             raise SheetsimError(f"{files.show(chn)}:{line}: channel {digits} ({code_text or 'no code'}) has no "
                                 f"file {chn_stem}.{digits} in {files.show(str(PurePosixPath(chn).parent))}")
-        channels.append(_read_channel(files, name, number, code_text))
+        try:
+            channels.append(_read_channel(files, name, number, code_text))
+        except SheetsimError as exc:          # one channel's timing or values: that channel only
+            channels.append(_unreadable(files.show(name), number, code_text, value, str(exc)))
     test = LabTest(path, PurePosixPath(mme).name.rsplit(".", 1)[0],
                    {k: v[0] for k, v in header.items()}, channels)
     _explicit_times(test)
@@ -383,28 +318,42 @@ def _data(lines, start, where):
     return out, missing
 
 
+def _unreadable(where, number, code, chn_value, error) -> Channel:
+    name = (chn_value or "").split("/", 1)[1].strip() if "/" in (chn_value or "") else ""
+    return Channel(number=number, code=code, name=name, unit=None, file=where, header={}, status="unreadable",
+                   error=error)
+
+
 def _explicit_times(test: LabTest):
     for ch in test.channels:
         if not ch.ok or ch.reference != "explicit":
             continue
-        ref, line = ch.header.get(_norm("Reference channel name"), (None, 0))
-        where = f"{ch.file}:{line}" if line else ch.file
-        if ref is None:
-            raise SheetsimError(f"{where}: Reference channel explicit needs 'Reference channel name' (the time channel)")
-        time_ch = test.channel(ref)
-        if time_ch is None or time_ch is ch:
-            raise SheetsimError(f"{where}: Reference channel name {ref!r} is no other channel of the test")
-        if not time_ch.ok or time_ch.values is None:
-            raise SheetsimError(f"{where}: the time channel {ref!r} has Data status {time_ch.status!r}")
-        if time_ch.values.size != ch.values.size:
-            raise SheetsimError(f"{where}: the time channel {ref!r} has {time_ch.values.size} samples, this channel "
-                                f"{ch.values.size}")
-        scale = units.factor(time_ch.unit or "s", "s", where=f"{time_ch.file} (time channel)")
-        t = time_ch.values * scale
-        if np.any(~np.isfinite(t)) or np.any(np.diff(t) <= 0):
-            bad = int(np.flatnonzero(~(np.diff(t) > 0))[0]) + 1 if np.any(~(np.diff(t) > 0)) else 0
-            raise SheetsimError(f"{time_ch.file}:{time_ch.data_line + bad}: the times must increase")
-        ch.time = t
-        ch.t_first = float(t[0])
-        steps = np.diff(t)
-        ch.dt = float(np.median(steps)) if steps.size else None
+        try:
+            _explicit_time(test, ch)
+        except SheetsimError as exc:
+            ch.status, ch.error = "unreadable", str(exc)
+
+
+def _explicit_time(test: LabTest, ch: Channel):
+    """The times of an explicit channel from its reference (time) channel."""
+    ref, line = ch.header.get(_norm("Reference channel name"), (None, 0))
+    where = f"{ch.file}:{line}" if line else ch.file
+    if ref is None:
+        raise SheetsimError(f"{where}: Reference channel explicit needs 'Reference channel name' (the time channel)")
+    time_ch = test.channel(ref)
+    if time_ch is None or time_ch is ch:
+        raise SheetsimError(f"{where}: Reference channel name {ref!r} is no other channel of the test")
+    if not time_ch.ok or time_ch.values is None:
+        raise SheetsimError(f"{where}: the time channel {ref!r} has Data status {time_ch.status!r}")
+    if time_ch.values.size != ch.values.size:
+        raise SheetsimError(f"{where}: the time channel {ref!r} has {time_ch.values.size} samples, this channel "
+                            f"{ch.values.size}")
+    scale = units.factor(time_ch.unit or "s", "s", where=f"{time_ch.file} (time channel)")
+    t = time_ch.values * scale
+    if np.any(~np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        bad = int(np.flatnonzero(~(np.diff(t) > 0))[0]) + 1 if np.any(~(np.diff(t) > 0)) else 0
+        raise SheetsimError(f"{time_ch.file}:{time_ch.data_line + bad}: the times must increase")
+    ch.time = t
+    ch.t_first = float(t[0])
+    steps = np.diff(t)
+    ch.dt = float(np.median(steps)) if steps.size else None

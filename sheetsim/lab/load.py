@@ -16,6 +16,9 @@ from .cfc import STANDARDS, check_cfc, cfc_filter
 from .filterclass import FilterClass, filter_class, plan
 from .isomme import Channel, LabTest, looks_like_isomme, read_isomme
 from .labcsv import read_lab_csv
+from .mdf import read_mdf
+from .pieces import is_piece, whole_test
+from .tdms import read_tdms
 from .mapping import Mapping
 from .timezero import first_crossing, parse_t0, parse_t0_from
 
@@ -44,14 +47,29 @@ class ProcessedTest:
     standard: str                      # J211 or ISO6487
 
 
+def source_kind(path) -> str:
+    """What ``read_test`` reads ``path`` as: "ISO-MME" (a folder, .mme, .zip, or a channel file
+    or .chn of a test), "TDMS", "MDF" or "CSV" (any other file)."""
+    path = Path(path)
+    if looks_like_isomme(path) or is_piece(path):
+        return "ISO-MME"
+    return {".tdms": "TDMS", ".mf4": "MDF", ".mf3": "MDF", ".mdf": "MDF"}.get(path.suffix.lower(), "CSV")
+
+
 def read_test(path) -> LabTest:
-    """An ISO-MME test or a CSV of lab channels, unmapped and unfiltered."""
+    """An ISO-MME test (or any piece of one), a TDMS or MDF file, or a CSV of lab channels,
+    unmapped and unfiltered."""
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file or folder")
-    if looks_like_isomme(path):
-        return read_isomme(path)
-    return read_lab_csv(path)                    # any other file: a CSV of lab channels
+    kind = source_kind(path)
+    if kind == "ISO-MME" and is_piece(path):
+        mme, note = whole_test(path)
+        test = read_isomme(mme)
+        test.notes.insert(0, note)
+        return test
+    readers = {"ISO-MME": read_isomme, "TDMS": read_tdms, "MDF": read_mdf, "CSV": read_lab_csv}
+    return readers[kind](path)
 
 
 def standard_key(standard) -> str:
@@ -72,8 +90,15 @@ def process(lab: LabTest, units_of: dict, g: float, *, mapping: Mapping | None =
         cfc = check_cfc(cfc, None, standard)          # a number; checked against each channel's dt below
     if t0 is not None and t0_from is not None:
         raise SheetsimError("give --t0 or --t0-from, not both")
-    notes, processed, by_column = [], [], {}
+    notes, processed, by_column = list(lab.notes), [], {}
     for ch in lab.channels:
+        if ch.error is not None:
+            entry = mapping.resolve(ch.code)
+            if entry is not None and entry.column is not None:     # a mapped channel must be read
+                raise SheetsimError(f"{ch.error} (channel {ch.code}, mapped to {entry.column}; CODE = false in a "
+                                    "--channels mapping file leaves it out)")
+            notes.append(f"{ch.code}: left out, cannot be read: {ch.error}")
+            continue
         if not ch.ok:
             notes.append(f"{ch.code}: left out, Data status {ch.status!r} ({ch.file})")
             continue
@@ -200,6 +225,8 @@ def _time_zero(lab, processed, t0, t0_from, cfc, standard, g):
         if ch is None:
             raise SheetsimError(f"--t0-from {t0_from}: {spec.target!r} is neither a channel of {lab.path} nor a mapped "
                                 f"model column (mapped: {', '.join(p.column for p in processed)})")
+        if ch.error is not None:
+            raise SheetsimError(f"--t0-from {t0_from}: channel {ch.code} cannot be read: {ch.error}")
         if not ch.ok:
             raise SheetsimError(f"--t0-from {t0_from}: channel {ch.code} has Data status {ch.status!r}")
         done = next((p for p in processed if p.channel is ch), None)

@@ -47,7 +47,9 @@ class MapEntry:
     description: str = ""
 
     def matches(self, code: str) -> bool:
-        return fnmatch.fnmatchcase(code.strip().upper(), self.pattern)
+        """The code or name itself (so a name with brackets matches as written), or the pattern."""
+        code = code.strip().upper()
+        return code == self.pattern or fnmatch.fnmatchcase(code, self.pattern)
 
 
 @dataclass
