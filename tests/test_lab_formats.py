@@ -181,3 +181,23 @@ def test_each_csv_dialect_gone_wrong_is_one_line(tmp_path, text, encoding, expec
     assert main(["lab", "info", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}{expect}" in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_simulation_csv_in_a_dialect_is_converted_to_the_columns(tmp_path, capsys):
+    path = tmp_path / "sim.csv"
+    path.write_bytes("Time [ms];roll_rate_deg;s_fl\n;deg/s;mm\n0;1,5;2\n1;2,5;4\n2;3,5;-6\n".encode("cp1252"))
+    test = load_test(path, load_params("convertible"))
+    assert test["t"].tolist() == pytest.approx([0.0, 0.001, 0.002], abs=1e-15)
+    assert test["roll_rate_deg"].tolist() == [1.5, 2.5, 3.5]
+    assert test["s_fl"].tolist() == pytest.approx([0.002, 0.004, -0.006], rel=1e-12)      # mm -> m
+    assert test.attrs["notes"] == ["CSV as exported: separator ';', decimal comma, a units row (line 2), time "
+                                   "column 'Time [ms]' in ms, text UTF-8"]
+    path.write_bytes(b"Time [ms];roll_rate_deg;s_fl\n;deg/s;deg\n0;1,5;2\n1;2,5;4\n")
+    with pytest.raises(SheetsimError, match=r"sim.csv:2: column s_fl: unit 'deg' \(angle\) cannot be converted"):
+        load_test(path, load_params("convertible"))
+    plain = tmp_path / "plain.csv"
+    plain.write_text("t,roll_rate_deg\n0,1\n0.001,2\n")
+    assert load_test(plain, load_params("convertible")).attrs["notes"] == []      # nothing to say
+    data = tmp_path / "data.001"                                                    # a CSV, not a channel file
+    data.write_text("t,roll_rate_deg\n0,1\n0.001,2\n")
+    assert load_test(data, load_params("convertible"))["roll_rate_deg"].tolist() == [1.0, 2.0]

@@ -49,7 +49,7 @@ def test_a_cfc_1000_channel_filtered_to_cfc_60_errs_as_the_unfiltered_one(vibrat
     for col in RATES:
         want = unfiltered[col]["rms"]
         assert refiltered[col]["rms"] == pytest.approx(want, rel=0.02), col
-        assert abs(as_is[col]["rms"] - want) > 0.5 * want, (col, as_is[col]["rms"], want)   # the vibration stays in
+        assert as_is[col]["rms"] > 3 * want, (col, as_is[col]["rms"], want)      # the vibration stays in
     prov = {p["column"]: p["filter"] for p in test.attrs["provenance"]}
     assert prov["roll_rate_deg"].startswith("CFC 60 (SAE J211-1) by sheetsim, filtered again: already CFC 1000 "
                                             "in the test (Channel frequency class; code letter P")

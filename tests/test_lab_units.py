@@ -71,3 +71,13 @@ def test_repeated_comments_are_a_list_and_dummy_codes_decoded(tmp_path, capsys):
     assert ChannelCode.parse("13TIBI0000WSFOZB").describe().startswith("vehicle 1, front right, tibia, dummy "
                                                                        "WorldSID 50th male, force")
     assert ChannelCode.parse("10VEHCCG0000AVX0").dummy is None
+
+
+def test_windows_1252_header_text_is_decoded_as_such(tmp_path):
+    write_isomme(tmp_path / "w", "w", [ChannelData("10VEHCCG0000AVX0", "roll \u2013 rate", "\u00b0/s", np.zeros(N), DT,
+                                                   T_FIRST)], {"Test type": "Rollover \u2014 1 000 \u20ac"},
+                 encoding="cp1252")
+    assert b"\x97" in (tmp_path / "w" / "w.mme").read_bytes()          # the em dash, 0x97 in Windows-1252 only
+    test = read_isomme(tmp_path / "w")
+    assert test.header["test type"] == "Rollover \u2014 1 000 \u20ac"
+    assert (test.channels[0].name, test.channels[0].unit) == ("roll \u2013 rate", "\u00b0/s")

@@ -174,6 +174,9 @@ def test_data_from(path, params, *, quiet: bool = False, **options):
         options = {**{k: v for k, v in path.options.items() if v is not None}, **options}
         path = path.path
     test = load_test(path, params, **options)
+    if not quiet and not test.attrs.get("provenance"):
+        for note in test.attrs.get("notes") or []:         # a Simulation CSV: how its dialect was read
+            print(f"test data {path}: {note}", file=sys.stderr)
     if not quiet and test.attrs.get("provenance"):
         a = test.attrs
         print(f"test data {a['source']} ({a['kind']}): t0 = {a['t0']:.6g} s ({a['t0_how']}); "

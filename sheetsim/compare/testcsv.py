@@ -16,7 +16,7 @@ from ..lab.dialect import read_table
 
 def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
     """CSV with a ``t`` column and any Simulation column names, in any dialect
-    sheetsim.lab.dialect reads (its ``detected`` in ``attrs["notes"]``); a units row is
+    sheetsim.lab.dialect reads (what it detected in ``attrs["notes"]``); a units row is
     converted to the columns' units (``units_of``: column -> unit). Every problem is an error
     naming the file, line and column."""
     path = Path(path)
@@ -30,7 +30,7 @@ def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
     for name, unit in zip(table.names[1:], table.units[1:]):
         if unit is not None and units_of is not None and name in units_of:
             frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:2: column {name}")
-    frame.attrs["notes"] = [table.detected]
+    frame.attrs["notes"] = [] if table.plain else [table.detected]
     return frame
 
 

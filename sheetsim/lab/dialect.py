@@ -37,6 +37,7 @@ class Table:
     rows: list[tuple[int, list[str]]]  # (line, cells) of the data, decimal points normalised
     time_scale: float                  # the time column x this = seconds
     detected: str                      # what was detected, for the provenance
+    plain: bool = False                # ',', decimal point, 't' in s, UTF-8: nothing to say
 
 
 def time_column(name: str) -> str | None:
@@ -102,7 +103,8 @@ def read_table(path) -> Table:
                 f"{units.normalise(time_unit)}, text {encoding}")
     names[0] = "t"
     col_units[0] = time_unit
-    return Table(path, names, col_units, body, units.factor(time_unit, "s"), detected)
+    plain = (sep, decimal, header[0], units.normalise(time_unit), encoding) == (",", ".", "t", "s", "UTF-8")
+    return Table(path, names, col_units, body, units.factor(time_unit, "s"), detected, plain)
 
 
 def _is_unit(cell: str) -> bool:

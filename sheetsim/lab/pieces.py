@@ -15,9 +15,17 @@ _CHANNEL_FILE = re.compile(r"\.(\d+|chn)$", re.IGNORECASE)
 
 
 def is_piece(path) -> bool:
-    """A channel file (``.NNN``) or a channel list (``.chn``) of an ISO-MME test."""
+    """A channel file (``.NNN``) or a channel list (``.chn``) of an ISO-MME test: named so, and
+    its first line a ``key :value`` header line (a CSV named ``data.001`` is no piece)."""
     path = Path(path)
-    return path.is_file() and bool(_CHANNEL_FILE.search(path.name))
+    if not (path.is_file() and _CHANNEL_FILE.search(path.name)):
+        return False
+    try:
+        with path.open("rb") as f:
+            first = f.read(200).split(b"\n", 1)[0]
+    except OSError:
+        return True                      # reading it will say what is wrong
+    return b":" in first
 
 
 def whole_test(path) -> tuple[Path, str]:
