@@ -201,3 +201,31 @@ def test_a_simulation_csv_in_a_dialect_is_converted_to_the_columns(tmp_path, cap
     data = tmp_path / "data.001"                                                    # a CSV, not a channel file
     data.write_text("t,roll_rate_deg\n0,1\n0.001,2\n")
     assert load_test(data, load_params("convertible"))["roll_rate_deg"].tolist() == [1.0, 2.0]
+
+
+def test_tdms_without_waveform_properties_takes_its_groups_time_channel(tmp_path):
+    from nptdms import ChannelObject, TdmsWriter
+
+    i = np.arange(300)
+    with TdmsWriter(tmp_path / "t.tdms") as w:
+        w.write_segment([ChannelObject("g", "Time", (-0.05 + i * 1e-3) * 1000, properties={"unit_string": "ms"}),
+                         ChannelObject("g", "10VEHCCG0000AVX0", i * 0.5, properties={"unit_string": "deg/s"}),
+                         ChannelObject("g", "Label", np.array(["a", "b"]))])
+    test = read_test(tmp_path / "t.tdms")
+    roll = test.channel("10VEHCCG0000AVX0")
+    assert roll.dt == pytest.approx(1e-3) and roll.t()[0] == pytest.approx(-0.05)
+    assert [c.code for c in test.channels] == ["10VEHCCG0000AVX0"]
+    assert any("the time channel of group 'g'" in n for n in test.notes)
+    assert any(n.startswith("Label: not numeric") for n in test.notes)
+    frame = load_test(tmp_path / "t.tdms", load_params("convertible"), t0=-0.05)
+    np.testing.assert_allclose(frame["roll_rate_deg"], frame["t"] / 1e-3 * 0.5, atol=1e-6)
+
+
+@pytest.mark.parametrize("name, expect", [("bad.mf4", "not an MDF file asammdf can read (MdfException"),
+                                          ("bad.tdms", "not a TDMS file npTDMS can read (ValueError")])
+def test_a_file_that_is_no_tdms_or_mdf_is_one_line(tmp_path, name, expect, capsys):
+    path = tmp_path / name
+    path.write_bytes(b"hello, this is text\n" * 4)
+    assert main(["lab", "info", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: {expect}" in err and len(err.strip().splitlines()) == 1, err

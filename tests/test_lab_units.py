@@ -81,3 +81,13 @@ def test_windows_1252_header_text_is_decoded_as_such(tmp_path):
     test = read_isomme(tmp_path / "w")
     assert test.header["test type"] == "Rollover \u2014 1 000 \u20ac"
     assert (test.channels[0].name, test.channels[0].unit) == ("roll \u2013 rate", "\u00b0/s")
+
+
+@pytest.mark.parametrize("unit, quantity", [("\u00b5m", "length"), ("in", "length"), ("ft", "length"),
+                                            ("lbf", "force")])
+def test_each_new_unit_on_the_wrong_column_is_one_line_exit_2(tmp_path, unit, quantity, capsys):
+    write_isomme(tmp_path / "w", "w", [ChannelData("10VEHCCG0000AVX0", "roll", unit, np.zeros(N), DT, T_FIRST)])
+    assert main(["run", "--test-data", str(tmp_path / "w"), "--t0", str(T_FIRST)]) == 2
+    err = capsys.readouterr().err
+    assert (f"w.001: channel 10VEHCCG0000AVX0 -> roll_rate_deg: unit '{unit}' ({quantity}) cannot be converted to "
+            "'deg/s' (angular velocity)") in err and len(err.strip().splitlines()) == 1

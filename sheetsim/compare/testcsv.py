@@ -28,8 +28,12 @@ def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
                         first_line=first, header_line=1)
     frame["t"] = frame["t"] * table.time_scale
     for name, unit in zip(table.names[1:], table.units[1:]):
-        if unit is not None and units_of is not None and name in units_of:
-            frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:2: column {name}")
+        if unit is None:
+            continue
+        if units_of is None or name not in units_of:
+            raise SheetsimError(f"{path}:2: column {name} has a unit ({unit!r}) but the columns' units are not known "
+                                "here; give them (units_of) or drop the units row")
+        frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:2: column {name}")
     frame.attrs["notes"] = [] if table.plain else [table.detected]
     return frame
 

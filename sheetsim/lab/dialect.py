@@ -49,7 +49,8 @@ def time_column(name: str) -> str | None:
     return m.group(1) or "s"
 
 
-def read_table(path) -> Table:
+def read_table(path, header_only: bool = False) -> Table:
+    """The table of ``path``; ``header_only``: the names and units, no data rows."""
     path = Path(path)
     try:
         raw = path.read_bytes()
@@ -60,7 +61,7 @@ def read_table(path) -> Table:
     if not lines or not lines[0].strip():
         raise SheetsimError(f"{path}:1: empty; expected a header line such as 't,<channel>,...'")
     sep = next((s for s in SEPARATORS if s in lines[0]), ",")
-    rows = list(csv.reader(lines, delimiter=sep))
+    rows = list(csv.reader(lines[:3] if header_only else lines, delimiter=sep))
     header = [h.strip() for h in rows[0]]
     if time_column(header[0]) is None:
         raise SheetsimError(f"{path}:1: the first column must be 't' (test time; also time or Time, with [s] or "
@@ -74,8 +75,7 @@ def read_table(path) -> Table:
         line = rows.index(first) + 1
         raise SheetsimError(f"{path}:{line}: {len(first)} fields with separator {SEPARATORS[sep]}, the header has "
                             f"{len(header)}; expected one separator (',', ';' or tab) throughout")
-    decimal = "," if sep != "," and any(_DECIMAL_COMMA.match(c.strip()) for r in rows[body_start:body_start + 50]
-                                        for c in r) else "."
+    decimal = "," if sep != "," and any(_DECIMAL_COMMA.match(c.strip()) for r in rows[body_start:] for c in r) else "."
     names, col_units = [header[0]], [unit_row[0]]
     for name, unit in zip(header[1:], unit_row[1:]):
         m = _UNIT_IN_NAME.match(name)
@@ -95,8 +95,8 @@ def read_table(path) -> Table:
     body = []
     for i, row in enumerate(rows[body_start:], body_start + 1):
         cells = [c.strip() for c in row]
-        if decimal == ",":
-            cells = [c.replace(",", ".") if _DECIMAL_COMMA.match(c) else c for c in cells]
+        if decimal == ",":                # '1.234,5' is left as it is, to be refused as written
+            cells = [c if "." in c else c.replace(",", ".") for c in cells]
         body.append((i, cells))
     detected = (f"CSV as exported: separator {SEPARATORS[sep]}, decimal {'comma' if decimal == ',' else 'point'}, "
                 f"{'a units row (line 2)' if body_start == 2 else 'no units row'}, time column {header[0]!r} in "

@@ -27,7 +27,7 @@ from .isomme import NOVALUE
 
 def read_csv_header(path) -> list[str]:
     """The column names (``t`` first, units in names taken off), whatever the dialect."""
-    return read_table(path).names
+    return read_table(path, header_only=True).names
 
 
 def read_lab_csv(path) -> LabTest:
@@ -39,8 +39,8 @@ def read_lab_csv(path) -> LabTest:
     for k, h in enumerate(header):
         if header.index(h) != k:
             raise SheetsimError(f"{path}:1: column {h!r} appears twice")
-    data = []
-    for i, row in table.rows:
+    data = _fast(table, len(header))
+    for i, row in [] if data else table.rows:         # the slow way: NOVALUE, gaps, or an error to name
         if not any(row):
             continue
         if len(row) != len(header):
@@ -71,6 +71,19 @@ def read_lab_csv(path) -> LabTest:
                      t_first=float(t[0]), data_line=first_line, missing=int(np.sum(np.isnan(values))))
         channels.append(ch)
     return LabTest(path, path.stem, {}, channels, kind="CSV", notes=[table.detected])
+
+
+def _fast(table, width) -> list:
+    """[(line, values)] when every cell is a finite number and the times increase, else []."""
+    rows = [(i, r) for i, r in table.rows if any(r)]
+    try:
+        values = np.array([r for _, r in rows], dtype=float)
+    except ValueError:                                  # ragged, NOVALUE, empty cells, text
+        return []
+    if values.ndim != 2 or values.shape[1] != width or len(rows) < 2 or not np.all(np.isfinite(values)) \
+            or not np.all(np.diff(values[:, 0]) > 0):
+        return []
+    return [(i, list(v)) for (i, _), v in zip(rows, values)]
 
 
 def _is_number(s) -> bool:

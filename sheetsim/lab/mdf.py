@@ -57,12 +57,14 @@ def _read(path, mdf) -> LabTest:
         if masters.get(gi) is None:
             ch.status, ch.error = "unreadable", (f"{where}: no time base; expected a master (time) channel in its "
                                                  "channel group")
+        elif samples.size < 2:
+            ch.status, ch.error = "unreadable", f"{where}: {samples.size} samples; expected at least two"
         elif t.size != samples.size or not np.all(np.diff(t) > 0):
             ch.status, ch.error = "unreadable", f"{where}: the master channel's times must increase"
         elif np.isinf(ch.values).any():
             ch.status, ch.error = "unreadable", f"{where}: infinite values; expected finite samples (NaN for missing)"
         else:
-            ch.time, ch.t_first, ch.dt = t, float(t[0]), float(np.median(np.diff(t))) if t.size > 1 else None
+            ch.time, ch.t_first, ch.dt = t, float(t[0]), float(np.median(np.diff(t)))
         channels.append(ch)
     if not channels:
         raise SheetsimError(f"{path}: no numeric channels in the MDF file ({len(mdf.groups)} channel groups)")

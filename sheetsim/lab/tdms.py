@@ -39,7 +39,7 @@ def read_tdms(path) -> LabTest:
             counts[c.name] = counts.get(c.name, 0) + 1
     channels, notes = [], []
     for g in groups:
-        found = [(c, time_column(c.name)) for c in g.channels()]
+        found = [(c, _time_unit(c)) for c in g.channels()]
         times = [(c, unit) for c, unit in found if unit is not None and _numeric(c[:])]
         for c, _ in times:
             notes.append(f"{g.name}/{c.name}: the time channel of group {g.name!r}")
@@ -56,6 +56,14 @@ def read_tdms(path) -> LabTest:
     test = LabTest(path, path.stem, {norm(k): str(v) for k, v in tdms.properties.items()}, channels, kind="TDMS")
     test.notes.extend(notes)
     return test
+
+
+def _time_unit(c) -> str | None:
+    """The unit of a time channel (its name's, else its unit_string, else s); None: no time channel."""
+    unit = time_column(c.name)
+    if unit is not None and not any(b in c.name for b in "[("):
+        unit = c.properties.get("unit_string") or unit
+    return unit
 
 
 def _numeric(data) -> bool:
