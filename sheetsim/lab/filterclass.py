@@ -32,8 +32,10 @@ class FilterClass:
 
     @property
     def short(self) -> str:
-        """For a table column: 'CFC 1000', 'unfiltered', 'FIR 100 (NHTSA)'."""
-        return f"CFC {self.cfc:g}" if self.kind == "cfc" else self.text.split(" (")[0]
+        """For a table column: 'CFC 1000', 'unfiltered', 'unknown', 'FIR 100'."""
+        if self.kind in ("cfc", "unknown"):
+            return f"CFC {self.cfc:g}" if self.kind == "cfc" else "unknown"
+        return self.text.split(" (")[0]
 
 
 def header_cfc(text) -> float | None:
