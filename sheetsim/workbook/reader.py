@@ -11,6 +11,7 @@ from __future__ import annotations
 import ast
 import operator
 import re
+import warnings
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,8 @@ from ..model import model_of
 from .budget_sheet import SHEET as BUDGET_SHEET
 from .budget_sheet import budget_state
 from .testdata_sheet import read_test_data_sheet
+from .formula_text import col_letters, same_formula
+from .simscan import scan
 from .writer import _templates, summary_formula
 
 MAX_UNCOMPRESSED = 2 * 1024 ** 3       # bytes, whole package
@@ -111,7 +114,9 @@ def _open(path):
     from openpyxl import load_workbook
 
     try:
-        return load_workbook(path, read_only=True, data_only=False)
+        with warnings.catch_warnings():     # "no default style" (Gnumeric's files) is nothing we use
+            warnings.simplefilter("ignore", UserWarning)
+            return load_workbook(path, read_only=True, data_only=False)
     except SheetsimError:
         raise
     except Exception as exc:      # openpyxl raises many kinds for broken packages
@@ -189,31 +194,20 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
         if list(header[:len(cols)]) != cols:
             raise SheetsimError(f"{path}: the {L.SIM_SHEET} sheet's columns are not this model's "
                                 f"(row 1 was changed, or the parameters need other tables)")
-        from xlsxwriter.utility import xl_col_to_name
-
         edits += _derived_and_summary_edits(wb, path, model, lay)
-        n_data = 0
-        for i, row in enumerate(ws.iter_rows(min_row=L.SIM_FIRST_ROW + 1, values_only=True)):
-            if row and row[0] is not None:
-                n_data = i + 1
-            if i >= lay.n_rows:
-                continue
-            r = L.SIM_FIRST_ROW + 1 + i
-            templates = first if i == 0 else later
-            for k, value in enumerate(row[:len(cols)]):
-                want = templates[k].format(r=r, p=r - 1)
-                if isinstance(value, str) and value.startswith("="):
-                    if _norm(value) != _norm(want):
-                        edits.append(Edit(L.SIM_SHEET, f"{xl_col_to_name(k)}{r}", cols[k], "formula", value))
-                else:
-                    edits.append(Edit(L.SIM_SHEET, f"{xl_col_to_name(k)}{r}", cols[k], "value", value))
-                if limit and len(edits) >= limit:
-                    return edits
-        if n_data != lay.n_rows:
-            edits.append(Edit(L.SIM_SHEET, f"rows {L.SIM_FIRST_ROW + 1}-{L.SIM_FIRST_ROW + n_data}", "(all)", "rows",
-                              f"{n_data} timestep rows where dt and t_end now ask for {lay.n_rows}"))
     finally:
         wb.close()
+    first_row = L.SIM_FIRST_ROW + 1
+    for r, k, kind, found in scan(path, first, later, first_row, lay.n_rows,
+                                  None if limit is None else max(limit - len(edits), 1)):
+        if r == "rows":
+            if k != lay.n_rows:
+                edits.append(Edit(L.SIM_SHEET, f"rows {first_row}-{first_row + k - 1}", "(all)", "rows",
+                                  f"{k} timestep rows where dt and t_end now ask for {lay.n_rows}"))
+            break
+        edits.append(Edit(L.SIM_SHEET, f"{col_letters(k + 1)}{r}", cols[k], kind, found))
+    if limit and len(edits) >= limit:
+        return edits[:limit]
     return edits
 
 
@@ -230,7 +224,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
             continue
         found = grid.get((r0, c0))
         want = "=" + to_excel(d.expr, names)
-        if not (isinstance(found, str) and _norm(found) == _norm(want)):
+        if not (isinstance(found, str) and found.startswith("=") and same_formula(found, want)):
             out.append(Edit(L.PARAM_SHEET, _cell(c0, r0), d.name, "value" if not isinstance(found, str) else "formula",
                             found))
     if L.SUMMARY_SHEET in wb.sheetnames:
@@ -241,14 +235,10 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
                 out.append(Edit(L.SUMMARY_SHEET, "A?", item.key, "formula", "row missing"))
                 continue
             r, found = rows[item.key]
-            if not (isinstance(found, str) and _norm(found) == _norm(summary_formula(item, lay))):
+            if not (isinstance(found, str) and found.startswith("=") and same_formula(found, summary_formula(item, lay))):
                 out.append(Edit(L.SUMMARY_SHEET, f"B{r}", item.key, "value" if not isinstance(found, str) else "formula",
                                 found))
     return out
-
-
-def _norm(formula: str) -> str:
-    return re.sub(r"\s+", "", formula.lstrip("=")).upper().replace("$", "")
 
 
 def _grid(sheet) -> dict:
