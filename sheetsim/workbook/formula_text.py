@@ -125,7 +125,7 @@ def translate(formula: str, d_row: int, d_col: int) -> str:
         if not (0 < c <= _MAX_COL and 0 < r <= _MAX_ROW):
             return "#REF!"
         out.append(f"{m.group(1)}{col_letters(c)}{m.group(3)}{r}")
-    return "".join(out)
+    return ("=" if formula.startswith("=") else "") + "".join(out)
 
 
 def col_letters(n: int) -> str:
