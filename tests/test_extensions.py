@@ -74,10 +74,38 @@ def test_arch_contact_acts_only_past_its_clearance(convertible):
     on = sheetsim.simulate(ps)
     off = sheetsim.simulate(convertible)
     s, sv_prev = on.s_fl.to_numpy(), np.concatenate([[0.0], on.sv_fl.to_numpy()[:-1]])
-    want = np.where(s > 0.105, ps["k_arch"] * (s - 0.105) + ps["c_arch"] * sv_prev, 0.0)
+    want = np.where(s > 0.105, np.maximum(0.0, ps["k_arch"] * (s - 0.105) + ps["c_arch"] * sv_prev), 0.0)
     assert np.allclose(on.arch_fl.to_numpy()[1:], want[1:], rtol=1e-12, atol=1e-9)
     assert (on.arch_fl > 0).any() and (on.arch_fr == 0).all()
     assert on.s_fl.max() < off.s_fl.max()                     # the arch limits the travel
+
+
+# the normal force of every contact (tyre, wheel/arch, arm/ramp, body/ground); their
+# components along ground axes (tyre_fa_c, arm_fx_c, bp_fx_k, ...) are signed
+CONTACT_FORCE = re.compile(r"^(tyre_fz_|arch_|arm_fz_|bp_n_)")
+
+
+@pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
+def test_contacts_only_push(vehicle):
+    """With every contact switched on (arch, arm, body/ground) no contact force is below 0
+    in any row; the arch's damping term, k_arch*over + c_arch*sv[-1], goes negative as the
+    wheel pulls away (the SUV's front left reached -1425 N), and MAX(0, ...) holds it at 0."""
+    ps = load_params(vehicle).with_values(arch_on=1.0, arm_on=1.0, slide_on=1.0)
+    df = sheetsim.simulate(ps)
+    forces = [c for c in df.columns if CONTACT_FORCE.match(c)]
+    assert len(forces) == 4 + 4 + 2 + len(ps.tables["body_points"]["x"])
+    assert (df[forces].to_numpy() >= 0).all()
+    assert (df[[f"tyre_fz_{c}" for c in "fl fr rl rr".split()]].to_numpy() > 0).any()
+    assert (df[[c for c in forces if c.startswith("bp_n_")]].to_numpy() > 0).any()     # the landing
+    held = 0
+    for c in ("fl", "fr", "rl", "rr"):
+        over = df[f"s_{c}"].to_numpy() - ps[f"arch_clearance_{c[0]}"]
+        sv_prev = np.concatenate([[0.0], df[f"sv_{c}"].to_numpy()[:-1]])
+        pulling = (over > 0) & (ps["k_arch"] * over + ps["c_arch"] * sv_prev < 0)
+        assert (df[f"arch_{c}"].to_numpy()[pulling] == 0).all()
+        held += pulling.sum()
+        assert (df[f"arch_{c}"].to_numpy()[(over > 0) & ~pulling] > 0).all()
+    assert held > 0                                   # the clamp binds: without it a force pulls
 
 
 def test_lateral_grip_zeroes_patch_speed_within_friction(convertible):
@@ -188,6 +216,10 @@ def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible)
     diffs = compare_frames(sheets["Simulation"], frame) + compare_summary(sheets["Summary"], sheetsim.summarize(frame))
     bad = [d for d in diffs if not d.worst <= RTOL or d.problem]     # a NaN is bad too
     assert not bad, [(d.name, d.worst, d.problem) for d in bad[:5]]
+    if "arch_on" in switches:
+        # the arch's MAX(0, ...) binds in LibreOffice too: rows past the clearance with no force
+        past = [(frame[f"s_{c}"] > ps[f"arch_clearance_{c[0]}"]) & (frame[f"arch_{c}"] == 0) for c in ("fl", "rr")]
+        assert all(p.any() for p in past)
     paper = sheetsim.simulate(convertible)
     if "slide_on" in switches:
         # no hull point touches before the landing (docs/model.md §5.8): the sliding phase

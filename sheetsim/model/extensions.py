@@ -20,9 +20,11 @@ def arch_force(m, c: str, s, sv_prev):
     with its own damping (distinct from the bump stop)."""
     axle = c[0]
     over = s - P(f"arch_clearance_{axle}")
+    # a contact only pushes: the damping of a wheel moving away fast may not pull it back
+    push = Max(0, P("k_arch") * over + P("c_arch") * sv_prev)
     return m.state(f"arch_{c}", If(P("arch_on") > 0, If(over > 0, P("k_arch") * over, 0), 0),
-                   If(P("arch_on") > 0, If(over > 0, P("k_arch") * over + P("c_arch") * sv_prev, 0), 0),
-                   "N", f"Wheel/arch contact force {c} (extension arch_on; + pushes wheel and body apart)")
+                   If(P("arch_on") > 0, If(over > 0, push, 0), 0),
+                   "N", f"Wheel/arch contact force {c} (extension arch_on; + pushes wheel and body apart, never pulls)")
 
 
 def rolling_resistance(m, c: str, fz, vwx):
@@ -101,7 +103,8 @@ def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
     slope = m.col(f"arm_slope_{c}", If(on > 0, (h1 - h0) / (d1 - d0), 0), "-", f"Ramp slope under arm point {c}")
     pen = m.col(f"arm_pen_{c}", If(on > 0, h0 + (ax_ - d0) * slope, 0) - az_, "m",
                 f"Lower-arm point {c} depth into the ramp (+ inside)")
-    fz = m.col(f"arm_fz_{c}", If(And(P("arm_on") > 0, on > 0, pen > 0), P("k_arm") * pen, 0), "N",
+    # a contact only pushes: no force while the point is outside the ramp (pen <= 0)
+    fz = m.col(f"arm_fz_{c}", If(And(P("arm_on") > 0, on > 0), Max(0, P("k_arm") * pen), 0), "N",
                f"Arm/ramp contact force {c}, vertical part (extension arm_on)")
     fx = m.col(f"arm_fx_{c}", -(slope * fz), "N", f"Arm/ramp contact force {c}, horizontal part (along the normal)")
     return fx, fz, rx, ry, rz
