@@ -25,7 +25,7 @@ PAPER_HASHES = {
 }
 # columns added since (extensions, and our own events and outputs): not among the recorded ones
 EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
-                              r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|"
+                              r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|ext_fa_|body_ext_fa|f_axial_total|"
                               r"front_on_strip_seen|model_valid|spring_(seg|rate|at|curve)_|damper_(seg|rate|at|v|curve)_|"
                               r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact)|"
                               r"lip_share_|stop_share_|(exit|contact|touch)_(share|t|roll_deg|pitch_deg|roll_rate_deg)$)")
@@ -106,6 +106,38 @@ def test_contacts_only_push(vehicle):
         held += pulling.sum()
         assert (df[f"arch_{c}"].to_numpy()[(over > 0) & ~pulling] > 0).all()
     assert held > 0                                   # the clamp binds: without it a force pulls
+
+
+def test_extension_forces_go_through_the_parts_they_act_on(convertible):
+    """Along the suspension path a force at a wheel (rolling resistance, grip) or through its
+    arm is that wheel's, and one on the body (aero, ground) the body's alone: the body's
+    forces have no other part along e_z than f_axial_total, its acceleration along e_z is
+    f_axial_total/m_body, and each wheel's equation carries its part (docs/model.md §10)."""
+    ps = convertible.with_values(grip_on=1.0, rr_coefficient=0.012, arm_on=1.0, aero_on=1.0, slide_on=1.0)
+    df = sheetsim.simulate(ps)
+    p = derived_values(ps)
+    ez = df[["ez_x", "ez_y", "ez_z"]].to_numpy()
+    force = df[["f_x_total", "f_y_total", "f_z_total"]].to_numpy()
+    acc = df[["ax", "ay", "az"]].to_numpy() + [0.0, 0.0, ps["g"]]
+    f_axial, scale = df.f_axial_total.to_numpy(), np.abs(force).max()
+    assert np.allclose((force * ez).sum(axis=1), f_axial, rtol=0, atol=1e-9 * scale)
+    assert np.allclose((acc * ez).sum(axis=1), f_axial / p["m_body"], rtol=0, atol=1e-9 * scale / p["m_body"])
+    body = df.aero_fx * df.ez_x + df.aero_fz * df.ez_z
+    for k in range(1, len(ps.tables["body_points"]["x"]) + 1):
+        body += df[f"bp_fx_{k}"] * df.ez_x + df[f"bp_fy_{k}"] * df.ez_y + df[f"bp_n_{k}"] * df.ez_z
+    assert np.allclose(f_axial - df.f_axial, body, rtol=0, atol=1e-9 * scale)
+    for c in ("fl", "fr", "rl", "rr"):
+        along = df[f"rolling_fx_{c}"] * df.ez_x + df[f"grip_fy_{c}"] * df.ez_y
+        if c in ("fl", "fr"):
+            along += df[f"arm_fx_{c}"] * df.ez_x + df[f"arm_fz_{c}"] * df.ez_z
+            assert np.allclose(df[f"ext_fa_{c}"] + df[f"arm_fa_{c}"], along, rtol=0, atol=1e-9 * scale)
+        else:
+            assert np.allclose(df[f"ext_fa_{c}"], along, rtol=0, atol=1e-9 * scale)
+        m_w = ps[f"m_wheel_{c[0]}"]
+        inertia = m_w * (df[f"sa_{c}"] + df.body_axial_acc + df[f"rot_acc_{c}"])
+        assert np.allclose(inertia, df[f"tyre_fa_{c}"] + along - df[f"susp_{c}"], rtol=0, atol=1e-9 * scale)
+    assert np.abs(df.ext_fa_rr).max() > 1000.0          # the grip's part along the path, once the car rolls
+    assert np.abs(body).max() > 1000.0                  # the landing's, on the body
 
 
 def test_lateral_grip_zeroes_patch_speed_within_friction(convertible):
@@ -194,10 +226,12 @@ def test_a_car_sliding_on_its_roof_stops_after_v2_over_2_mu_g_and_rests_on_its_w
     normal = df[[f"bp_n_{k}" for k in range(1, n + 1)]].sum(axis=1).to_numpy()
     assert normal[-1] == pytest.approx(p["mass"] * ps["g"], rel=1e-9)          # the roof carries the car
     assert np.abs(df.vx.to_numpy()[rest:]).max() < ps["rest_speed"]
-    # and on its four roof points in the ratio of their distances from the c.g. (x = 1.0 and -1.4)
+    # and on its four roof points (x = 1.0 and -1.4) in moment balance about the c.g. with the
+    # body's weight there and each wheel's at its axle: the wheels hang from their suspensions
     front = sum(df[f"bp_n_{k + 1}"].iloc[-1] for k in roof if ps.tables["body_points"]["x"][k] > 0)
     rear = sum(df[f"bp_n_{k + 1}"].iloc[-1] for k in roof if ps.tables["body_points"]["x"][k] < 0)
-    assert front * 1.0 == pytest.approx(rear * 1.4, rel=0.02)
+    wheels = 2 * ps["m_wheel_f"] * ps["g"] * ps["a_cg"] - 2 * ps["m_wheel_r"] * ps["g"] * p["b_cg"]
+    assert front * 1.0 - rear * 1.4 == pytest.approx(wheels, rel=0.02)
     assert normal[-1] == pytest.approx(front + rear, rel=1e-12)                 # and on nothing else
 
 

@@ -175,20 +175,32 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
-    grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y) for c in CORNERS}
+    grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y, d["init_p"]) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
     arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     ground = [ext.body_ground(m, k, x, y, z, sr, cr, sp, cp, p_prev, q_prev, d["init_p"], d["init_q"])
               for k in range(1, n_body_points + 1)]
-    extra = ext.any_external_force()
-    fy = m.col("f_y_total", If(Or(P("grip_on") > 0, P("slide_on") > 0),
-                               fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground), fy), "N",
+    # through the parts they act on (docs/model.md §10): along the suspension path a force
+    # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
+    ez = (ez_x, ez_y, ez_z)
+    parts = {c: ext.path_parts(m, c, rolling[c], grip[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
+    along = {c: parts[c][0] if parts[c][1] is None else parts[c][0] + parts[c][1] for c in CORNERS}
+    body_fa = m.col("body_ext_fa", If(ext.on_body(), (aero_fx + _sum(g[3] for g in ground)) * ez_x
+                                      + _sum(g[4] for g in ground) * ez_y
+                                      + (aero_fz + _sum(g[5] for g in ground)) * ez_z, 0), "N",
+                    "Aerodynamic and ground forces on the body, component along its axis (extensions)")
+    f_axial = m.col("f_axial_total", If(ext.on_body(), f_axial + body_fa, f_axial), "N",
+                    "Force along the body axis on the body alone: suspension, and the extensions' on the body")
+    extra, any_f = ext.any_external_force(), ext.any_force()
+    off_path = [_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
+    fy = m.col("f_y_total", If(any_f, fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
+                               fy), "N",
                "Total force on body, Y, with lateral tyre grip and ground friction (extensions)")
-    fx = m.col("f_x_total", If(extra, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values())
-                               + _sum(g[3] for g in ground), fx), "N",
+    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values())
+                               + _sum(g[3] for g in ground) - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(extra, fz_tot + aero_fz + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground),
-                                   fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
+    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
+                                   - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
     ax = m.col("ax", f_axial * ez_x / P("m_body") + across(fx, ez_x), "m/s^2", "c.g. acceleration, X")
@@ -203,20 +215,21 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                 "N m", "Moment about the c.g., ground Z")
     # arm forces (Fx, 0, Fz) at (rx, ry, rz): M = (ry Fz, rz Fx - rx Fz, -ry Fx)
     # ground points (Fx, Fy, N) at (rx, ry, rz): M = (ry N - rz Fy, rz Fx - rx N, rx Fy - ry Fx)
-    m_x = m.col("moment_x_total", If(Or(P("grip_on") > 0, P("arm_on") > 0, P("slide_on") > 0),
-                                     m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
+    # less the moments of the parts along the path the wheels carry, where they act
+    off = [ext.moment_of((wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]), parts[c][0], ez) for c in CORNERS]
+    off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
+    m_x = m.col("moment_x_total", If(any_f, m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
                                      + _sum(a[3] * a[1] for a in arm.values())
-                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground), m_x),
+                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _sum(o[0] for o in off), m_x),
                 "N m", "Moment about ground X with lateral tyre grip (extension)")
-    m_y = m.col("moment_y_total", If(extra, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
+    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
                                      + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
-                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground), m_y),
+                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _sum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
-    m_z = m.col("moment_z_total", If(Or(extra, P("grip_on") > 0),
-                                     m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
+    m_z = m.col("moment_z_total", If(any_f, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
                                      + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS)
                                      - _sum(a[3] * a[0] for a in arm.values())
-                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground), m_z),
+                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
@@ -234,7 +247,9 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                     + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
                     + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z,
                     "m/s^2", f"Acceleration of corner {c}'s mount along the axis from roll and pitch")
-        sa[c] = m.col(f"sa_{c}", (contact[c]["fa"] - susp[c]) / P(f"m_wheel_{axle}") - body_axial_acc - rot,
+        m_w = P(f"m_wheel_{axle}")
+        sa[c] = m.col(f"sa_{c}", If(ext.at_wheels(), (contact[c]["fa"] + along[c] - susp[c]) / m_w - body_axial_acc - rot,
+                                    (contact[c]["fa"] - susp[c]) / m_w - body_axial_acc - rot),
                       "m/s^2", f"Suspension travel acceleration {c} (wheel relative to body)")
 
     # -- step 6: new velocities, angles and rates ------------------------------------

@@ -15,6 +15,40 @@ def any_external_force():
     return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0)
 
 
+def any_force():
+    """Any extension force: the external ones and lateral grip."""
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("grip_on") > 0)
+
+
+def at_wheels():
+    """A force at a wheel or through its arm: its part along the suspension path is the wheel's."""
+    return Or(P("rr_coefficient") > 0, P("grip_on") > 0, P("arm_on") > 0)
+
+
+def on_body():
+    """A force on the body itself: its part along the suspension path is the body's alone."""
+    return Or(P("aero_on") > 0, P("slide_on") > 0)
+
+
+def path_parts(m, c: str, rolling, grip, arm, ez):
+    """The components along the suspension path e_z of the forces at wheel c: rolling
+    resistance and grip at its centre, and (front) the arm/ramp contact, which reaches the
+    body through the wheel's suspension; returns (wheel's, arm's or None)."""
+    wheel = m.col(f"ext_fa_{c}", If(Or(P("rr_coefficient") > 0, P("grip_on") > 0), rolling * ez[0] + grip * ez[1], 0),
+                  "N", f"Rolling resistance and grip at wheel {c}, component along the suspension path (extensions)")
+    if arm is None:
+        return wheel, None
+    along = m.col(f"arm_fa_{c}", If(P("arm_on") > 0, arm[0] * ez[0] + arm[1] * ez[2], 0), "N",
+                  f"Arm/ramp contact force {c}, component along the suspension path (into wheel {c})")
+    return wheel, along
+
+
+def moment_of(r, g, ez):
+    """r x (g e_z) in ground axes, for a force g along the suspension path at r."""
+    (rx, ry, rz), (ex, ey, ez_) = r, ez
+    return g * (ry * ez_ - rz * ey), g * (rz * ex - rx * ez_), g * (rx * ey - ry * ex)
+
+
 def arch_force(m, c: str, s, sv_prev):
     """Wheel/arch contact: past the arch clearance the tyre meets the body, a stiff contact
     with its own damping (distinct from the bump stop)."""
@@ -66,11 +100,13 @@ def aerodynamics(m, pitch, vx_prev, sp, cp):
     return fx, fz, my
 
 
-def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y):
+def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y, init_p):
     """The contact patch's lateral velocity brought to zero in one step, limited by
     friction: F = clamp(-m_corner*vwy/dt, -mu*Fz, +mu*Fz), along ground Y at the wheel."""
-    # omega x r, Y component, with omega = (p cos(pitch), -q, p sin(pitch))
-    vwy = m.state(f"vwy_{c}", 0, m_prev("vy") + p_prev * sp * w["rx"] - p_prev * cp * w["rz"] + w["sv_prev"] * ez_y,
+    # omega x r, Y component, with omega = (p cos(pitch), -q, p sin(pitch)); in row 0 the
+    # pitch, vy and sv are 0, so it is the initial roll rate's -p*rz (as bp_vy_k)
+    vwy = m.state(f"vwy_{c}", -(init_p * w["rz"]),
+                  m_prev("vy") + p_prev * sp * w["rx"] - p_prev * cp * w["rz"] + w["sv_prev"] * ez_y,
                   "m/s", f"Wheel centre {c} velocity, ground Y (grip extension)")
     limit = P("mu_grip") * fz
     wanted = -(P("mass") / 4 * vwy / P("dt"))
