@@ -95,7 +95,7 @@ def test_contacts_only_push(vehicle):
     forces = [c for c in df.columns if CONTACT_FORCE.match(c)]
     assert len(forces) == 4 + 4 + 2 + len(ps.tables["body_points"]["x"])
     assert (df[forces].to_numpy() >= 0).all()
-    assert (df[[f"tyre_fz_{c}" for c in "fl fr rl rr".split()]].to_numpy() > 0).any()
+    assert (df[[f"tyre_fz_{c}" for c in ("fl", "fr", "rl", "rr")]].to_numpy() > 0).any()
     assert (df[[c for c in forces if c.startswith("bp_n_")]].to_numpy() > 0).any()     # the landing
     held = 0
     for c in ("fl", "fr", "rl", "rr"):

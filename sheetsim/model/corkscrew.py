@@ -191,7 +191,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                     "Aerodynamic and ground forces on the body, component along its axis (extensions)")
     f_axial = m.col("f_axial_total", If(ext.on_body(), f_axial + body_fa, f_axial), "N",
                     "Force along the body axis on the body alone: suspension, and the extensions' on the body")
-    extra, any_f = ext.any_external_force(), ext.any_force()
+    any_f = ext.any_force()
     off_path = [_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
     fy = m.col("f_y_total", If(any_f, fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
                                fy), "N",

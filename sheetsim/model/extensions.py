@@ -11,12 +11,8 @@ from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
 P = Param
 
 
-def any_external_force():
-    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0)
-
-
 def any_force():
-    """Any extension force: the external ones and lateral grip."""
+    """Any extension force: drag and lift, rolling resistance, the arm, the ground, grip."""
     return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("grip_on") > 0)
 
 
