@@ -8,6 +8,7 @@ import subprocess
 
 import pytest
 
+from sheetsim import simulate, summarize
 from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
 from sheetsim.studies import dt_study, richardson
@@ -16,6 +17,10 @@ from sheetsim.studies.dt_study import DT_KEYS, STATUS_TEXT
 from helpers import console_script
 
 T_END = 1.2          # first ground contact of the convertible is at about 1.05 s
+# Regression values, not the paper's: roll at first ground contact of the convertible template
+# (t_end 1.2 s) at dt = 1, 0.5, 0.25 ms, as `sheetsim run --dt-study` printed them when the study
+# was written (commit 48febe9) and still at 69f49b2.  A model change that moves them must say so.
+REGRESSION_ROLL_AT_CONTACT = [193.85, 205.04, 211.40]
 
 
 def run(args, capsys):
@@ -74,7 +79,7 @@ def test_roll_at_contact_converges_upward_and_extrapolates_beyond_the_finest_run
     assert study.dts == [0.001, 0.0005, 0.00025]
     assert study.t_end == T_END and study.t_last == pytest.approx([T_END] * 3)     # t_end unchanged
     v = study.values["roll_at_contact_deg"]
-    assert v == pytest.approx([193.85, 205.04, 211.40], abs=0.01)
+    assert v == pytest.approx(REGRESSION_ROLL_AT_CONTACT, abs=0.01)
     assert study.status["roll_at_contact_deg"] == "ok"
     p = study.order["roll_at_contact_deg"]
     assert p == pytest.approx(math.log2((v[0] - v[1]) / (v[1] - v[2])))
@@ -123,8 +128,13 @@ def test_an_event_missing_in_every_run(convertible):
 def test_a_dt_near_the_stability_limit_runs_and_its_halves_pass_the_check(convertible):
     # the convertible's front wheel: c_t_f limits dt to 4.4 ms, the springs to 5.1 ms; a smaller dt is
     # always more stable
-    s = dt_study(convertible.with_values(dt=0.004, t_end=0.3), keys=["roll_at_exit_deg"])
+    base = convertible.with_values(dt=0.004, t_end=0.3)
+    s = dt_study(base, keys=["roll_at_exit_deg"])
     assert s.dts == [0.004, 0.002, 0.001]
+    # each value is its own single run's (the generic loop, not the study's batch kernel)
+    singles = [summarize(simulate(base.with_values(dt=dt)))["roll_at_exit_deg"] for dt in s.dts]
+    assert s.values["roll_at_exit_deg"] == pytest.approx(singles, rel=1e-12)
+    assert all(math.isfinite(v) for v in singles) and singles[0] != singles[2]
     beyond = convertible.copy()
     beyond.values["dt"] = 0.0052                               # not validated yet: the study checks dt itself
     with pytest.raises(SheetsimError, match=r"dt = 0.0052 s .* beyond explicit stability .* need dt < 0.005"):
@@ -162,7 +172,7 @@ def test_json_keys_and_shape(capsys):
         assert set(entry) == {"values", "order", "extrapolated", "status"}
         assert len(entry["values"]) == 3 and entry["status"] in STATUS_TEXT
     roll = data["roll_at_contact_deg"]
-    assert roll["values"] == pytest.approx([193.85, 205.04, 211.40], abs=0.01)
+    assert roll["values"] == pytest.approx(REGRESSION_ROLL_AT_CONTACT, abs=0.01)
     assert roll["extrapolated"] > roll["values"][2] and roll["order"] > 0
     assert data["ground_contact_time_s"]["order"] is None            # non-monotone: null, not a number
 
@@ -181,7 +191,7 @@ def test_readable_table_says_what_the_timestep_dominates(capsys):
     header = next(line for line in out.splitlines() if "extrapolated" in line and "order" in line)
     assert all(word in header for word in ("dt", "dt/2", "dt/4"))
     roll = next(line for line in out.splitlines() if line.strip().startswith("roll_at_contact_deg"))
-    assert "193.85" in roll and "205.04" in roll and "211.40" in roll
+    assert all(f"{v:.2f}" in roll for v in REGRESSION_ROLL_AT_CONTACT)
     assert "not converging monotonically" in out                     # ground contact time
     dominated = next(line for line in out.splitlines() if "dominated by the timestep" in line)
     assert "roll_at_contact_deg (3.0 %)" in dominated and "ramp_exit_time_s" not in dominated
@@ -195,7 +205,12 @@ def test_dt_study_runs_a_workbook(tmp_path, convertible, capsys):
     code, out, err = run(["run", str(path), "--dt-study", "--json"], capsys)
     assert code == 0, err
     data = json.loads(out)
-    assert data["ramp_exit_time_s"]["values"][0] is not None
+    # the workbook's own parameters (75 km/h, t_end 0.4), each timestep run on its own
+    book = convertible.with_values(t_end=0.4, speed_kmh=75)
+    singles = [summarize(simulate(book.with_values(dt=dt)))["ramp_exit_time_s"] for dt in (0.001, 0.0005, 0.00025)]
+    assert data["ramp_exit_time_s"]["values"] == pytest.approx(singles, rel=1e-12)
+    # and not the template's speed
+    assert singles[0] != summarize(simulate(convertible.with_values(t_end=0.4)))["ramp_exit_time_s"]
     assert data["ground_contact_time_s"]["status"] == "missing"      # 0.4 s is before contact
     code, out, _ = run(["run", str(path), "--dt-study"], capsys)
     assert code == 0 and "at 75 km/h" in out and "t_end 0.4 s" in out

@@ -17,6 +17,7 @@ from sheetsim.compare import load_test
 from sheetsim.lab import cfc_filter
 from sheetsim.lab.synthetic import SENSORS, lab_channels, write_model_as_test
 from sheetsim.params import load_params
+from sheetsim.workbook.charts import chart_specs
 from sheetsim.compare import errors
 
 T0, SEED = 0.0417, 5
@@ -186,8 +187,23 @@ def test_plot_draws_the_filtered_model_with_cfc_model(lab_run):
     test = load_test(folder, ps, t0=T0, cfc=60, cfc_model=60)
     fig = plot_run(frame, test)
     labels = {line.get_label(): line for ax in fig.axes for line in ax.get_lines()}
-    filtered = next(line for label, line in labels.items() if label.endswith("(CFC 60)") and "test" not in label)
-    assert filtered is not None and len([k for k in labels if k.endswith("(CFC 60)")]) >= 4
+    t = frame["t"].to_numpy()
+    drawn = 0
+    for _, _, series in chart_specs(frame.attrs["model"]):
+        for column, name in series:
+            if column not in test.columns:
+                assert f"{name} (CFC 60)" not in labels           # only the measured channels are filtered
+                continue
+            # the drawn model line is the model's column filtered CFC 60 on its own 1 ms grid
+            line = labels[f"{name} (CFC 60)"]
+            want = cfc_filter(frame[column].to_numpy(), float(t[1] - t[0]), 60)
+            assert np.array_equal(line.get_xdata(), t) and np.allclose(line.get_ydata(), want, rtol=0, atol=1e-12)
+            assert not np.allclose(want, frame[column].to_numpy(), atol=1e-6)      # the filter changed it
+            # and beside it the test as loaded
+            dotted = labels[f"{name} (CFC 60) (test)"]
+            assert np.array_equal(dotted.get_ydata(), test[column].to_numpy())
+            drawn += 1
+    assert drawn >= 4 and drawn == len([k for k in labels if k.endswith("(CFC 60)")])
 
 
 def test_tune_fits_to_an_iso_mme_test(tmp_path, capsys):
