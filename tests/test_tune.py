@@ -78,37 +78,7 @@ def test_a_single_local_fit_from_the_template_stops_in_the_nearest_valley(base):
 
 # -- intervals ---------------------------------------------------------------------------
 
-def test_intervals_cover_the_truth_and_shrink_with_the_noise(base):
-    """20 seeded white-noise trials (the local stage from 15 % off: coverage concerns the
-    interval, not the global search); then the same with half the noise."""
-    truth = {"c_t_f": 5000.0, "k_t_f": 3e6, "k_t_r": 4e5}
-    ps = base.with_values(t_end=1.1, **truth)
-    start = ps.with_values(**{n: 1.15 * v for n, v in truth.items()})
-    clean = synthetic(ps)
-    widths, covered = {}, {}
-    for scale in (1.0, 0.5):
-        hits, logwidth = dict.fromkeys(FREE, 0), dict.fromkeys(FREE, 0.0)
-        for seed in range(20):
-            rng = np.random.default_rng(seed)
-            test = clean.copy()
-            for ch, sd in NOISE.items():
-                test[ch] = clean[ch] + rng.normal(0.0, scale * sd, len(test))
-            r = tune(start, test, FREE, starts=0)
-            for n in FREE:
-                lo, hi = r.ci95[n]
-                hits[n] += lo <= truth[n] <= hi
-                logwidth[n] += math.log(hi / lo) / 20
-            if seed == 0:
-                for ch, sd in NOISE.items():          # the noise each channel carries, estimated
-                    assert r.noise[ch] == pytest.approx(scale * sd, rel=0.1)
-                    assert abs(r.autocorrelation[ch]) < 0.1
-                assert r.warnings == []
-        covered[scale], widths[scale] = hits, logwidth
-    for scale in (1.0, 0.5):
-        assert all(h >= 16 for h in covered[scale].values()), covered
-    for n in FREE:
-        assert widths[0.5][n] / widths[1.0][n] == pytest.approx(0.5, abs=0.08), widths
-
+# coverage over 200 trials per noise level, two-sided, with its power shown: tests/test_tune_intervals.py
 
 def test_correlated_noise_widens_the_intervals_and_says_by_how_much(base):
     """Noise filtered over 9 samples (lag-1 correlation 8/9): 9 times fewer independent errors
