@@ -87,18 +87,30 @@ def test_uq_statistics_equal_the_single_runs_and_refusals_are_counted(tmp_path, 
     refused = result.results.refused.to_numpy()
     assert 0 < refused.sum() < 32 and result.to_json()["refused"] == refused.sum()
     assert all("beyond explicit stability" in r for r in result.results.refused_reason[refused == 1])
-    rolls = []
+    rolls, frames = [], []
     for row, bad in zip(rows, refused):
         if not bad:
-            rolls.append(sheetsim.summarize(sheetsim.simulate(short.with_values(**row)))["roll_at_contact_deg"])
+            frames.append(sheetsim.simulate(short.with_values(**row)))
+            rolls.append(sheetsim.summarize(frames[-1])["roll_at_contact_deg"])
     rolls = np.array([r for r in rolls if r is not None])
     s = result.stats["roll_at_contact_deg"]
     assert s["n"] == rolls.size and s["mean"] == pytest.approx(rolls.mean(), rel=1e-12)
     assert s["p95"] == pytest.approx(np.percentile(rolls, 95), rel=1e-12)
     assert list(result.bands.columns[:6]) == ["t", "roll_deg_p5", "roll_deg_p25", "roll_deg_p50", "roll_deg_p75",
                                               "roll_deg_p95"]
-    b = result.bands.iloc[300]
-    assert b.roll_deg_p5 <= b.roll_deg_p25 <= b.roll_deg_p50 <= b.roll_deg_p75 <= b.roll_deg_p95
+    # the bands at every row: numpy's percentiles of the first 8 accepted runs, each while its
+    # model applies (model_valid), from the single runs above
+    bands = result.bands
+    assert result.meta["band_samples"] == 8 and len(bands) == len(frames[0])
+    valid = np.stack([f["model_valid"].to_numpy() for f in frames[:8]]) > 0
+    assert 0 < valid.all(axis=0).sum() < len(bands)               # some runs stop applying before t_end
+    live = valid.any(axis=0)
+    for ch in ("roll_deg", "pitch_deg", "roll_rate_deg"):
+        stack = np.stack([f[ch].to_numpy() for f in frames[:8]])
+        want = np.array([np.percentile(col[ok], [5, 25, 50, 75, 95]) for col, ok in zip(stack.T[live], valid.T[live])])
+        got = bands[[f"{ch}_p{p}" for p in (5, 25, 50, 75, 95)]].to_numpy()
+        assert np.allclose(got[live], want, rtol=1e-12, atol=1e-12), ch
+        assert np.isnan(got[~live]).all()                          # past every run's contact: no band
 
 
 def test_two_workers_and_a_dask_cluster_equal_one_process(short):
@@ -181,8 +193,14 @@ def test_speed_for_roll_spread_brackets_the_nominal_answer(tmp_path):
     nominal = sheetsim.studies.speed_for_roll(ps, 180.0).speed_kmh
     s = spread["speed_kmh"]
     assert spread["out_of_reach"] == 0 and s["n"] == 8
-    assert s["p5"] - 1 < nominal < s["p95"] + 1 and s["sd"] > 0.1
-    assert not math.isnan(s["mean"])
+    assert s["p5"] - 1 < nominal < s["p95"] + 1
+    # each sample's speed found on its own by speed_for_roll (single runs), to the roots' 1e-3 km/h
+    each = np.array([sheetsim.studies.speed_for_roll(ps.with_values(**row), 180.0).speed_kmh
+                     for row in sample(entries, 8, "sobol", 0)])
+    assert each.std(ddof=1) > 0.1
+    for key, want in (("mean", each.mean()), ("sd", each.std(ddof=1)), ("p5", np.percentile(each, 5)),
+                      ("p50", np.percentile(each, 50)), ("p95", np.percentile(each, 95))):
+        assert s[key] == pytest.approx(want, abs=2e-3), key
 
 
 def test_uq_command_gives_the_same_results_on_one_two_workers_and_a_scheduler(tmp_path, capsys):
