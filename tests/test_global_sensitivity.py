@@ -5,14 +5,17 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
+from SALib.sample import morris as morris_sample
+from SALib.sample import sobol as sobol_sample
 from scipy import stats
 
 import sheetsim
 from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
 from sheetsim.studies.global_sensitivity import ISHIGAMI_INDICES, analyse, ishigami, model_evaluator
-from sheetsim.studies.uncertain import Uncertain, load_uncertain
+from sheetsim.studies.uncertain import Uncertain, columns_of, load_uncertain, transform
 
 
 def _uniform(name, lo, hi):
@@ -49,7 +52,14 @@ def test_a_parameter_without_effect_gets_indices_whose_intervals_include_zero(tm
     assert got["I_roll"]["ST"] - got["I_roll"]["ST_conf"] > 0.05
 
 
-def test_sensitivity_command_json_shapes(tmp_path, capsys):
+def _single_runs(ps, entries, u):
+    """roll_at_exit_deg of each unit-cube row, mapped through the entries, one simulate each."""
+    values = transform(entries, u)
+    return np.array([sheetsim.summarize(sheetsim.simulate(ps.with_values(**{n: float(values[n][i]) for n in values})))
+                     ["roll_at_exit_deg"] for i in range(len(u))])
+
+
+def test_sensitivity_command_json_values(tmp_path, capsys):
     path = tmp_path / "U.toml"
     path.write_text("[uncertain]\nI_roll = { pct = 15 }\nk_t_f = { pct = 30 }\n")
     base = ["sensitivity", "--uncertain", str(path), "--set", "t_end=0.3", "--output", "roll_at_exit_deg",
@@ -58,9 +68,35 @@ def test_sensitivity_command_json_shapes(tmp_path, capsys):
     got = json.loads(capsys.readouterr().out)
     assert set(got) == {"roll_at_exit_deg"} and set(got["roll_at_exit_deg"]) == {"I_roll", "k_t_f"}
     assert set(got["roll_at_exit_deg"]["I_roll"]) == {"S1", "S1_conf", "ST", "ST_conf"}
+    # the values: Saltelli's and Jansen's estimators by hand on single runs of SALib's sample
+    ps = sheetsim.load_params("convertible", sets={"t_end": 0.3})
+    entries = load_uncertain(path, ps)
+    names = columns_of(entries)
+    problem = {"num_vars": 2, "names": names, "bounds": [[0.0, 1.0]] * 2}
+    y = _single_runs(ps, entries, sobol_sample.sample(problem, 8, calc_second_order=False, scramble=True, seed=0))
+    y = (y - y.mean()) / y.std()                   # centred and scaled first, as SALib does
+    A, B = y[0::4], y[3::4]
+    var = np.var(np.r_[A, B])
+    for j, name in enumerate(names):
+        AB = y[1 + j::4]
+        assert got["roll_at_exit_deg"][name]["S1"] == pytest.approx(np.mean(B * (AB - A)) / var, rel=1e-6)
+        assert got["roll_at_exit_deg"][name]["ST"] == pytest.approx(0.5 * np.mean((A - AB) ** 2) / var, rel=1e-6)
+        assert 0 < got["roll_at_exit_deg"][name]["ST_conf"] < 1
     assert main(base + ["--method", "morris", "--samples", "4"]) == 0
     got = json.loads(capsys.readouterr().out)
     assert set(got["roll_at_exit_deg"]["k_t_f"]) == {"mu_star", "mu_star_conf", "sigma"}
+    # mu* by hand: the mean |elementary effect| along each trajectory (4 trajectories, 3 points each)
+    u = np.clip(morris_sample.sample(problem, 4, num_levels=4, seed=0), 1e-9, 1 - 1e-9)
+    y = _single_runs(ps, entries, u)
+    effects = {n: [] for n in names}
+    for k in range(4):
+        for step in range(2):
+            a, b = 3 * k + step, 3 * k + step + 1
+            (j,) = np.flatnonzero(u[b] != u[a])
+            effects[names[j]].append((y[b] - y[a]) / (u[b, j] - u[a, j]))
+    for name in names:       # (SALib divides by the nominal step, 2/3: the clip moved the ends by 1e-9)
+        assert got["roll_at_exit_deg"][name]["mu_star"] == pytest.approx(np.mean(np.abs(effects[name])), rel=1e-7)
+        assert got["roll_at_exit_deg"][name]["sigma"] == pytest.approx(np.std(effects[name], ddof=1), rel=1e-7)
     assert main(base + ["--method", "sobol", "--samples", "12"]) == 2
     assert "need a power of 2" in capsys.readouterr().err
     assert main(["sensitivity", "--method", "sobol"]) == 2
