@@ -15,6 +15,7 @@ from pathlib import Path
 import html5lib
 import numpy as np
 import pandas as pd
+import pypdf
 import pytest
 from helpers import console_script
 from PIL import Image
@@ -257,10 +258,23 @@ def test_same_inputs_same_bytes(plain, tmp_path, monkeypatch):
     assert report_html.report_date() in {str(datetime.date.today()), str(datetime.datetime.now(datetime.UTC).date())}
 
 
-def test_pdf_is_written_and_deterministic(full, tmp_path):
+def test_pdf_is_written_and_deterministic(full, run, tmp_path):
     pdf = full.with_suffix(".pdf")
     data = pdf.read_bytes()
-    assert data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF") and len(data) > 50_000
+    assert data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF")
+    # what it says, through a PDF text extractor: the HTML's headline numbers as printed there
+    # (each headline cell's text), its sections and its date
+    text = " ".join(" ".join(page.extract_text().split()) for page in pypdf.PdfReader(io.BytesIO(data)).pages)
+    doc = parse(full)
+    shown = {e.get("data-key"): " ".join("".join(e.itertext()).split()) for e in doc.iter()
+             if e.get("data-key") is not None and e.get("data-value") not in (None, "")}
+    run_keys = [item.key for item in run.attrs["model"].summary if item.key in shown]
+    assert len(run_keys) >= 8
+    for key in run_keys:
+        assert shown[key] and shown[key] in text, (key, shown[key])
+    for heading in (" ".join("".join(h.itertext()).split()) for h in doc.iter("h2")):
+        assert heading in text, heading
+    assert DATE in text
     again = tmp_path / "again.pdf"
     report_html.write_pdf(full.read_text(encoding="utf-8"), again)
     assert again.read_bytes() == data
