@@ -16,6 +16,14 @@ def console_script(name: str = "sheetsim") -> str:
 
 
 
+# Regression values, not the paper's: the convertible template (adac ramp, dt 1 ms, the paper's
+# row events) as `sheetsim run` gives them, first pinned at commit d8f59bd and unchanged at
+# 69f49b2.  First ground contact (so also model_valid_until_s and the animation's end) and ramp
+# exit, both multiples of dt.  A model change that moves them must say so.
+REGRESSION_CONTACT_S = 1.056
+REGRESSION_RAMP_EXIT_S = 0.281
+
+
 def flat_ground(ps, **values):
     """The vehicle parked or rolling on flat ground: the ramp moved far to the side."""
     return ps.with_values(ramp_offset_y=50.0, **values)

@@ -9,7 +9,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import console_script
+from helpers import REGRESSION_CONTACT_S, console_script
 from PIL import Image
 
 import sheetsim
@@ -34,10 +34,11 @@ def summary(run):
 
 
 def test_frame_count_is_duration_times_fps_times_slowmo_plus_the_end(run, params, summary):
-    contact = summary["ground_contact_time_s"]                 # 1.056 s: the animation stops there
+    contact = summary["ground_contact_time_s"]                 # the animation stops there
+    assert contact == REGRESSION_CONTACT_S                     # (a regression value, tests/helpers.py)
     anim = Animation(run, params, "rear", fps=25, slowmo=4)
     assert anim.duration == pytest.approx(contact, abs=1e-12)
-    assert anim.n_frames == math.ceil(contact * 25 * 4) + 1 == 107
+    assert anim.n_frames == math.ceil(contact * 25 * 4) + 1 == 107        # 1.056 s x 100 frames/s, and the end
     assert anim.times[0] == 0 and anim.times[-1] == pytest.approx(contact)
     assert np.allclose(np.diff(anim.times)[:-1], 1 / 100)
     assert run["t"].iloc[anim.rows[-1]] == pytest.approx(contact)

@@ -145,13 +145,17 @@ def test_a_loop_specialised_on_the_switches_computes_every_column_to_the_bit(veh
     assert np.array_equal(S[0], S[1], equal_nan=True)
 
 
+LOOP_SHARE, KERNEL_SHARE = 0.9, 0.75       # the measured 0.88 and 0.72 (commit 7223b43), with a little room
+
+
 def test_the_paper_configuration_leaves_less_code_and_varied_switches_stay_parameters():
     ps = sheetsim.load_params()
     generic, special = engine.loops_for(model_of(ps)), engine.loops_of(ps)
     generic.kernel("python"), special.kernel("python")
-    # (0.88 and 0.72 of the generic source; the kernel also leaves out the extensions' columns)
-    assert len(special.source) < 0.9 * len(generic.source)
-    assert len(special._kernel["source"]) < 0.75 * len(generic._kernel["source"])
+    # regression values: 0.88 and 0.72 of the generic source, measured when the loops were first
+    # specialised (commit 7223b43); the kernel also leaves out the extensions' columns
+    assert len(special.source) < LOOP_SHARE * len(generic.source)
+    assert len(special._kernel["source"]) < KERNEL_SHARE * len(generic._kernel["source"])
     fixed = dict(special.switches)
     assert {"aero_on", "slide_on", "tyre_limit", "step_events", "step_fraction", "ramp_side"} <= set(fixed)
     assert "speed_kmh" not in fixed and "ramp_length" not in fixed        # no continuous input, no table

@@ -103,7 +103,11 @@ def test_gain_at_the_minus_3db_frequency():
     assert amplitude == pytest.approx(1 / math.sqrt(2), abs=2e-4)
     y300 = cfc_filter(np.sin(2 * np.pi * 300 * t), dt, cfc)
     assert math.sqrt(2 * np.mean(y300[mid] ** 2)) == pytest.approx(gain(300, cfc, dt), abs=2e-4)
-    assert gain(300, cfc, dt) == pytest.approx(0.0287, abs=1e-4)
+    # by hand: two passes of the bilinear 2-pole Butterworth, |H|^2 = 1 / (1 + (tan(pi f T) / wa)^4),
+    # wa = tan(wd T / 2), wd = 2 pi CFC 2.0775: 1 / (1 + (0.094527 / 0.039179)^4) = 0.02867
+    wa = math.tan(2 * math.pi * cfc * 2.0775 * dt / 2)
+    assert gain(300, cfc, dt) == pytest.approx(1 / (1 + (math.tan(math.pi * 300 * dt) / wa) ** 4), rel=1e-9)
+    assert gain(300, cfc, dt) == pytest.approx(0.02867, abs=1e-5)
 
 
 def test_a_constant_passes_unchanged():

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 import pypdf
 import pytest
-from helpers import console_script
+from helpers import REGRESSION_CONTACT_S, console_script
 from PIL import Image
 
 import sheetsim
@@ -177,9 +177,9 @@ def test_headline_numbers_are_the_runs(plain, run):
     got = cells(parse(plain))
     for item in run.attrs["model"].summary:
         assert value(got[item.key]) == summary[item.key], item.key
-    assert value(got["model_valid_until_s"]) == summary["model_valid_until_s"] == 1.056
+    assert value(got["model_valid_until_s"]) == summary["model_valid_until_s"] == REGRESSION_CONTACT_S
     text = plain.read_text()
-    assert "The paper&#39;s model applies until t = 1.056 s" in text
+    assert f"The paper&#39;s model applies until t = {REGRESSION_CONTACT_S:g} s" in text
     assert "None: the paper's configuration" in text
 
 

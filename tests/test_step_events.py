@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import sheetsim
+from helpers import REGRESSION_CONTACT_S, REGRESSION_RAMP_EXIT_S
 from sheetsim.cli import main
 from sheetsim.engine import derived_values
 from sheetsim.params import load_params
@@ -111,7 +112,9 @@ def test_events_are_read_at_the_interpolated_crossing(runs):
 def test_the_paper_configuration_reads_events_at_rows(runs):
     _, df, *_ = runs
     s = sheetsim.summarize(df)
-    assert s["ground_contact_time_s"] == 1.056 and s["ramp_exit_time_s"] == 0.281      # multiples of dt
+    assert s["ground_contact_time_s"] == REGRESSION_CONTACT_S and s["ramp_exit_time_s"] == REGRESSION_RAMP_EXIT_S
+    for t in (s["ground_contact_time_s"], s["ramp_exit_time_s"]):                  # multiples of dt
+        assert t / 0.001 == pytest.approx(round(t / 0.001), abs=1e-9)
 
 
 def _rolls(vehicle, dts, **sets):
