@@ -48,9 +48,13 @@ def test_raising_pitch_inertia_lowers_roll_at_contact(convertible):
     assert rolls[0] > rolls[1] + 1.0 and rolls[1] > rolls[2] + 1.0
 
 
-def test_rolls_past_90_degrees_before_first_ground_contact(convertible_run):
+def test_rolls_onto_its_roof_before_first_ground_contact(convertible_run):
+    """The paper's fact is 'the vehicle rolls onto its roof' (its text gives no number; Figures 13
+    and 18 plot the angle): at first ground contact the roof faces the ground, a roll within 90
+    degrees of upside down.  The value itself (193.85 deg at 1 ms) is a regression value,
+    tests/test_dt_study.py."""
     _, s = convertible_run
-    assert s["roll_at_contact_deg"] > 90
+    assert abs(s["roll_at_contact_deg"] - 180) < 90
     assert s["ground_contact_time_s"] > s["ramp_exit_time_s"]
 
 

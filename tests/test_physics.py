@@ -157,5 +157,9 @@ def test_halving_dt_converges(convertible):
     rolls = [sheetsim.summarize(sheetsim.simulate(convertible.with_values(dt=dt)))["roll_at_contact_deg"]
              for dt in (0.001, 0.0005, 0.00025, 0.000125)]
     steps = np.abs(np.diff(rolls))
-    assert steps[1] < steps[0] and steps[2] < steps[1]
-    assert steps[2] < 0.5 * steps[0]
+    # the observed order of each halving, log2 of the ratio of successive changes: 0.81 and 0.74
+    # measured (commit 69f49b2; first order in the limit, not yet asymptotic at these dt).  The
+    # band catches a change of scheme or of event handling either way, and a loss of convergence.
+    orders = np.log2(steps[:-1] / steps[1:])
+    assert ((0.65 < orders) & (orders < 0.95)).all(), orders
+    assert np.all(np.diff(rolls) > 0)                              # monotone, from below
