@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -152,6 +154,41 @@ def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, 
     pd.testing.assert_frame_equal(whole, resumed, check_exact=True)
     with pytest.raises(SheetsimError, match="holds chunks of another study"):
         run_variants(short, rows[:-1], workers=1, chunk=4, parts=parts, resume=True, progress=False)
+
+
+def test_uq_command_resumes_an_interrupted_study_with_two_workers(tmp_path, capsys, monkeypatch):
+    """Interrupted in this process after two chunks, resumed by the command with 2 worker
+    processes: the kept chunks are not redone (their files untouched) and the results equal an
+    uninterrupted run's."""
+    u = _u(tmp_path, "[uncertain]\nI_pitch = { pct = 15 }\nh_cg = { pct = 10 }\n")
+    base = ["uq", "--set", "t_end=0.5", "--uncertain", str(u), "--samples", "8", "--chunk", "2",
+            "--band-samples", "0", "--json"]
+    assert main(base + ["--workers", "1", "-o", str(tmp_path / "whole.csv")]) == 0
+    whole = json.loads(capsys.readouterr().out)
+    real, calls = executors._chunk_task, []
+
+    def stopping(*args):
+        calls.append(args[2])
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(*args)
+
+    monkeypatch.setattr(executors, "_chunk_task", stopping)
+    out = tmp_path / "res.csv"
+    assert main(base + ["--workers", "1", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "interrupted; 2 of 4 chunks kept in" in err and "rerun with --resume" in err and err.count("\n") == 1
+    parts = tmp_path / "res.csv.parts"
+    kept = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in parts.glob("chunk_*.csv")}
+    assert sorted(kept) == ["chunk_000000.csv", "chunk_000001.csv"]
+    monkeypatch.setattr(executors, "_chunk_task", real)
+    seen = {}
+    monkeypatch.setattr(shutil, "rmtree", lambda path, **kw: seen.setdefault("kept", {
+        p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in Path(path).glob("chunk_*.csv")}))
+    assert main(base + ["--workers", "2", "-o", str(out), "--resume"]) == 0
+    assert json.loads(capsys.readouterr().out) == whole
+    assert len(seen["kept"]) == 4 and all(seen["kept"][name] == kept[name] for name in kept)   # not redone
+    pd.testing.assert_frame_equal(pd.read_csv(out), pd.read_csv(tmp_path / "whole.csv"), check_exact=True)
 
 
 def test_uq_command_writes_results_json_plot_and_workbook(tmp_path, capsys):
