@@ -82,6 +82,15 @@ def test_sensitivity_command_json_values(tmp_path, capsys):
         assert got["roll_at_exit_deg"][name]["S1"] == pytest.approx(np.mean(B * (AB - A)) / var, rel=1e-6)
         assert got["roll_at_exit_deg"][name]["ST"] == pytest.approx(0.5 * np.mean((A - AB) ** 2) / var, rel=1e-6)
         assert 0 < got["roll_at_exit_deg"][name]["ST_conf"] < 1
+    # --scheduler: the same samples run on a Dask cluster (local, threads) give the same indices,
+    # and the same bootstrap intervals (with seed 0 they came from numpy's global RNG, other each run)
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None, host="127.0.0.1",
+                      protocol="tcp") as cluster:
+        remote = [a for a in base if a not in ("--workers", "1")] + ["--scheduler", cluster.scheduler_address]
+        assert main(remote + ["--method", "sobol", "--samples", "8"]) == 0
+    assert json.loads(capsys.readouterr().out) == got
     assert main(base + ["--method", "morris", "--samples", "4"]) == 0
     got = json.loads(capsys.readouterr().out)
     assert set(got["roll_at_exit_deg"]["k_t_f"]) == {"mu_star", "mu_star_conf", "sigma"}

@@ -62,8 +62,10 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
             raise SheetsimError(f"{key}: {bad} of {len(y)} runs have no value (the event did not happen by t_end, "
                                 "or the sample was refused); raise t_end, narrow the spreads, or choose other outputs")
         if method == "sobol":
+            # a Generator, not the int: SALib's Sobol' bootstrap takes the global numpy RNG when
+            # its seed is falsy, so seed 0 (the default) gave other intervals on every run
             s = sobol_analyze.analyze(problem, y, calc_second_order=False, num_resamples=num_resamples,
-                                      conf_level=0.95, seed=seed)
+                                      conf_level=0.95, seed=np.random.default_rng(seed))
             result[key] = {n: {"S1": float(s["S1"][k]), "S1_conf": float(s["S1_conf"][k]),
                                "ST": float(s["ST"][k]), "ST_conf": float(s["ST_conf"][k])} for k, n in enumerate(factors)}
         else:
