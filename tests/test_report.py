@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import re
 import subprocess
 import sys
 import tempfile
@@ -170,6 +171,16 @@ def test_parses_strictly_and_references_nothing_outside(which, request):
                 assert e.get(attr).startswith(("data:", "#")), (e.tag, e.get(attr)[:40])
     assert doc.find(".//head/style") is not None
     assert [e.get("id") for e in doc.iter("section")][:3] == ["run", "results", "figures"]
+    # nor does its CSS: every url() a data: URI, no @import, no @font-face fetching a font
+    # (a browser would load them without any src or href attribute showing it)
+    css = " ".join(e.text or "" for e in doc.iter("style")) + " ".join(e.get("style") or "" for e in doc.iter())
+    assert len(css) > 200                                      # the report's stylesheet is there to read
+    lowered = css.lower()
+    for at in ("@import", "@font-face", "@namespace"):
+        assert at not in lowered, at
+    for target in re.findall(r"url\(\s*['\"]?([^'\")]*)", lowered):
+        assert target.startswith(("data:", "#")), target[:40]
+    assert doc.find(".//link") is None and doc.find(".//script[@src]") is None and doc.find(".//base") is None
 
 
 def test_headline_numbers_are_the_runs(plain, run):
