@@ -1,6 +1,7 @@
 """The CFC filter (SAE J211-1 / ISO 6487) against independent computations: scipy's
 Butterworth design with filtfilt, and the J211 difference equation written out here with
-its published coefficients and OpenMatrix's 100-point mirror padding; gain, phase, DC."""
+its published coefficients and OpenMatrix's 100-point mirror padding, OpenMatrix's published
+output for a 100 Hz sine; gain, phase, DC."""
 from __future__ import annotations
 
 import math
@@ -54,6 +55,27 @@ def test_openmatrix_case_100hz_sine_at_10khz_cfc60_to_1e6_of_the_amplitude():
     assert np.max(np.abs(got - openmatrix)) < 2e-6 * amplitude
     assert np.max(np.abs(got[20:-20] - openmatrix[20:-20])) < 1e-6 * amplitude
     assert np.max(np.abs(got)) > 0.5 * amplitude              # not a trivially small output
+
+
+# A published input/output pair: OpenMatrix's regression test saefilt95_2 (Tests/toolboxes/omlCAE/
+# tests/saefilt95_2.oml and reflogs/saefilt95_2.log, commit b606634 of OpenMatrixLanguage/
+# OpenMatrix): saefilt95(sin(2 pi 100 t), 10000 Hz, CFC 60, 100 points of padding, both
+# directions), t = 0, 0.1 ms, ... 20 ms; its logged output at every tenth sample, as printed
+# (6 significant digits).
+OPENMATRIX_SAEFILT95_2 = [1.14762e-03, 4.16475e-01, 6.73004e-01, 6.72745e-01, 4.15696e-01, -5.22901e-05, -4.15760e-01,
+                          -6.72668e-01, -6.72654e-01, -4.15720e-01, 4.31342e-07, 4.15726e-01, 6.72673e-01, 6.72705e-01,
+                          4.15811e-01, 8.82801e-05, -4.15746e-01, -6.73000e-01, -6.73611e-01, -4.17497e-01, -2.33300e-03]
+
+
+def test_openmatrix_published_vector():
+    t = np.arange(201) * 1e-4
+    got = cfc_filter(np.sin(2 * np.pi * 100 * t), 1e-4, 60)[::10]
+    # to the printed digits (<= 5e-7 here) and OpenMatrix's start of each pass (it repeats the
+    # first point; ~1e-6 of the amplitude, docs/lab.md): 1.3e-6 measured
+    assert np.max(np.abs(got - np.array(OPENMATRIX_SAEFILT95_2))) < 2e-6
+    # and the vector has power: the unfiltered sine, or CFC 180, misses it by far more
+    assert np.max(np.abs(np.sin(2 * np.pi * 100 * t)[::10] - OPENMATRIX_SAEFILT95_2)) > 1e-3
+    assert np.max(np.abs(cfc_filter(np.sin(2 * np.pi * 100 * t), 1e-4, 180)[::10] - OPENMATRIX_SAEFILT95_2)) > 1e-3
 
 
 @pytest.mark.parametrize("dt, cfc", [(1e-4, 60), (1e-4, 180), (5e-5, 60), (1e-3, 60), (1e-4, 1000)])
