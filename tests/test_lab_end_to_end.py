@@ -164,7 +164,7 @@ def _without_model_filter(test):
     return plain
 
 
-def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, capsys):
+def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, capsys, monkeypatch):
     _, _, folder = lab_run
     out = tmp_path / "w.xlsx"
     opts = ["--test-data", str(folder), "--t0", str(T0), "--cfc", "60", "--set", "t_end=0.3"]
@@ -173,8 +173,21 @@ def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, caps
     assert list(contents.test_data.columns)[:3] == ["t", "roll_rate_deg", "pitch_rate_deg"]
     assert contents.test_data["t"].iloc[0] == 0.0 and contents.test_data["t"].iloc[1] == pytest.approx(0.001)
     png = tmp_path / "p.png"
+    from sheetsim.report import plots
+
+    figures, real = [], plots.save
+    monkeypatch.setattr(plots, "save", lambda fig, path, force=False: figures.append(fig) or real(fig, path, force))
     assert main(["plot", *opts, "--cfc-model", "60", "-o", str(png)]) == 0
-    assert png.stat().st_size > 10000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # it drew the model run to 0.3 s filtered CFC 60 (--cfc-model), beside the test read with --t0
+    (fig,) = figures
+    lines = {line.get_label(): line for ax in fig.axes for line in ax.get_lines()}
+    frame = sheetsim.simulate(lab_run[0].with_values(t_end=0.3))
+    want = cfc_filter(frame["roll_rate_deg"].to_numpy(), 0.001, 60)
+    model_line = next(v for k, v in lines.items() if k.endswith("(CFC 60)") and "roll rate" in k.lower())
+    assert np.allclose(model_line.get_ydata(), want, rtol=0, atol=1e-12)
+    test_line = next(v for k, v in lines.items() if k.endswith("(CFC 60) (test)") and "roll rate" in k.lower())
+    assert np.allclose(test_line.get_ydata(), contents.test_data["roll_rate_deg"].to_numpy(), rtol=1e-12, atol=1e-12)
     with pytest.raises(SystemExit) as exc:                    # argparse's own exit
         main(["plot", "--cfc", "60", "-o", str(tmp_path / "q.png")])
     assert exc.value.code == 2 and "--cfc goes with --test-data" in capsys.readouterr().err
