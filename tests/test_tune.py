@@ -227,13 +227,20 @@ def test_the_global_stage_is_one_batch(base, monkeypatch):
 
 
 def test_samples_of_the_fitted_normal_follow_its_intervals(base):
+    """A check of the sampler (sample_fitted draws the normal in ln(value) the fit reports),
+    not of the intervals' coverage (tests/test_tune_intervals.py).  Bands for 4000 draws at
+    99.9 %: a share within 3.3 sd of the binomial's, moments within 3.3 of their standard errors."""
     ps = base.with_values(t_end=1.1, c_t_f=5000.0, k_t_f=3e6, k_t_r=4e5)
     r = tune(ps, synthetic(ps, noise=NOISE, seed=6), FREE, starts=0)
     draws = pd.DataFrame(sample_fitted(r, 4000, seed=1))
     for n in FREE:
         lo, hi = r.ci95[n]
         inside = ((draws[n] >= lo) & (draws[n] <= hi)).mean()
-        assert inside == pytest.approx(0.95, abs=0.015)
+        assert inside == pytest.approx(0.95, abs=3.3 * math.sqrt(0.95 * 0.05 / 4000))
+        log_sd = r.std_error[n] / r.fitted[n]                    # the delta method's, as reported
+        logs = np.log(draws[n])
+        assert logs.mean() == pytest.approx(math.log(r.fitted[n]), abs=3.3 * log_sd / math.sqrt(4000))
+        assert logs.std() == pytest.approx(log_sd, rel=3.3 / math.sqrt(2 * 4000))
     assert np.corrcoef(np.log(draws["c_t_f"]), np.log(draws["k_t_f"]))[0, 1] == pytest.approx(
         r.correlation["c_t_f"]["k_t_f"], abs=0.05)
 
