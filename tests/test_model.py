@@ -100,7 +100,10 @@ def test_model_valid_up_to_and_including_the_contact_row_then_zero(convertible):
 def test_model_valid_throughout_with_the_sliding_phase_on(convertible):
     df = sheetsim.simulate(convertible.with_values(slide_on=1.0))
     s = sheetsim.summarize(df)
-    assert s["ground_contact_time_s"] is not None
+    # the first contact is the one without the sliding phase (it begins there), to the row
+    plain = sheetsim.summarize(sheetsim.simulate(convertible))
+    for key in ("ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg"):
+        assert s[key] == plain[key] and plain[key] is not None, key
     assert (df.model_valid == 1).all()
     assert s["model_valid_until_s"] == df.t.iloc[-1]
 
