@@ -14,6 +14,7 @@ from openpyxl import load_workbook
 from openpyxl.formula.translate import Translator
 
 from sheetsim.cli import main
+from sheetsim.errors import SheetsimError
 from sheetsim.engine import n_rows
 from sheetsim.model import model_of
 from sheetsim.workbook import layout as L
@@ -174,3 +175,17 @@ def _letters(n):
         n, rem = divmod(n - 1, 26)
         s = chr(65 + rem) + s
     return s
+
+
+def test_a_reference_shifted_by_one_row_is_an_edit(book, tiny, tmp_path):
+    """C21 = C20 + MA20*dt in the model; reading one row too far back is another formula."""
+    path = _edit(book, tmp_path / "shift.xlsx", _sub(r'<c r="C21"><f t="shared" si="2"/>', '<c r="C21"><f>C19+MA19*dt</f>'))
+    assert [(e.cell, e.kind, e.found) for e in find_edits(path, tiny)] == [("C21", "formula", "=C19+MA19*dt")]
+
+
+def test_a_changed_header_is_refused_naming_the_sheet(book, tiny, tmp_path):
+    wb = load_workbook(book)
+    wb["Simulation"]["D1"] = "not_a_column"
+    wb.save(tmp_path / "header.xlsx")
+    with pytest.raises(SheetsimError, match=r"the Simulation sheet's columns are not this model's"):
+        find_edits(tmp_path / "header.xlsx", tiny)
