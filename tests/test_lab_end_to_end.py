@@ -188,9 +188,8 @@ def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, caps
     assert np.allclose(model_line.get_ydata(), want, rtol=0, atol=1e-12)
     test_line = next(v for k, v in lines.items() if k.endswith("(CFC 60) (test)") and "roll rate" in k.lower())
     assert np.allclose(test_line.get_ydata(), contents.test_data["roll_rate_deg"].to_numpy(), rtol=1e-12, atol=1e-12)
-    with pytest.raises(SystemExit) as exc:                    # argparse's own exit
-        main(["plot", "--cfc", "60", "-o", str(tmp_path / "q.png")])
-    assert exc.value.code == 2 and "--cfc goes with --test-data" in capsys.readouterr().err
+    code = main(["plot", "--cfc", "60", "-o", str(tmp_path / "q.png")])      # argparse's own exit, returned
+    assert code == 2 and "--cfc goes with --test-data" in capsys.readouterr().err
 
 
 def test_plot_draws_the_filtered_model_with_cfc_model(lab_run):

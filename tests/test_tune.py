@@ -334,7 +334,7 @@ def test_cli_complete_base_file_gets_a_complete_tuned_file(base, tmp_path, capsy
 
 @pytest.mark.parametrize("args, expected", [
     (["--starts", "100"], "--starts 100: expected a power of 2"),
-    (["--local", "0"], "--local 0: expected at least 1"),
+    (["--local", "0"], "--local 0: expected a whole number from 1 to 65537"),
     (["--window", "1:0"], "--window 1:0: expected T0:T1 with T0 < T1"),
     (["--window", "0:9"], "--window 0:9: expected inside the measured range"),
     (["--weight", "rol_rate_deg=2"], "--weight rol_rate_deg: not a measured channel"),

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import fit_from
+from .options import samples_type
 
 Z95 = 1.959963984540054     # as studies.budget (not imported here: the command line starts quickly)
 
@@ -15,7 +16,7 @@ def add_budget_args(p, what: str):
                         "calibration (a --params file from tune), and the total")
     p.add_argument("--uncertain", type=Path, metavar="U.toml",
                    help="with --budget: the uncertain inputs whose spread is the estimates part (a uq study)")
-    p.add_argument("--samples", type=int, default=64,
+    p.add_argument("--samples", type=samples_type(), default=64,
                    help="with --budget --uncertain: uq samples (a power of 2; default 64)")
 
 

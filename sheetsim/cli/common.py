@@ -3,18 +3,29 @@ become a ParamSet, output-file checks, test data from the command line."""
 from __future__ import annotations
 
 import argparse
+import copy
 from pathlib import Path
 
 from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import DEFAULT_RAMP, DEFAULT_VEHICLE, load_params, parse_set
+from .options import CFC, MARK, CfcOrWord, Number
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 class Parser(argparse.ArgumentParser):
     def error(self, message):          # argparse's own errors: one line, exit 2
+        if MARK in message:              # a declared range (cli/options.py) says it all
+            self.exit(EXIT_BAD_INPUT, f"sheetsim: error: {message.split(MARK, 1)[1]}\n")
         self.exit(EXIT_BAD_INPUT, f"sheetsim: error: {message} (see {self.prog} --help)\n")
+
+    def add_argument(self, *names, **kw):
+        kind = kw.get("type")
+        if isinstance(kind, Number):     # each option its own copy, named for its messages
+            kind = kw["type"] = copy.copy(kind)
+            kind.option = max((n for n in names if n.startswith("-")), key=len, default=kw.get("metavar", "value"))
+        return super().add_argument(*names, **kw)
 
     def parse_known_args(self, args=None, namespace=None):
         ns, rest = super().parse_known_args(args, namespace)
@@ -144,15 +155,16 @@ def add_test_data_args(p, required: bool = False, model_filter: bool = True):
     p.add_argument("--channels", dest="lab_channels", type=Path, metavar="MAP.toml", action=_TestDataAction,
                    help="channel code or pattern -> model column mapping (scale, offset, sign, unit); "
                         "in front of the built-in mapping")
-    p.add_argument("--cfc", dest="lab_cfc", type=float, metavar="CFC", action=_TestDataAction,
+    p.add_argument("--cfc", dest="lab_cfc", type=Number(**CFC), metavar="CFC", action=_TestDataAction,
                    help="CFC filter the test's channels to this class (e.g. 60) before comparison: unfiltered "
                         "ones and ones of a higher class (a lower class is left as is, with a warning)")
     p.add_argument("--cfc-standard", dest="lab_cfc_standard", choices=("J211", "ISO6487"), action=_TestDataAction,
                    help="the CFC definition: SAE J211-1 (2.0775 x CFC, default) or ISO 6487 (25/12 x CFC)")
     p.add_argument("--cfc-model", dest="lab_cfc_model", metavar="CFC", action=_TestDataAction,
+                   type=CfcOrWord(("same", "none"), **CFC),
                    help="filter the model's outputs by this class before comparing (on the model's own time "
                         "step): the test's --cfc by default; none compares them unfiltered")
-    p.add_argument("--t0", dest="lab_t0", type=float, metavar="SECONDS", action=_TestDataAction,
+    p.add_argument("--t0", dest="lab_t0", type=Number(-3600, 3600, why="test time in seconds"), metavar="SECONDS", action=_TestDataAction,
                    help="test time at which the front ramp-side wheel reaches the ramp toe (model t = 0)")
     p.add_argument("--t0-from", dest="lab_t0_from", metavar="CODE:LEVEL", action=_TestDataAction,
                    help="time zero at the first crossing of LEVEL on a channel (code or mapped column), "

@@ -6,18 +6,19 @@ import json
 
 from ..errors import SheetsimError
 from .common import EXIT_OK, add_params_args, params_from
+from .options import Number
 
 
 def register(sub):
     p = sub.add_parser("explain", help="what a column, parameter or summary value is, computes and reads")
     p.add_argument("name", nargs="?", help="a Simulation column, parameter, derived parameter, summary key or table")
     add_params_args(p)
-    p.add_argument("--at", type=float, metavar="T", help="its value at time T (s) and the values it was computed from")
-    p.add_argument("--row", type=int, metavar="N", help="show the Excel formula of Simulation row N (default 100, "
+    p.add_argument("--at", type=Number(0, 1e4, why="seconds"), metavar="T", help="its value at time T (s) and the values it was computed from")
+    p.add_argument("--row", type=Number(1, 10 ** 7, integer=True), metavar="N", help="show the Excel formula of Simulation row N (default 100, "
                                                          "or the row of --at)")
     p.add_argument("--json", action="store_true", help="print the explanation as JSON")
     p.add_argument("--chain", action="store_true", help="print everything it rests on, down to the inputs, as a tree")
-    p.add_argument("--depth", type=int, metavar="N", help="with --chain: stop N reads down")
+    p.add_argument("--depth", type=Number(0, 10 ** 4, integer=True), metavar="N", help="with --chain: stop N reads down")
     p.add_argument("--to", metavar="NAME", help="print the shortest chain of reads from it down to NAME")
     p.add_argument("--list", action="store_true", help="list every name explain knows, with its kind")
     p.set_defaults(func=cmd_explain)

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import EXIT_OK, add_params_args, fit_from, params_from, test_data_from
+from .options import Number
 
 
 def register(sub):
@@ -25,9 +26,9 @@ def register(sub):
     _run_args(p)
     p.add_argument("-o", "--output", type=Path, required=True, metavar="ROLL.gif|ROLL.mp4")
     p.add_argument("--view", default="rear", help="rear (default), side, top or all")
-    p.add_argument("--fps", type=float, default=25.0, help="frames per second of playback (default 25)")
-    p.add_argument("--slowmo", type=float, default=4.0, help="times slower than real time (default 4)")
-    p.add_argument("--dpi", type=int, default=80, help="pixels per inch of the frames (default 80)")
+    p.add_argument("--fps", type=Number(0, 1000, lo_open=True), default=25.0, help="frames per second of playback (default 25)")
+    p.add_argument("--slowmo", type=Number(0, 10000, lo_open=True), default=4.0, help="times slower than real time (default 4)")
+    p.add_argument("--dpi", type=Number(1, 1200, integer=True), default=80, help="pixels per inch of the frames (default 80)")
     p.add_argument("--to-end", action="store_true",
                    help="run to t_end, past first ground contact (frames beyond the paper's model are marked)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")

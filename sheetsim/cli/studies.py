@@ -6,6 +6,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import add_params_args, outputs_free, params_from, test_data_from, write_csv
+from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
 
 def register(sub):
@@ -20,16 +21,16 @@ def register(sub):
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("speed-for-roll", help="entry speed for a target roll angle at first ground contact")
     add_params_args(p)
-    p.add_argument("--roll", type=float, required=True, help="target roll at first ground contact (deg)")
-    p.add_argument("--min", dest="lo", type=float, default=50.0, help="lowest speed tried (km/h, default 50)")
-    p.add_argument("--max", dest="hi", type=float, default=110.0, help="highest speed tried (km/h, default 110)")
+    p.add_argument("--roll", type=Number(**ROLL), required=True, help="target roll at first ground contact (deg)")
+    p.add_argument("--min", dest="lo", type=Number(**SPEED), default=50.0, help="lowest speed tried (km/h, default 50)")
+    p.add_argument("--max", dest="hi", type=Number(**SPEED), default=110.0, help="highest speed tried (km/h, default 110)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_speed_for_roll)
     p = sub.add_parser("corridor", help="envelope of each channel over varied estimated parameters")
     add_params_args(p)
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LOW,HIGH",
                    help="e.g. I_pitch=-15%%,+15%% (repeatable)")
-    p.add_argument("--samples", type=int, default=3, help="values per varied parameter (default 3)")
+    p.add_argument("--samples", type=Number(2, 101, integer=True), default=3, help="values per varied parameter (default 3)")
     p.add_argument("--csv", type=Path, help="write the envelope (t, channel, channel_min, channel_max, model_valid)")
     p.add_argument("--plot", type=Path, help="write the figure")
     p.add_argument("--workbook", type=Path, help="write the nominal workbook with a Corridor sheet")
@@ -43,11 +44,11 @@ def register(sub):
                         "morris: elementary-effects screening")
     p.add_argument("--param", dest="names", action="append", metavar="NAME",
                    help="oat: parameters to vary (default: the estimated ones that matter most)")
-    p.add_argument("--pct", type=float, default=10.0, help="oat: change in percent (default 10)")
+    p.add_argument("--pct", type=Number(0, 100, lo_open=True, hi_open=True, why="percent"), default=10.0, help="oat: change in percent (default 10)")
     p.add_argument("--uncertain", type=Path, metavar="U.toml", help="sobol/morris: the uncertain inputs")
-    p.add_argument("--samples", type=int, default=256,
+    p.add_argument("--samples", type=samples_type("base samples or trajectories"), default=256,
                    help="sobol: base samples N, a power of 2 (N x (inputs + 2) runs); morris: trajectories")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=Number(0, SEED_MAX, integer=True), default=0)
     p.add_argument("--output", dest="outputs", action="append", metavar="KEY",
                    help="sobol/morris: headline outputs (default roll_at_contact_deg, pitch_at_contact_deg, "
                         "ground_contact_time_s)")

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import add_params_args, outputs_free, params_from, test_data_from
+from .options import SEED_MAX, Number
 
 
 def register(sub):
@@ -19,24 +20,24 @@ def register(sub):
     p.add_argument("--bounds", action="append", default=[], metavar="NAME=LOW,HIGH",
                    help="search range (repeatable; LOW,HIGH or -50%%,+200%%); default start /10 .. x10, "
                         "t_offset +-0.05 s")
-    p.add_argument("--starts", type=int, default=256, metavar="N",
+    p.add_argument("--starts", type=Number(0, 2 ** 16, integer=True), default=256, metavar="N",
                    help="Sobol points of the global stage, a power of 2 (default 256; 0 = one local fit from the start)")
-    p.add_argument("--local", type=int, default=4, metavar="K", help="local fits from the best K distinct points (default 4)")
+    p.add_argument("--local", type=Number(1, 2 ** 16 + 1, integer=True), default=4, metavar="K", help="local fits from the best K distinct points (default 4)")
     p.add_argument("--window", metavar="T0:T1",
                    help="model times compared (s); default the measured range, cut at first ground contact")
     p.add_argument("--weight", action="append", default=[], metavar="CHANNEL=W",
                    help="weight of a channel (default 1 each, after scaling by its own spread; 0 leaves it out)")
     p.add_argument("--loss", default="linear", choices=("linear", "soft_l1", "huber", "cauchy"),
                    help="linear, or a robust loss for spiky measurements (default linear)")
-    p.add_argument("--f-scale", type=float, default=0.1, metavar="F",
+    p.add_argument("--f-scale", type=Number(0, 1e6, lo_open=True), default=0.1, metavar="F",
                    help="where a robust loss turns, in units of a channel's spread (default 0.1)")
-    p.add_argument("--t-offset", type=float, default=0.0, metavar="S",
+    p.add_argument("--t-offset", type=Number(-10, 10, why="seconds"), default=0.0, metavar="S",
                    help="shift of the measured time base, model t = measured t + S (default 0; the start when "
                         "t_offset is free)")
     p.add_argument("--profile", action="append", default=[], metavar="NAME",
                    help="also profile NAME: refit with it held on a grid (repeatable)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the scrambled Sobol sample (default 0)")
-    p.add_argument("--max-evals", type=int, default=200, metavar="N", help="evaluations per local fit (default 200)")
+    p.add_argument("--seed", type=Number(0, SEED_MAX, integer=True), default=0, help="seed of the scrambled Sobol sample (default 0)")
+    p.add_argument("--max-evals", type=Number(1, 10 ** 6, integer=True), default=200, metavar="N", help="evaluations per local fit (default 200)")
     p.add_argument("-o", "--output", type=Path, help="write the tuned parameters as a partial TOML file")
     p.add_argument("--plot", type=Path, help="write the fit figure with the correlation matrix (.png, .svg, .pdf)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")

@@ -10,14 +10,16 @@ from pathlib import Path
 from ..errors import SheetsimError
 from .budget import budget_lines
 from .common import add_params_args, fit_from, outputs_free, params_from
+from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samples_type,
+                      scheduler_address)
 
 
 def add_executor_args(p):
-    p.add_argument("--workers", type=int, default=None,
+    p.add_argument("--workers", type=Number(1, 1024, integer=True), default=None,
                    help=f"local worker processes (default: all cores, {os.cpu_count()} here; 1 = this process)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
+    p.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
                    help="run on this Dask scheduler (or set DASK_SCHEDULER_ADDRESS); needs sheetsim[dask]")
-    p.add_argument("--chunk", type=int, default=1000, help="variants a task (default 1000)")
+    p.add_argument("--chunk", type=Number(1, 10 ** 7, integer=True), default=1000, help="variants a task (default 1000)")
 
 
 def register(sub):
@@ -25,16 +27,17 @@ def register(sub):
     add_params_args(p)
     p.add_argument("--init", action="store_true", help="write a starting [uncertain] file from the template to -o")
     p.add_argument("--uncertain", type=Path, metavar="U.toml", help="the uncertain inputs ([uncertain] section)")
-    p.add_argument("--samples", type=int, default=256, help="samples (a power of 2 for sobol; default 256)")
+    p.add_argument("--samples", type=samples_type(), default=256, help="samples (a power of 2 for sobol; default 256)")
     p.add_argument("--method", default="sobol", choices=("sobol", "lhs", "random"), help="sampling (default sobol)")
-    p.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    p.add_argument("--seed", type=Number(0, SEED_MAX, integer=True), default=0, help="sampling seed (default 0)")
     p.add_argument("-o", "--output", type=Path, help="RESULTS.csv or .parquet (with .bands.csv and .meta.json "
                                                       "beside it); with --init the U.toml to write")
     p.add_argument("--json", action="store_true", help="print the statistics as JSON")
     p.add_argument("--plot", type=Path, help="histograms and bands figure (.png, .svg, .pdf)")
     p.add_argument("--workbook", type=Path, help="the nominal workbook with a Bands sheet")
-    p.add_argument("--band-samples", type=int, default=256, help="samples whose series make the bands (default 256)")
-    p.add_argument("--speed-for-roll", type=float, metavar="ROLL",
+    p.add_argument("--band-samples", type=Number(0, max_samples, integer=True), default=256,
+                   help="samples whose series make the bands (default 256; 0: no bands)")
+    p.add_argument("--speed-for-roll", type=Number(**ROLL), metavar="ROLL",
                    help="also: the distribution of the entry speed giving ROLL deg at first contact")
     p.add_argument("--resume", action="store_true", help="continue an interrupted study (-o RESULTS)")
     p.add_argument("--force", action="store_true", help="overwrite outputs (and start an interrupted study over)")
@@ -47,7 +50,11 @@ def executor_options(args) -> dict:
 
     if args.workers is not None and args.workers < 1:
         raise SheetsimError(f"--workers {args.workers}: expected at least 1")
-    client = dask_client(args.scheduler)
+    address = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    problem = address and address_problem(address)
+    if problem:                          # --scheduler was checked while parsing; the variable is checked here
+        raise SheetsimError(f"DASK_SCHEDULER_ADDRESS {address!r}: not a Dask scheduler address; {problem}")
+    client = dask_client(address)
     return {"executor": client, "workers": args.workers or os.cpu_count() or 1, "chunk": args.chunk}
 
 

@@ -8,6 +8,7 @@ from ..params import PARAMS, TABLES, parse_set
 from ..outputs import check_output
 from .budget import add_budget_args, budget_for, check_budget_args
 from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, test_data_from
+from .options import Number
 
 
 def register(sub):
@@ -29,7 +30,7 @@ def register(sub):
     p.set_defaults(func=cmd_regen)
     p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
     p.add_argument("workbook", type=Path)
-    p.add_argument("--rtol", type=float, default=1e-9, help="relative tolerance (default 1e-9)")
+    p.add_argument("--rtol", type=Number(0, 1), default=1e-9, help="relative tolerance (default 1e-9)")
     p.set_defaults(func=cmd_verify)
 
 

@@ -81,7 +81,7 @@ def dask_client(address: str | None):
         raise SheetsimError("--scheduler needs Dask: pip install 'sheetsim[dask]'") from None
     try:
         return Client(address, timeout="10s")
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError) as exc:
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
 
 
