@@ -7,12 +7,22 @@ from pathlib import Path
 
 from .errors import SheetsimError
 
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")          # report.plots.save (matplotlib) writes these
+WORKBOOK_SUFFIXES = (".xlsx",)
+
 
 def check_output(path, force: bool = False, suffixes: tuple[str, ...] | None = None) -> Path:
-    """Refuse a missing folder, an existing file (unless ``force``) or a wrong suffix."""
+    """Refuse a missing or unwritable folder, an existing file (unless ``force``) or a wrong
+    suffix: called before the work that makes the file, so a bad name costs nothing."""
     path = Path(path)
     if not path.parent.exists():
         raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
+    if not path.parent.is_dir():
+        raise SheetsimError(f"{path}: {path.parent} is not a folder")
+    if not os.access(path.parent, os.W_OK | os.X_OK):
+        raise SheetsimError(f"{path}: cannot write in the folder {path.parent} (permission denied)")
+    if path.is_dir():
+        raise SheetsimError(f"{path} is a folder; expected a file name")
     if path.exists() and not force:
         raise SheetsimError(f"{path} exists; use --force to overwrite it")
     if suffixes and path.suffix.lower() not in suffixes:

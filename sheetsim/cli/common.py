@@ -7,7 +7,7 @@ import copy
 from pathlib import Path
 
 from ..errors import SheetsimError
-from ..outputs import atomic_write, check_output
+from ..outputs import FIGURE_SUFFIXES, WORKBOOK_SUFFIXES, atomic_write, check_output
 from ..params import DEFAULT_RAMP, DEFAULT_VEHICLE, load_params, parse_set
 from .options import CFC, MARK, CfcOrWord, Number
 
@@ -207,12 +207,17 @@ def test_data_from(path, params, *, quiet: bool = False, **options):
     return test
 
 
-def outputs_free(args, *names):
-    """Refuse, before any work, an output file that exists (unless --force)."""
+# the suffixes an output option takes, where every command's is the same
+OUTPUT_SUFFIXES = {"plot": FIGURE_SUFFIXES, "workbook": WORKBOOK_SUFFIXES}
+
+
+def outputs_free(args, *names, suffixes=None):
+    """Refuse, before any work, an output file that exists (unless --force), whose folder is
+    missing or unwritable, or whose suffix is not what the option writes."""
     for n in names:
         path = getattr(args, n, None)
         if path is not None:
-            check_output(path, args.force)
+            check_output(path, args.force, suffixes or OUTPUT_SUFFIXES.get(n))
 
 
 def write_csv(path, table, force):

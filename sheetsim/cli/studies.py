@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from ..errors import SheetsimError
+from ..outputs import FIGURE_SUFFIXES
 from .common import add_params_args, outputs_free, params_from, test_data_from, write_csv
 from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
@@ -205,9 +206,9 @@ def cmd_plot(args):
     from ..engine import simulate
     from ..report.plots import plot_run, save
 
+    outputs_free(args, "output", suffixes=FIGURE_SUFFIXES)
     ps = params_from(args)
     test = test_data_from(args.test_data, ps) if args.test_data else None
-    outputs_free(args, "output")
     frame = simulate(ps)
     save(plot_run(frame, test, title=f"{ps.vehicle} on {ps.ramp} at {ps['speed_kmh']:g} km/h"), args.output, args.force)
     print(f"wrote {args.output}")

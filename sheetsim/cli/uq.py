@@ -65,14 +65,15 @@ def cmd_uq(args):
     if args.uncertain is None:
         raise SheetsimError("uq needs --uncertain U.toml (write a starting one with 'sheetsim uq --init -o U.toml')")
     from ..studies.uncertain import load_uncertain
-    from ..studies.uq import run_uq, speed_for_roll_spread, write_results
+    from ..studies.uq import check_results, run_uq, speed_for_roll_spread, write_results
 
     entries = load_uncertain(args.uncertain, ps)
-    outputs_free(args, "plot", "workbook")
+    outputs_free(args, "plot", "workbook")             # every output checked before the first sample
+    if args.workbook and args.band_samples == 0:
+        raise SheetsimError("--workbook needs bands: --band-samples must be at least 1")
     parts = None
     if args.output is not None:
-        if not args.resume:
-            outputs_free(args, "output")
+        check_results(args.output, args.force or args.resume)
         parts = args.output.with_name(args.output.name + ".parts")
         if args.force and parts.exists() and not args.resume:
             shutil.rmtree(parts)

@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from ..compare import model_values  # noqa: E402  (--cfc-model: the model as it is compared)
 from ..engine import summarize  # noqa: E402
-from ..outputs import atomic_write, check_output  # noqa: E402
+from ..outputs import FIGURE_SUFFIXES, atomic_write, check_output  # noqa: E402
 from ..workbook.charts import BEYOND, chart_specs, rear_point_count  # noqa: E402
 
 BEYOND_SHORT = "beyond the paper's model"
@@ -221,7 +221,7 @@ def plot_tune(result, frame, test, title=None):
 
 def save(fig, path, force: bool = False) -> Path:
     """Write a figure (format from the suffix: .png, .svg, .pdf) atomically."""
-    path = check_output(path, force, (".png", ".svg", ".pdf"))
+    path = check_output(path, force, FIGURE_SUFFIXES)
     suffix = path.suffix.lower()
     try:
         return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format=suffix[1:],

@@ -131,22 +131,33 @@ def speed_for_roll_spread(base: ParamSet, entries: list[Uncertain], samples: int
             "samples": len(rows)}
 
 
-def write_results(result: UQResult, path, force: bool = False):
-    """RESULTS.(csv|parquet), with RESULTS.bands.csv and RESULTS.meta.json beside it."""
+RESULT_SUFFIXES = (".csv", ".parquet")
+
+
+def check_results(path, force: bool = False):
+    """(results, bands, meta) paths, refused before any sample runs when one cannot be
+    written: a suffix other than .csv/.parquet, parquet without pyarrow, an existing file
+    (unless ``force``), a missing or unwritable folder."""
+    import importlib.util
     from pathlib import Path
 
-    path = Path(path)
-    check_output(path, force, suffixes=(".csv", ".parquet"))
+    path = check_output(path, force, suffixes=RESULT_SUFFIXES)
     stem = path.with_suffix("")
     bands_path, meta_path = Path(f"{stem}.bands.csv"), Path(f"{stem}.meta.json")
     for extra in (bands_path, meta_path):
         check_output(extra, force)
-    if path.suffix.lower() == ".parquet":
-        import importlib.util
+    if path.suffix.lower() == ".parquet" and importlib.util.find_spec("pyarrow") is None:
+        raise SheetsimError(f"{path}: writing parquet needs pyarrow (pip install 'sheetsim[parquet]'), "
+                            "or write .csv")
+    return path, bands_path, meta_path
 
-        if importlib.util.find_spec("pyarrow") is None:
-            raise SheetsimError(f"{path}: writing parquet needs pyarrow (pip install 'sheetsim[parquet]'), "
-                                "or write .csv")
+
+def write_results(result: UQResult, path, force: bool = False):
+    """RESULTS.(csv|parquet), with RESULTS.bands.csv and RESULTS.meta.json beside it."""
+    from pathlib import Path
+
+    path, bands_path, meta_path = check_results(path, force)
+    if path.suffix.lower() == ".parquet":
         atomic_write(path, lambda tmp: result.results.to_parquet(tmp, index=False))
     else:
         atomic_write(path, lambda tmp: result.results.to_csv(tmp, index=False, float_format="%.17g"))
