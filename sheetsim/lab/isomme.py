@@ -26,20 +26,28 @@ import numpy as np
 
 from ..errors import SheetsimError
 from . import units
+from .archive import (MAX_HEADER_BYTES, MAX_LINE_BYTES, MAX_SAMPLES, MAX_TEXT_BYTES, Bounded, channel_limit,
+                      check_archive, check_declared, check_member)
 from .channels import Channel, LabTest, norm as _norm
+from .values import head_and_rest, read_values
 
 NOVALUE = "NOVALUE"
 FREE_TEXT = {"comments", "comment", "remarks", "remark", "notes", "note"}   # keys that may repeat: kept as a list
+MIN_DT, MAX_DT = 1e-9, 10.0          # a sampling interval outside 1 ns .. 10 s is a mistake, not a test
 
 
-def decode(raw: bytes) -> str:
+def decode(raw: bytes, where: str = "") -> str:
     """UTF-8 (a BOM dropped), else Windows-1252 (what Windows tools write: the euro sign and
-    dashes in 0x80-0x9F), else ISO-8859-1 (which decodes any byte)."""
-    return decode_as(raw)[0]
+    dashes in 0x80-0x9F), else ISO-8859-1 (which decodes any byte); UTF-16 is refused by
+    name (read as a single-byte code it would be every other byte NUL)."""
+    return decode_as(raw, where)[0]
 
 
-def decode_as(raw: bytes) -> tuple[str, str]:
+def decode_as(raw: bytes, where: str = "") -> tuple[str, str]:
     """(text, the encoding that decoded it)."""
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(raw) > 1 and raw[:200].count(b"\x00") * 3 > len(raw[:200])):
+        raise SheetsimError(f"{where or 'the file'}: UTF-16 text; save it as UTF-8 (or Windows-1252), as ISO/TS "
+                            "13499 files are")
     for encoding, name in (("utf-8-sig", "UTF-8"), ("cp1252", "Windows-1252")):
         try:
             return raw.decode(encoding), name
@@ -48,9 +56,9 @@ def decode_as(raw: bytes) -> tuple[str, str]:
     return raw.decode("iso-8859-1"), "ISO-8859-1"
 
 
-def text_lines(raw: bytes) -> list[str]:
+def text_lines(raw: bytes, where: str = "") -> list[str]:
     """Lines of a CR LF or LF text; only LF splits (a stray byte is never a line break)."""
-    return [line[:-1] if line.endswith("\r") else line for line in decode(raw).split("\n")]
+    return [line[:-1] if line.endswith("\r") else line for line in decode(raw, where).split("\n")]
 
 
 def split_header(line: str):
@@ -77,6 +85,7 @@ class _Files:
                 raise SheetsimError(f"{path}: cannot open the zip file ({exc})") from None
             self.names = [n for n in self.zip.namelist() if not n.endswith("/")]
             self.root = PurePosixPath("")
+            self.budget = check_archive(self.zip, path)
         else:
             self.root = path.parent if path.is_file() else path
             self.names = [p.relative_to(self.root).as_posix() for p in _walk(self.root, 4)]
@@ -84,13 +93,28 @@ class _Files:
         for n in self.names:
             self.by_lower.setdefault(n.lower(), n)
 
-    def read(self, name: str) -> bytes:
+    def open(self, name: str, limit: int, why: str, declared: int | None = None) -> Bounded:
+        """The file as a counted stream refusing more than ``limit`` bytes (archive.py); a
+        zip member declaring more than ``declared`` (default ``limit``) is refused unread."""
+        where = self.show(name)
         try:
             if self.zip is not None:
-                return self.zip.read(name)
-            return (self.root / name).read_bytes()
-        except (OSError, KeyError, zipfile.BadZipFile) as exc:
-            raise SheetsimError(f"{self.show(name)}: cannot read ({exc})") from None
+                info = self.zip.getinfo(name)
+                check_member(info, where)
+                check_declared(info, limit if declared is None else declared, where, why)
+                return Bounded(self.zip.open(name), where, limit, why, self.budget)
+            path = Path(self.root) / name
+            real, root = path.resolve(), Path(self.root).resolve()
+            if real != root and root not in real.parents:
+                raise SheetsimError(f"{where}: a link to {real}, outside the test folder {root}; refused (copy the "
+                                    "file into the test instead)")
+            return Bounded(path.open("rb"), where, limit, why)
+        except (OSError, KeyError, zipfile.BadZipFile, RuntimeError, NotImplementedError) as exc:
+            raise SheetsimError(f"{where}: cannot read ({exc})") from None
+
+    def read(self, name: str) -> bytes:
+        with self.open(name, MAX_TEXT_BYTES, f"a test's header files hold at most {MAX_TEXT_BYTES} bytes") as f:
+            return f.read()
 
     def show(self, name: str) -> str:
         if self.zip is not None:
@@ -128,9 +152,12 @@ def read_isomme(path) -> LabTest:
     files = _Files(path)
     mme = _find_mme(files, path)
     mme_dir = PurePosixPath(mme).parent
-    header, _ = _header_block(text_lines(files.read(mme)), files.show(mme), whole=True)
+    mme_lines = text_lines(files.read(mme), files.show(mme))
+    if not any(line.strip() for line in mme_lines):
+        raise SheetsimError(f"{files.show(mme)}: empty; expected the test header ('Data format :ISO-MME', ...)")
+    header, _ = _header_block(mme_lines, files.show(mme), whole=True)
     chn = _find_chn(files, mme, mme_dir)
-    chn_lines = text_lines(files.read(chn))
+    chn_lines = text_lines(files.read(chn), files.show(chn))
     chn_header, _ = _header_block(chn_lines, files.show(chn), whole=True)
     entries = []
     for key, (value, line) in chn_header.items():
@@ -241,8 +268,11 @@ def _float(text, where, line, what) -> float:
 
 def _read_channel(files: _Files, name: str, number: int, chn_code: str) -> Channel:
     where = files.show(name)
-    lines = text_lines(files.read(name))
-    header, start = _header_block(lines, where)
+    stream = files.open(name, MAX_HEADER_BYTES, f"a channel holds at most {MAX_SAMPLES:,} samples of at most "
+                        f"{MAX_LINE_BYTES} bytes a line; a zip bomb?", declared=channel_limit(MAX_HEADER_BYTES, MAX_SAMPLES, where, 0))
+    head, rest = head_and_rest(stream, lambda line: split_header(line) is not None, MAX_HEADER_BYTES, where)
+    header, _ = _header_block(text_lines(head, where), where)
+    start = head.count(b"\n")
 
     def value(key):
         return header.get(_norm(key), (None, 0))
@@ -256,6 +286,7 @@ def _read_channel(files: _Files, name: str, number: int, chn_code: str) -> Chann
         raise SheetsimError(f"{where}:{value('Reference channel')[1]}: Reference channel = {ch.reference!r}; "
                             "expected implicit or explicit")
     if not ch.ok:
+        stream.close()
         return ch
     n_text, n_line = value("Number of samples")
     if n_text is None:
@@ -267,55 +298,23 @@ def _read_channel(files: _Files, name: str, number: int, chn_code: str) -> Chann
                 raise SheetsimError(f"{where}{':' + str(value(key)[1]) if value(key)[1] else ''}: "
                                     f"'{key}' is needed for the time axis (Reference channel implicit)")
         ch.dt = _float(value("Sampling interval")[0], where, value("Sampling interval")[1], "Sampling interval")
-        if ch.dt <= 0:
+        if not MIN_DT <= ch.dt <= MAX_DT:
             raise SheetsimError(f"{where}:{value('Sampling interval')[1]}: Sampling interval = {ch.dt:g}; "
-                                "expected a positive number of seconds")
+                                f"expected a positive number of seconds from {MIN_DT:g} to {MAX_DT:g}")
         ch.t_first = _float(value("Time of first sample")[0], where, value("Time of first sample")[1],
                             "Time of first sample")
-    ch.values, ch.missing = _data(lines, start, where)
+    stream.limit = channel_limit(len(head), n, where, n_line)
+    stream.why = f"its header declares {n} samples, at most {MAX_LINE_BYTES} bytes a line; a zip bomb?"
+
+    if files.zip is not None:
+        check_declared(files.zip.getinfo(name), stream.limit, where, stream.why)
+    with stream:
+        ch.values, ch.missing = read_values(rest, stream, where, start + 1)
     if ch.values.size != n:
         last = start + ch.values.size
         raise SheetsimError(f"{where}:{n_line}: Number of samples says {n}, the file has {ch.values.size} values "
                             f"(lines {start + 1}-{last})")
     return ch
-
-
-def _data(lines, start, where):
-    body = lines[start:]
-    while body and not body[-1].strip():
-        body.pop()
-    try:
-        values = np.array(body, dtype=float)
-        if np.all(np.isfinite(values)):
-            return values, 0
-    except ValueError:
-        pass
-    novalue = [s.strip().upper() == NOVALUE for s in body]
-    missing = sum(novalue)
-    try:                                     # NOVALUE samples only: still one conversion
-        values = np.array(["nan" if nv else s for s, nv in zip(body, novalue)], dtype=float)
-        if int(np.sum(~np.isfinite(values))) == missing == int(np.sum(np.isnan(values))):
-            return values, missing
-    except ValueError:
-        pass
-    out = np.empty(len(body))
-    missing = 0
-    for i, text in enumerate(body):
-        s = text.strip()
-        if s.upper() == NOVALUE:
-            out[i] = np.nan
-            missing += 1
-            continue
-        try:
-            v = float(s)
-        except ValueError:
-            v = None
-        if v is None or not np.isfinite(v):
-            what = "an empty line" if not s else repr(s[:40])
-            raise SheetsimError(f"{where}:{start + i + 1}: {what} is not a sample value; expected one number a line "
-                                "(such as -6.774550E-4) or NOVALUE")
-        out[i] = v
-    return out, missing
 
 
 def _unreadable(where, number, code, chn_value, error) -> Channel:
