@@ -11,3 +11,7 @@ class ParamError(SheetsimError):
 
 class SimulationError(SheetsimError):
     """The run itself broke down (a non-finite value): names the column and time."""
+
+
+class Interrupted(SheetsimError):
+    """The user stopped the work (Ctrl-C): says what was kept and how to go on; exit 130."""

@@ -1,6 +1,7 @@
 """Writing output files: never over an existing file unless asked, never half a file."""
 from __future__ import annotations
 
+import glob
 import os
 import tempfile
 from pathlib import Path
@@ -28,6 +29,15 @@ def check_output(path, force: bool = False, suffixes: tuple[str, ...] | None = N
     if suffixes and path.suffix.lower() not in suffixes:
         raise SheetsimError(f"{path}: expected a name ending in {' or '.join(suffixes)}")
     return path
+
+
+def leftovers(path) -> list[Path]:
+    """Temporary files ``atomic_write`` left for ``path`` when the process was killed while
+    writing it (SIGKILL runs no clean-up): ``.<stem>.XXXXXXXX<suffix>.tmp`` beside it."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        return []
+    return sorted(path.parent.glob(f".{glob.escape(path.stem)}.{'[!.]' * 8}{glob.escape(path.suffix)}.tmp"))
 
 
 def atomic_write(path, write) -> Path:

@@ -8,6 +8,7 @@ import shutil
 from pathlib import Path
 
 from ..errors import SheetsimError
+from ..outputs import leftovers
 from .budget import budget_lines
 from .common import add_params_args, fit_from, outputs_free, params_from
 from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samples_type,
@@ -73,7 +74,10 @@ def cmd_uq(args):
         raise SheetsimError("--workbook needs bands: --band-samples must be at least 1")
     parts = None
     if args.output is not None:
-        check_results(args.output, args.force or args.resume)
+        written = check_results(args.output, args.force or args.resume)
+        if args.resume:                                  # what a kill during the last write left
+            for tmp in (t for p in written for t in leftovers(p)):
+                tmp.unlink()
         parts = args.output.with_name(args.output.name + ".parts")
         if args.force and parts.exists() and not args.resume:
             shutil.rmtree(parts)

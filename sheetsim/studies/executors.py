@@ -19,9 +19,10 @@ from pathlib import Path
 import pandas as pd
 
 from ..engine import kernel_summaries, loops_of, n_rows, resolve
-from ..errors import SheetsimError
+from ..errors import Interrupted, SheetsimError
 from ..outputs import atomic_write
 from ..params import ParamSet
+from .stopping import Stops, die_with_parent, is_interrupt
 
 CHUNK = 1000
 
@@ -43,26 +44,33 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     varied = tuple(sorted({k for row in rows for k in row}))      # the kernel keeps these as parameters
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
-    own = None
+    own, stops = None, Stops()
     try:
-        if todo and executor is None and (workers or 1) > 1:
-            own = executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm,
-                                                  initargs=(base, engine, varied))
-        if todo and executor is not None and hasattr(executor, "scheduler_info"):
-            executor.run(_warm, base, engine, varied)       # a Dask client: every worker loads the kernel first
-        if executor is None:
-            for i in todo:
-                done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied), bar)
-        else:
-            futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied) for i in todo}
-            for i in todo:                       # in order: results come back in sample order
-                done[i] = _finish(store, i, futures[i].result(), bar)
-    except KeyboardInterrupt:
-        kept = f"; {len([i for i in done])} of {len(chunks)} chunks kept in {parts}, rerun with --resume" if store else ""
-        raise SheetsimError(f"interrupted{kept}") from None
+        with stops:
+            if todo and executor is None and (workers or 1) > 1:
+                own = executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm,
+                                                      initargs=(base, engine, varied, os.getpid()))
+            if todo and executor is not None and hasattr(executor, "scheduler_info"):
+                executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
+            if executor is None:
+                for i in todo:
+                    _stop_if_asked(stops)
+                    done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied), bar)
+            else:
+                futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied)
+                           for i in todo}
+                for i in todo:                   # in order: results come back in sample order
+                    _stop_if_asked(stops)
+                    done[i] = _finish(store, i, futures[i].result(), bar)
+    except BaseException as exc:
+        if not is_interrupt(exc):
+            raise
+        kept = (f"; {len(done)} of {len(chunks)} chunks kept in {parts}, rerun the same command with --resume to "
+                "continue" if store else "; nothing kept (give -o RESULTS to keep finished chunks)")
+        raise Interrupted(f"interrupted{kept}") from None
     finally:
         if own is not None:
-            own.shutdown(cancel_futures=True)
+            _end_pool(own)
         if bar is not None:
             bar.close()
     if not chunks:
@@ -89,8 +97,28 @@ def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varie
     return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
-def _warm(base: ParamSet, engine: str, varied=()):
-    """A worker process loads (or compiles) the kernel once, before its first chunk."""
+def _stop_if_asked(stops):
+    if stops.asked:
+        raise KeyboardInterrupt
+
+
+def _end_pool(pool: ProcessPoolExecutor):
+    """Cancel what has not started and end the workers now (a chunk in hand is dropped; it
+    was not kept)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        if p.is_alive():
+            p.terminate()
+    for p in processes:
+        p.join(5)
+
+
+def _warm(base: ParamSet, engine: str, varied=(), parent: int | None = None):
+    """A worker process loads (or compiles) the kernel once, before its first chunk; a local
+    worker ends with its parent (studies.stopping)."""
+    if parent is not None:
+        die_with_parent(parent)
     loops_of(base, varied=varied).kernel(engine)
 
 
@@ -144,6 +172,8 @@ class _Parts:
             if kept != fingerprint:
                 raise SheetsimError(f"{self.folder} holds chunks of another study (other samples, base or chunk "
                                     "size); --force to start over")
+            for tmp in self.folder.glob(".*.tmp"):       # a chunk being written when the study was killed
+                tmp.unlink()
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest.write_text(json.dumps({"fingerprint": fingerprint}) + "\n")
 
