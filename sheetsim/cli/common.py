@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import copy
+import json
+import math
 from pathlib import Path
 
 from ..errors import SheetsimError
@@ -218,6 +220,27 @@ def outputs_free(args, *names, suffixes=None):
         path = getattr(args, n, None)
         if path is not None:
             check_output(path, args.force, suffixes or OUTPUT_SUFFIXES.get(n))
+
+
+def json_text(obj, **kw) -> str:
+    """JSON that a strict parser accepts: a non-finite number (inf, NaN) is printed as null,
+    and the object says which ones were (``non_finite``), never Infinity or NaN."""
+    notes = []
+
+    def clean(v, path):
+        if isinstance(v, float) and not math.isfinite(v):
+            notes.append(f"{path or 'value'} was {v}")
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x, f"{path}.{k}" if path else str(k)) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [clean(x, f"{path}[{i}]") for i, x in enumerate(v)]
+        return v
+
+    out = clean(obj, "")
+    if notes and isinstance(out, dict):
+        out["non_finite"] = "null here stands for a value that is not a finite number: " + "; ".join(notes)
+    return json.dumps(out, allow_nan=False, **kw)
 
 
 def write_csv(path, table, force):

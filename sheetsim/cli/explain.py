@@ -2,10 +2,9 @@
 with its formulas, what it reads and what reads it (sheetsim.explain)."""
 from __future__ import annotations
 
-import json
 
 from ..errors import SheetsimError
-from .common import EXIT_OK, add_params_args, params_from
+from .common import EXIT_OK, add_params_args, json_text, params_from
 from .options import Number
 
 
@@ -39,7 +38,7 @@ def cmd_explain(args) -> int:
     if args.to:
         route = E.path(args.name, args.to, ps)
         if args.json:
-            print(json.dumps({"from": args.name, "to": args.to, "path": route}))
+            print(json_text({"from": args.name, "to": args.to, "path": route}))
         elif route is None:
             print(f"{args.name} does not rest on {args.to}")
         else:
@@ -48,13 +47,13 @@ def cmd_explain(args) -> int:
     if args.chain:
         entries = E.chain(args.name, ps, args.depth)
         if args.json:
-            print(json.dumps(entries, indent=2))
+            print(json_text(entries, indent=2))
         else:
             print(format_chain(entries))
         return EXIT_OK
     info = E.explain(args.name, ps, at=args.at, row=args.row)
     if args.json:
-        print(json.dumps(info, indent=2))
+        print(json_text(info, indent=2))
     else:
         print(format_explanation(info))
     return EXIT_OK

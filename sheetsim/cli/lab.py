@@ -2,11 +2,10 @@
 CSV of lab channels) and the model column each maps to."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ..errors import SheetsimError
-from .common import EXIT_OK, Parser
+from .common import EXIT_OK, Parser, json_text
 
 
 def register(sub):
@@ -74,7 +73,7 @@ def cmd_info(args) -> int:
     mapping = load_mapping(args.channels, model.column_names())
     rows = channel_rows(test, mapping, model, ps["g"])
     if args.json:
-        print(json.dumps({"test": str(args.test), "kind": test.kind, "name": test.name, "header": test.header,
+        print(json_text({"test": str(args.test), "kind": test.kind, "name": test.name, "header": test.header,
                           "notes": test.notes, "channels": rows}, indent=2, default=str))
         return EXIT_OK
     about = "; ".join(str(test.header[k]) for k in ("test type", "test date") if test.header.get(k))

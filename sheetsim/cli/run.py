@@ -1,7 +1,6 @@
 """Commands that run one parameter set: templates, params, run."""
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -10,7 +9,7 @@ from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLES, available
 from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
-from .common import EXIT_OK, add_params_args, params_from, test_data_from
+from .common import EXIT_OK, add_params_args, json_text, params_from, test_data_from
 
 
 def register(sub):
@@ -95,7 +94,7 @@ def cmd_run(args) -> int:
         out = _public(summary)
         if budget is not None:
             out["budget"] = budget[0]
-        print(json.dumps(out, indent=2, allow_nan=False))
+        print(json_text(out, indent=2))
     else:
         print(format_summary(summary, ps))
         if budget is not None:

@@ -1,12 +1,11 @@
 """Study commands: sweep, speed-for-roll, corridor, sensitivity, plot."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ..errors import SheetsimError
 from ..outputs import FIGURE_SUFFIXES
-from .common import add_params_args, outputs_free, params_from, test_data_from, write_csv
+from .common import add_params_args, json_text, outputs_free, params_from, test_data_from, write_csv
 from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
 
@@ -108,7 +107,7 @@ def cmd_speed_for_roll(args):
         ps = ps.with_values(t_end=max(ps["t_end"], 2.5))      # slower runs touch down later
     r = speed_for_roll(ps, args.roll, args.lo, args.hi)
     if args.json:
-        print(json.dumps({"speed_kmh": r.speed_kmh, "roll_at_contact_deg": r.roll_at_contact_deg,
+        print(json_text({"speed_kmh": r.speed_kmh, "roll_at_contact_deg": r.roll_at_contact_deg,
                           "target_deg": r.target_deg, "bracket_kmh": list(r.bracket), "runs": r.evaluations}))
     else:
         print(f"{r.speed_kmh:.2f} km/h gives {r.roll_at_contact_deg:.2f} deg of roll at first ground contact "
@@ -184,7 +183,7 @@ def _global_sensitivity(args, ps):
     indices = analyse(entries, model_evaluator(ps, outputs, **executor_options(args)), args.samples,
                       method=args.method, seed=args.seed)
     if args.json:
-        print(json.dumps(indices, indent=2))
+        print(json_text(indices, indent=2))
     else:
         cols = ("S1", "S1_conf", "ST", "ST_conf") if args.method == "sobol" else ("mu_star", "mu_star_conf", "sigma")
         for key, table in indices.items():

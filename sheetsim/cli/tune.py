@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
-from .common import add_params_args, outputs_free, params_from, test_data_from
+from .common import add_params_args, json_text, outputs_free, params_from, test_data_from
 from .options import SEED_MAX, Number
 
 
@@ -95,7 +95,7 @@ def cmd_tune(args):
     from ..engine import simulate
     from ..studies import tune
     from ..studies.tune.fit import check_starts
-    from ..studies.tune.output import dumps, report, tuned_toml
+    from ..studies.tune.output import report, to_json, tuned_toml
 
     check_starts(args.starts, args.local)              # option errors before any work
     window = parse_window(args.window)
@@ -111,7 +111,7 @@ def cmd_tune(args):
              weights=weights, loss=args.loss, f_scale=args.f_scale, seed=args.seed, profile=args.profile,
              t_offset=args.t_offset, test_name=args.test_data.name)
     if args.json:
-        print(dumps(r))
+        print(json_text(to_json(r)))
         for w in r.warnings:
             print(f"sheetsim: warning: {w}", file=sys.stderr)
     else:

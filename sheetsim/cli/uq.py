@@ -2,7 +2,6 @@
 starting file of uncertain inputs)."""
 from __future__ import annotations
 
-import json
 import os
 import shutil
 from pathlib import Path
@@ -10,7 +9,7 @@ from pathlib import Path
 from ..errors import SheetsimError
 from ..outputs import leftovers
 from .budget import budget_lines
-from .common import add_params_args, fit_from, outputs_free, params_from
+from .common import add_params_args, fit_from, json_text, outputs_free, params_from
 from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samples_type,
                       scheduler_address)
 
@@ -100,7 +99,7 @@ def cmd_uq(args):
         out["budget"] = budget[0]
         if extra:
             out["speed_for_roll"] = extra
-        print(json.dumps(out, indent=2, allow_nan=False))
+        print(json_text(out, indent=2))
     else:
         _print(result, ps, args, extra)
         print("\n".join(budget_lines(*budget)))

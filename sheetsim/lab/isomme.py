@@ -125,16 +125,18 @@ class _Files:
         return self.by_lower.get(name.lower())
 
 
-def _walk(root: Path, depth: int):
+def _walk(root: Path, depth: int, top: bool = True):
     try:
         entries = sorted(root.iterdir())
     except OSError as exc:
+        if not top:                          # an unreadable folder beside the test is none of its files
+            return
         raise SheetsimError(f"{root}: cannot list the folder ({exc})") from None
     for p in entries:
         if p.is_file():
             yield p
         elif p.is_dir() and depth > 0:
-            yield from _walk(p, depth - 1)
+            yield from _walk(p, depth - 1, top=False)
 
 
 def looks_like_isomme(path) -> bool:

@@ -122,6 +122,11 @@ def process(lab: LabTest, units_of: dict, g: float, *, mapping: Mapping | None =
             notes.append(f"{ch.code}: warning: {p.provenance['warning']}")
         processed.append(p)
         by_column[entry.column] = p
+    used = {id(mapping.resolve(ch.code)) for ch in lab.channels}
+    for entry in mapping.entries:
+        if entry.source != "built-in" and id(entry) not in used:
+            notes.append(f"warning: {entry.source}: {entry.pattern!r} matches no channel of the test (codes: "
+                         f"{', '.join(ch.code for ch in lab.channels[:6])}{', ...' if len(lab.channels) > 6 else ''})")
     if not processed:
         raise SheetsimError(f"{lab.path}: no channel maps to a model column ({len(lab.channels)} channels; see "
                             "'sheetsim lab info' and give a --channels mapping file)")
@@ -146,8 +151,10 @@ def _series(ch: Channel):
     """(t, y, note): the samples with NOVALUE gaps filled linearly, missing ends dropped."""
     t, y = ch.t(), np.array(ch.values, dtype=float)
     good = np.isfinite(y)
+    if y.size == 0:
+        raise SheetsimError(f"{ch.file}: channel {ch.code} has 0 samples")
     if not good.any():
-        raise SheetsimError(f"{ch.file}: channel {ch.code} has no values (all NOVALUE)")
+        raise SheetsimError(f"{ch.file}: channel {ch.code} has no values (all {y.size} samples NOVALUE)")
     first, last = int(np.argmax(good)), int(len(y) - 1 - np.argmax(good[::-1]))
     t, y, good = t[first:last + 1], y[first:last + 1], good[first:last + 1]
     note = ""
@@ -157,6 +164,19 @@ def _series(ch: Channel):
     if first or last < len(ch.values) - 1:
         note = ", ".join(filter(None, [note, f"{first + len(ch.values) - 1 - last} NOVALUE samples at the ends dropped"]))
     return t, y, note
+
+
+def _physical(ch: Channel, unit: str):
+    """Refuse a channel holding a value no measurement of its quantity reaches (1e308 deg/s):
+    compared, it would print an RMS error of inf."""
+    limit, quantity = units.physical_limit(unit)
+    with np.errstate(invalid="ignore"):
+        beyond = np.flatnonzero(np.abs(ch.values) > limit)
+    if beyond.size:
+        k = int(beyond[0])
+        raise SheetsimError(f"{ch.file}:{ch.data_line + k}: channel {ch.code}: {ch.values[k]:g} {unit} is beyond any "
+                            f"measured {quantity} (at most {limit:.4g} {unit} in size; {beyond.size} such samples); a "
+                            "corrupt or mis-scaled channel (leave it out with a --channels mapping: CODE = false)")
 
 
 def _filter(ch: Channel, t, y, cfc, standard):
@@ -173,7 +193,11 @@ def _filter(ch: Channel, t, y, cfc, standard):
         raise SheetsimError(f"{ch.file}: channel {ch.code}: the sampling interval varies ({steps.min():.6g} to "
                             f"{steps.max():.6g} s); CFC filtering needs evenly spaced samples")
     check_cfc(cfc, dt, standard, what=f"channel {ch.code} (sampling interval {dt:.6g} s)")
-    return cfc_filter(y, dt, cfc, standard), text, warning
+    try:
+        filtered = cfc_filter(y, dt, cfc, standard)
+    except SheetsimError as exc:             # "50 samples are too few": say which channel
+        raise SheetsimError(f"{ch.file}: channel {ch.code}: {exc}") from None
+    return filtered, text, warning
 
 
 def channel_filter_class(ch: Channel) -> FilterClass:
@@ -188,6 +212,7 @@ def _process(ch: Channel, entry, col_unit: str, g: float, cfc, standard) -> Proc
         raise SheetsimError(f"{ch.file}: channel {ch.code} has no Unit; give unit = \"...\" for it in a --channels "
                             "mapping file")
     factor = units.factor(unit, col_unit, g=g, where=f"{ch.file}: channel {ch.code} -> {column}")
+    _physical(ch, unit)
     iso = ch.iso
     if entry.axes == "sheetsim":
         axes_sign, reason = 1, "already in sheetsim's signs (axes = sheetsim)"

@@ -29,6 +29,11 @@ _UNITS = {
     "dimensionless": {"1": 1.0, "-": 1.0},
 }
 _QUANTITY = {u: q for q, units in _UNITS.items() for u in units}
+# beyond these (SI) no channel of a vehicle test is a measurement: 1e6 deg/s, 1e5 deg, 10 km,
+# 1e5 g, ...; such a value is a corrupt or mis-scaled channel, refused rather than compared
+PHYSICAL = {"angular velocity": 1e6 * math.pi / 180.0, "angle": 1e5 * math.pi / 180.0, "length": 1e4,
+            "acceleration": 1e5 * STANDARD_GRAVITY, "angular acceleration": 1e9, "velocity": 1e4, "time": 1e6,
+            "force": 1e9, "voltage": 1e6, "dimensionless": 1e12}
 _ALIASES = {
     "deg/sec": "deg/s", "degree/s": "deg/s", "degrees/s": "deg/s", "degs": "deg/s", "dps": "deg/s",
     "rad/sec": "rad/s", "1/min": "rpm", "u/min": "rpm",
@@ -83,6 +88,13 @@ def factor(from_unit: str, to_unit: str, *, g: float = STANDARD_GRAVITY, where: 
     si_from = _UNITS[_QUANTITY[a]][a]
     si_to = g if b == "g" else _UNITS[_QUANTITY[b]][b]
     return si_from / si_to
+
+
+def physical_limit(unit: str) -> tuple[float, str]:
+    """(the largest magnitude a measured ``unit`` value may have, in ``unit``; the quantity)."""
+    u = normalise(unit)
+    q = _QUANTITY[u]
+    return PHYSICAL[q] / _UNITS[q][u], q
 
 
 def known_units() -> str:

@@ -55,6 +55,10 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
                          inputs, table[list(outputs)]], axis=1)
+    if len(rows) and int(results.refused.sum()) == len(rows):
+        raise SheetsimError(f"every one of the {len(rows)} samples was refused, e.g. sample 0: "
+                            f"{results.refused_reason.iloc[0]}; narrow the uncertain inputs so that the model "
+                            "accepts them")
     stats = {key: describe(results.loc[results.refused == 0, key]) for key in outputs}
     bands = (run_bands(base, [r for r, ok in zip(rows, results.refused == 0) if ok][:band_samples])
              if band_samples else None)
