@@ -150,3 +150,11 @@ def test_the_scheduler_variable_is_checked_too(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", "http://127.0.0.1:1")
     assert main(["uq", "--uncertain", str(u), "--samples", "4"]) == 2
     assert "DASK_SCHEDULER_ADDRESS 'http://127.0.0.1:1': not a Dask scheduler address" in capsys.readouterr().err
+
+
+def test_the_cli_doc_lists_every_numeric_option():
+    from pathlib import Path
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "cli.md").read_text()
+    for _, opt, _ in NUMERIC:
+        assert f"`{opt}`" in doc, opt

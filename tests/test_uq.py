@@ -142,7 +142,7 @@ def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, 
         return real(base, chunk_rows, first, *rest)
 
     monkeypatch.setattr(executors, "_chunk_task", stopping)
-    with pytest.raises(SheetsimError, match=r"interrupted; 2 of 5 chunks kept in .*rerun with --resume"):
+    with pytest.raises(SheetsimError, match=r"interrupted; 2 of 5 chunks kept in .*rerun the same command with --resume"):
         run_variants(short, rows, workers=1, chunk=4, parts=parts, progress=False)
     assert sorted(p.name for p in parts.glob("chunk_*.csv")) == ["chunk_000000.csv", "chunk_000001.csv"]
     with pytest.raises(SheetsimError, match="--resume to continue it, or --force"):
