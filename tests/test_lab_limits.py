@@ -169,3 +169,21 @@ def test_values_stream_exactly_with_novalue_and_trailing_blank_lines(tmp_path, m
     want[[17, 150]] = np.nan
     assert ch.missing == 2 and ch.values.size == N
     np.testing.assert_array_equal(ch.values, want)              # bit for bit, as float() reads them
+
+
+def test_more_lines_than_declared_stop_the_reading_at_once(tmp_path, monkeypatch, capsys):
+    import io
+
+    import sheetsim.lab.values as values
+
+    monkeypatch.setattr(values, "BLOCK", 4096)
+    stream = io.BytesIO(b"1\r\n" * 100_000)                       # 300 kB, 10 samples declared
+    with pytest.raises(SheetsimError, match=r"^T.001:19: Number of samples says 10, the file has more values "
+                                            r"\(reading stopped at line 1392\)$"):
+        values.read_values(b"", stream, "T.001", 27, most=10, declared="T.001:19")
+    assert stream.tell() == 4096                                  # one block read, not 300 kB
+    folder = small_test(tmp_path / "m")                           # and through the reader
+    ch1 = channel_file(folder, "small", 1)
+    ch1.write_bytes(ch1.read_bytes() + b"1\r\n" * 2000)
+    _refused(capsys, folder, f"{ch1}:{line_of(ch1, 'Number of samples')}: Number of samples says {N}, the file has "
+                             "more values")

@@ -311,7 +311,7 @@ def _read_channel(files: _Files, name: str, number: int, chn_code: str) -> Chann
     if files.zip is not None:
         check_declared(files.zip.getinfo(name), stream.limit, where, stream.why)
     with stream:
-        ch.values, ch.missing = read_values(rest, stream, where, start + 1)
+        ch.values, ch.missing = read_values(rest, stream, where, start + 1, n, f"{where}:{n_line}")
     if ch.values.size != n:
         last = start + ch.values.size
         raise SheetsimError(f"{where}:{n_line}: Number of samples says {n}, the file has {ch.values.size} values "

@@ -48,11 +48,13 @@ def head_and_rest(stream, is_header, limit: int, where: str):
             raise SheetsimError(f"{where}: the channel header runs past {limit} bytes")
 
 
-def read_values(first: bytes, stream, where: str, first_line: int):
+def read_values(first: bytes, stream, where: str, first_line: int, most: int | None = None, declared: str = ""):
     """(values with NaN for NOVALUE, how many NOVALUE) of the data after a header, ``first``
     being the bytes of them already read: a block of whole lines at a time, each parsed by
     pandas' C parser, and a block that does not parse read again line by line, to name the
-    bad line (so a bad value on the last line of 10 million is found as fast as the end)."""
+    bad line (so a bad value on the last line of 10 million is found as fast as the end).
+    More than ``most`` values stop the reading at once (``declared`` says where that number
+    was declared), so a file's memory stays what its header declared."""
     lines = _Lines(where, first_line)
     tail = first
     while True:
@@ -61,6 +63,9 @@ def read_values(first: bytes, stream, where: str, first_line: int):
         cut = len(data) if not block else data.rfind(b"\n") + 1
         if cut:
             lines.add(data[:cut], last=not block)
+            if most is not None and lines.count > most:
+                raise SheetsimError(f"{declared or where}: Number of samples says {most}, the file has more values "
+                                    f"(reading stopped at line {lines.line})")
         tail = data[cut:]
         if not block:
             break
@@ -71,6 +76,7 @@ def read_values(first: bytes, stream, where: str, first_line: int):
 class _Lines:
     def __init__(self, where: str, first_line: int):
         self.where, self.line, self.parts, self.pending = where, first_line, [], None   # pending: a blank run's line
+        self.count = 0
 
     def add(self, chunk: bytes, last: bool):
         """The lines of ``chunk`` (whole lines; the last one may lack its line end)."""
@@ -83,6 +89,7 @@ class _Lines:
                                          skipinitialspace=True, **_READ)["v"].to_numpy()
                 if values.size == n and not np.isinf(values).any():
                     self.parts.append(values)
+                    self.count += n
                     self.line += n
                     return
             except (ValueError, pd.errors.ParserError, pd.errors.EmptyDataError):
@@ -109,6 +116,7 @@ class _Lines:
                 out[k] = v
             k += 1
         self.parts.append(out[:k])
+        self.count += k
         self.line += n
 
 
