@@ -14,9 +14,9 @@ import re
 # option ("--cfc 1e-09: expected ..."), not as argparse's "argument --cfc: ...".
 MARK = "\x00"
 
-# What one sample of a study holds while it runs (its row of inputs as a dict, the kernel's
-# summary row, the results frame and the copies pandas makes joining them), measured at
-# about 2 kB with 10 uncertain inputs; doubled for margin.
+# What one sample of a study holds while it runs, estimated: its row of inputs as a dict
+# (about 0.6 kB with 10 uncertain inputs), the kernel's summary row and the results frame
+# (about 0.5 kB) and the copies pandas makes joining chunks; rounded up to 4 kB for margin.
 BYTES_PER_SAMPLE = 4096
 
 
