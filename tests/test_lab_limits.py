@@ -40,10 +40,24 @@ def _patch_member(path, member, offset_local, offset_central, fmt, value):
 
 
 def _refused(capsys, target, expect):
+    """The whole test refused (a hostile or damaged file): one line naming it, exit 2."""
     with pytest.raises(SheetsimError) as exc:
         read_isomme(target)
     assert expect in str(exc.value), str(exc.value)
     assert main(["lab", "info", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("sheetsim: error: ") and expect in err and err.count("\n") == 1 and "Traceback" not in err
+
+
+def _left_out(capsys, target, expect):
+    """A fault in one channel's own file (issue 20): that channel cannot be read and is left
+    out, with the reason; ``lab info`` lists it; a run that maps it fails with that line."""
+    test = read_isomme(target)
+    bad = [ch for ch in test.channels if not ch.ok]
+    assert len(bad) == 1 and expect in bad[0].error, [ch.error for ch in test.channels]
+    assert main(["lab", "info", str(target)]) == 0
+    assert "cannot be read" in capsys.readouterr().out
+    assert main(["run", "--test-data", str(target), "--set", "t_end=0.1"]) == 2     # channel 1 maps to roll_rate_deg
     err = capsys.readouterr().err
     assert err.startswith("sheetsim: error: ") and expect in err and err.count("\n") == 1 and "Traceback" not in err
 
@@ -110,7 +124,7 @@ def test_utf16_empty_mme_and_absurd_interval(tmp_path, capsys):
     folder = small_test(tmp_path / "i")
     ch1 = channel_file(folder, "small", 1)
     replace_in(ch1, "Sampling interval           :1.000000E-03", "Sampling interval           :1e300")
-    _refused(capsys, folder, f"{ch1}:{line_of(ch1, 'Sampling interval')}: Sampling interval = 1e+300; expected a "
+    _left_out(capsys, folder, f"{ch1}:{line_of(ch1, 'Sampling interval')}: Sampling interval = 1e+300; expected a "
                              "positive number of seconds from 1e-09 to 10")
 
 
@@ -136,7 +150,7 @@ def test_a_bad_value_is_named_by_its_line_wherever_it_is(tmp_path, where, capsys
     k = {"first": 0, "middle": N // 2, "last": N - 1}[where]
     lines[start - 1 + k] = "1.0e+5x"
     ch1.write_bytes("\r\n".join(lines).encode())
-    _refused(capsys, folder, f"{ch1}:{start + k}: '1.0e+5x' is not a sample value")
+    _left_out(capsys, folder, f"{ch1}:{start + k}: '1.0e+5x' is not a sample value")
 
 
 @pytest.mark.parametrize("text, line", [("inf", 7), ("nan", 7), ("", 7)])
@@ -148,7 +162,7 @@ def test_non_finite_and_blank_lines_inside_the_data(tmp_path, text, line, capsys
     lines[start - 1 + line] = text
     ch1.write_bytes("\r\n".join(lines).encode())
     what = "an empty line" if not text else repr(text)
-    _refused(capsys, folder, f"{ch1}:{start + line}: {what} is not a sample value")
+    _left_out(capsys, folder, f"{ch1}:{start + line}: {what} is not a sample value")
 
 
 def test_values_stream_exactly_with_novalue_and_trailing_blank_lines(tmp_path, monkeypatch):
@@ -185,5 +199,5 @@ def test_more_lines_than_declared_stop_the_reading_at_once(tmp_path, monkeypatch
     folder = small_test(tmp_path / "m")                           # and through the reader
     ch1 = channel_file(folder, "small", 1)
     ch1.write_bytes(ch1.read_bytes() + b"1\r\n" * 2000)
-    _refused(capsys, folder, f"{ch1}:{line_of(ch1, 'Number of samples')}: Number of samples says {N}, the file has "
+    _left_out(capsys, folder, f"{ch1}:{line_of(ch1, 'Number of samples')}: Number of samples says {N}, the file has "
                              "more values")

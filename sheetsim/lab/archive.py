@@ -31,6 +31,11 @@ READABLE = {zipfile.ZIP_STORED: "stored", zipfile.ZIP_DEFLATED: "Deflate", zipfi
 METHODS = {9: "Deflate64", 12: "bzip2", 14: "LZMA", 93: "Zstandard", 95: "XZ", 97: "WavPack", 98: "PPMd"}
 
 
+class Refused(SheetsimError):
+    """A file the test must not make sheetsim read (a limit passed, an encrypted, unsupported
+    or corrupt member): the whole test is refused, never just the one channel left out."""
+
+
 def mb(n: int) -> str:
     return f"{n / 2 ** 20:.3g} MB"
 
@@ -45,7 +50,7 @@ class Budget:
     def take(self, n: int, where: str):
         self.left -= n
         if self.left < 0:
-            raise SheetsimError(f"{where}: refused: the archive {self.path} inflates to more than "
+            raise Refused(f"{where}: refused: the archive {self.path} inflates to more than "
                                 f"{mb(self.total)} (a zip bomb?)")
 
 
@@ -53,7 +58,7 @@ def check_archive(zf: zipfile.ZipFile, path) -> Budget:
     """Refuse, before inflating anything, a zip whose members declare more than the cap."""
     declared = sum(i.file_size for i in zf.infolist())
     if declared > MAX_ARCHIVE_BYTES:
-        raise SheetsimError(f"{path}: refused: its members declare {mb(declared)} inflated, more than the "
+        raise Refused(f"{path}: refused: its members declare {mb(declared)} inflated, more than the "
                             f"{mb(MAX_ARCHIVE_BYTES)} a test may hold (a zip bomb?)")
     return Budget(path)
 
@@ -61,17 +66,17 @@ def check_archive(zf: zipfile.ZipFile, path) -> Budget:
 def check_member(info: zipfile.ZipInfo, where: str):
     """An encrypted member or one Python cannot inflate: refused by name."""
     if info.flag_bits & 0x1:
-        raise SheetsimError(f"{where}: the member is encrypted (password protected); unzip it with its password "
+        raise Refused(f"{where}: the member is encrypted (password protected); unzip it with its password "
                             "and give the folder")
     if info.compress_type not in READABLE:
         method = METHODS.get(info.compress_type, f"method {info.compress_type}")
-        raise SheetsimError(f"{where}: the member is compressed with {method}, which sheetsim cannot inflate; "
+        raise Refused(f"{where}: the member is compressed with {method}, which sheetsim cannot inflate; "
                             "re-zip the test with Deflate (the usual zip compression) or give the folder")
 
 
 def check_declared(info: zipfile.ZipInfo, limit: int, where: str, why: str):
     if info.file_size > limit:
-        raise SheetsimError(f"{where}: refused: the member declares {info.file_size} bytes inflated, more than "
+        raise Refused(f"{where}: refused: the member declares {info.file_size} bytes inflated, more than "
                             f"{limit} ({why})")
 
 
@@ -88,10 +93,10 @@ class Bounded:
         try:
             data = self.raw.read(max(want, 0))
         except (zlib.error, zipfile.BadZipFile, EOFError, OSError, NotImplementedError, RuntimeError) as exc:
-            raise SheetsimError(f"{self.where}: cannot read: corrupt or truncated ({exc})") from None
+            raise Refused(f"{self.where}: cannot read: corrupt or truncated ({exc})") from None
         self.count += len(data)
         if self.count > self.limit:
-            raise SheetsimError(f"{self.where}: refused: more than {self.limit} bytes ({self.why})")
+            raise Refused(f"{self.where}: refused: more than {self.limit} bytes ({self.why})")
         if self.budget is not None:
             self.budget.take(len(data), self.where)
         return data
@@ -113,6 +118,6 @@ def channel_limit(header_bytes: int, samples: int, where: str, line: int) -> int
     """What a channel file may hold after a header of ``header_bytes``: its declared
     samples at the longest plausible line each (MAX_SAMPLES at most)."""
     if samples > MAX_SAMPLES:
-        raise SheetsimError(f"{where}:{line}: Number of samples = {samples}; at most {MAX_SAMPLES:,} a channel "
+        raise Refused(f"{where}:{line}: Number of samples = {samples}; at most {MAX_SAMPLES:,} a channel "
                             "(docs/lab.md, Limits)")
     return header_bytes + samples * MAX_LINE_BYTES + 4096

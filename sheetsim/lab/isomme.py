@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import SheetsimError
 from . import units
-from .archive import (MAX_HEADER_BYTES, MAX_LINE_BYTES, MAX_SAMPLES, MAX_TEXT_BYTES, Bounded, channel_limit,
+from .archive import (MAX_HEADER_BYTES, MAX_LINE_BYTES, MAX_SAMPLES, MAX_TEXT_BYTES, Bounded, Refused, channel_limit,
                       check_archive, check_declared, check_member)
 from .channels import Channel, LabTest, norm as _norm
 from .values import head_and_rest, read_values
@@ -106,7 +106,7 @@ class _Files:
             path = Path(self.root) / name
             real, root = path.resolve(), Path(self.root).resolve()
             if real != root and root not in real.parents:
-                raise SheetsimError(f"{where}: a link to {real}, outside the test folder {root}; refused (copy the "
+                raise Refused(f"{where}: a link to {real}, outside the test folder {root}; refused (copy the "
                                     "file into the test instead)")
             return Bounded(path.open("rb"), where, limit, why)
         except (OSError, KeyError, zipfile.BadZipFile, RuntimeError, NotImplementedError) as exc:
@@ -189,6 +189,8 @@ def read_isomme(path) -> LabTest:
                                 f"file {chn_stem}.{digits} in {files.show(str(PurePosixPath(chn).parent))}")
         try:
             channels.append(_read_channel(files, name, number, code_text))
+        except Refused:                      # a hostile or damaged file: the whole test
+            raise
         except SheetsimError as exc:          # one channel's timing or values: that channel only
             channels.append(_unreadable(files.show(name), number, code_text, value, str(exc)))
     test = LabTest(path, PurePosixPath(mme).name.rsplit(".", 1)[0],
