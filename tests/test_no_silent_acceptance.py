@@ -120,3 +120,36 @@ def test_uncertain_input_errors_print_single_braces(tmp_path, convertible):
             load_uncertain(u, convertible)
         assert "{{" not in str(exc.value) and "}}" not in str(exc.value)
 
+
+
+def test_a_repeated_key_that_disagrees_is_refused_naming_both_lines(tmp_path, capsys):
+    folder = small_test(tmp_path / "r")
+    chn = folder / "Channel" / "small.chn"
+    line = line_of(chn, "Name of channel 002")
+    text = chn.read_bytes().decode()
+    first = next(x for x in text.split("\r\n") if x.startswith("Name of channel 002"))
+    chn.write_bytes(text.replace(first, first + "\r\n" + "Name of channel 002         :10VEHCCG0000AVZ0 / Yaw rate").encode())
+    assert main(["lab", "info", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert f"{chn}:{line + 1}: Name of channel 002 = '10VEHCCG0000AVZ0 / Yaw rate' repeats line {line}" in err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    same = small_test(tmp_path / "s")                  # the same line twice says one thing: read
+    chn = same / "Channel" / "small.chn"
+    text = chn.read_bytes().decode()
+    first = next(x for x in text.split("\r\n") if x.startswith("Name of channel 002"))
+    chn.write_bytes(text.replace(first, first + "\r\n" + first).encode())
+    assert main(["lab", "info", str(same)]) == 0
+
+
+def test_t0_outside_the_data_is_said_on_either_side(tmp_path, capsys):
+    folder = small_test(tmp_path / "t")            # samples at test time -0.05 .. 0.149 s
+    assert main(["run", "--test-data", str(folder), "--t0", "-0.07", "--set", "t_end=0.2"]) == 0
+    err = capsys.readouterr().err
+    assert ("warning: the test's data start 0.02 s into the run: t0 = -0.07 s (--t0 -0.07) is before its first "
+            "sample at test time -0.05 s") in err
+    assert main(["run", "--test-data", str(folder), "--t0", "0.3", "--set", "t_end=0.2"]) == 2
+    err = capsys.readouterr().err
+    assert "after t0 = 0.3 s the test covers" in err and "is t0 after the test's data?" in err
+    assert err.count("\n") == 1
+    assert main(["run", "--test-data", str(folder), "--t0", "0", "--set", "t_end=0.2"]) == 0
+    assert "warning" not in capsys.readouterr().err      # t0 inside the data: nothing to say

@@ -88,8 +88,14 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
     units_of = {c.name: c.unit for c in model.columns}
     done = process(lab, units_of, params["g"], mapping=mapping, cfc=cfc, standard=standard, t0=t0, t0_from=t0_from)
     frame = _resample(done.channels, done.t0, params["dt"], lab)
+    notes = list(done.notes)
+    if frame["t"].iloc[0] > 0.5 * params["dt"]:      # t0 before the test's data: no silent late start
+        first = min(p.t[0] for p in done.channels)
+        notes.append(f"warning: the test's data start {frame['t'].iloc[0]:.6g} s into the run: t0 = {done.t0:.6g} s "
+                     f"({done.t0_how}) is before its first sample at test time {first:.6g} s, so the first "
+                     f"{frame['t'].iloc[0]:.6g} s of the run have nothing to compare")
     frame.attrs.update(source=str(lab.path), kind=lab.kind, t0=done.t0, t0_how=done.t0_how, cfc=done.cfc,
-                       cfc_standard=done.standard, cfc_model=cfc_model, notes=done.notes,
+                       cfc_standard=done.standard, cfc_model=cfc_model, notes=notes,
                        provenance=[p.provenance for p in done.channels])
     return frame
 
@@ -112,7 +118,7 @@ def _resample(processed, t0, dt, lab) -> pd.DataFrame:
     if k1 - k0 < 1:
         span = f"{min(p.t[0] for p in processed) - t0:.4g} to {hi:.4g} s"
         raise SheetsimError(f"{lab.path}: after t0 = {t0:g} s the test covers {span} of model time; it must reach "
-                            "past t = 0 by at least two model steps")
+                            "past t = 0 by at least two model steps (is t0 after the test's data?)")
     t = np.arange(k0, k1 + 1) * dt
     data = {"t": t}
     for p in processed:

@@ -246,6 +246,9 @@ def _header_block(lines, where, whole=False):
             if kv[1] is not None:
                 header.setdefault(key, ([], i + 1))[0].append(kv[1])
             continue
+        if key in header and header[key][0] != kv[1]:   # two values for one thing: which is meant?
+            raise SheetsimError(f"{where}:{i + 1}: {kv[0].strip()} = {kv[1]!r} repeats line {header[key][1]}, which "
+                                f"says {header[key][0]!r}; a key may appear once (only Comments and the like repeat)")
         header.setdefault(key, (kv[1], i + 1))
     return header, len(lines)
 
