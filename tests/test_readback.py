@@ -189,3 +189,14 @@ def test_a_changed_header_is_refused_naming_the_sheet(book, tiny, tmp_path):
     wb.save(tmp_path / "header.xlsx")
     with pytest.raises(SheetsimError, match=r"the Simulation sheet's columns are not this model's"):
         find_edits(tmp_path / "header.xlsx", tiny)
+
+
+def test_report_refuses_an_edited_workbook_unless_told(book, tiny, tmp_path, capsys):
+    path = _edit(book, tmp_path / "rep.xlsx", EDITS["child value"])
+    out = tmp_path / "r.html"
+    assert main(["report", str(path), "-o", str(out), "--no-animation"]) == 2
+    err = capsys.readouterr().err
+    assert "Simulation!F20" in err and "--ignore-edits" in err and err.count("\n") == 1
+    assert not out.exists()                                  # nothing written
+    assert main(["report", str(path), "-o", str(out), "--no-animation", "--ignore-edits"]) == 0
+    assert "rep.xlsx" in out.read_text()                     # the workbook is the report's input
