@@ -4,7 +4,6 @@ figure it cannot write at once, and nothing is written."""
 from __future__ import annotations
 
 import importlib.util
-import time
 
 import pytest
 
@@ -41,12 +40,10 @@ def no_runs(monkeypatch):
 ])
 def test_uq_refuses_an_output_before_any_sample(extra, message, uncertain, tmp_path, monkeypatch, capsys, no_runs):
     monkeypatch.chdir(tmp_path)
-    start = time.perf_counter()
     code = main(["uq", "--uncertain", str(uncertain), "--samples", "4096", "--workers", "1", *extra])
-    took = time.perf_counter() - start
     err = capsys.readouterr().err
     assert code == 2 and message in err and err.count("\n") == 1, err
-    assert took < 5
+    # no_runs proves no sample ran (the time it takes is a benchmark's business, not a test's)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["u.toml"]     # no .parts folder, nothing written
 
 
