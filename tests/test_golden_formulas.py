@@ -87,7 +87,7 @@ def test_summary_and_derived_formulas(printed):
     model, lay, names, _ = printed
     items = {i.key: i for i in model.summary}
     assert summary_formula(items["ramp_exit_time_s"], lay) == \
-        '=IFERROR(INDEX(Simulation!$OL$3:$OL$1503,MATCH(1,Simulation!$NM$3:$NM$1503,0)),"")'
+        '=IFERROR(INDEX(Simulation!$OL$3:$OL$1503,MATCH(1,Simulation!$NM$3:$NM$1503,0)),"not reached")'
     assert summary_formula(items["max_wheel_speed_m_s"], lay).startswith("=Simulation!$")
     derived = {d.name: to_excel(d.expr, names) for d in model.derived}
     assert derived["preload_f"] == "m_body*g*b_cg/wheelbase/2"

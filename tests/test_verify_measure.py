@@ -31,3 +31,12 @@ def test_a_nan_or_infinity_on_either_side_never_agrees():
         mine = compare_frames(_sheet(frame, "x", [1.0, 2.0, 3.0]), evaluator)
         assert not agrees(mine) and not any(d.worst <= RTOL for d in mine if d.name == "x")
     assert not agrees(compare_summary([["roll_at_contact_deg", math.nan]], {"roll_at_contact_deg": 193.85}))
+
+
+def test_not_reached_in_words_is_the_evaluators_none():
+    """The Summary sheet says "not reached" where the evaluator has None: they agree; a
+    number against None, or "not reached" against a number, never does."""
+    assert agrees(compare_summary([["rest_time_s", "not reached"]], {"rest_time_s": None}))
+    assert not agrees(compare_summary([["rest_time_s", 1.25]], {"rest_time_s": None}))
+    assert not agrees(compare_summary([["rest_time_s", "not reached"]], {"rest_time_s": 1.25}))
+    assert not agrees(compare_summary([["rest_time_s", "not rechead"]], {"rest_time_s": None}))

@@ -74,6 +74,9 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
     # cached values (LibreOffice shows them until something is recalculated)
     cache = _Cache(frame, summary)
     sheet = wb.add_worksheet(CHARTS_SHEET)
+    # charts are anchored to cells: rows of a stated height (LibreOffice's default is lower
+    # than Excel's 15 pt) keep every chart its size, and the cross-section its aspect
+    sheet.set_default_row(15)
     data = wb.add_worksheet(CHART_DATA_SHEET)
     sheet.write(0, 0, "Charts: the paper's figure set (they follow the Simulation sheet when a parameter changes)",
                 fmt["title"])
@@ -109,7 +112,7 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
                 data.write_string(row + k, 0, title)
                 data.write_string(row + k, 1, label)
                 # NA() draws no point where the event did not happen within t_end
-                data.write_formula(row + k, 2, f'=IF({cell}="",NA(),{cell})', None, cache.event(key))
+                data.write_formula(row + k, 2, f'=IF(ISNUMBER({cell}),{cell},NA())', None, cache.event(key))
                 data.write_formula(row + k, 3, f"={agg}({ranges})", None, cache.bound(agg, [c for c, _ in series]))
             chart.add_series({
                 "name": label,
@@ -139,10 +142,18 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
         })
     cross.set_title({"name": "Rear cross-section up to first ground contact (seen from behind)",
                      "name_font": {"size": 11}})
-    cross.set_x_axis({"name": "Lateral position Y, + left (m)", "reverse": True, "major_gridlines": {"visible": True}})
-    cross.set_y_axis({"name": "Height (m)", "major_gridlines": {"visible": True}})
+    # equal aspect: a metre across is a metre up, so the section is not squashed.  The inner
+    # plot area is placed by hand and the axis bounds (from the cached run, a margin added)
+    # are widened to its pixel ratio
+    width, height, box = 900, 600, {"x": 0.08, "y": 0.1, "width": 0.74, "height": 0.76}
+    (y0, y1), (z0, z1) = cache.equal_bounds(n_points, box["width"] * width / (box["height"] * height))
+    cross.set_x_axis({"name": "Lateral position Y, + left (m)", "reverse": True, "min": y0, "max": y1,
+                      "major_unit": 0.5, "crossing": "max", "major_gridlines": {"visible": True}})
+    cross.set_y_axis({"name": "Height (m)", "min": z0, "max": z1, "major_unit": 0.5, "crossing": "min",
+                      "major_gridlines": {"visible": True}})
+    cross.set_plotarea({"layout": box})
     cross.set_legend({"position": "right"})
-    cross.set_size({"width": 1260, "height": 420})
+    cross.set_size({"width": width, "height": height})
     sheet.insert_chart(f"B{3 + 17 * ((len(specs) + 1) // 2)}", cross)
     sheet.activate()
     sheet.set_landscape()
@@ -182,7 +193,7 @@ def _filmstrip_data(data, model, lay, summary_cells, fmt, top, cache):
     t_range = _range(lay, "t").lstrip("=")
     contact = summary_cells["ground_contact_time_s"]
     t_last = f"INDEX({t_range},ROWS({t_range}))"
-    end = f'IF({contact}="",{t_last},{contact})'
+    end = f'IF(ISNUMBER({contact}),{contact},{t_last})'
     for f in range(FRAMES):
         r0 = top + 2 + f * (n + 2)
         t_cell = xl_rowcol_to_cell(r0, 4, True, True)
@@ -250,6 +261,32 @@ class _Cache:
         contact = self.summary.get("ground_contact_time_s")
         t_f = (t[-1] if contact is None else contact) * fraction
         return t_f, float(np.searchsorted(t, t_f, side="right"))   # MATCH(t_f, t, 1)
+
+    def equal_bounds(self, n_points, ratio):
+        """Axis bounds (Y, Z) holding every filmstrip frame's rear points, the Y span
+        ``ratio`` times the Z span (so a metre across draws as long as a metre up); Z on
+        whole 0.5 m steps from at most the ground."""
+        import math
+
+        import numpy as np
+
+        if self.frame is None:
+            ys, zs = np.array([-2.0, 2.0]), np.array([0.0, 2.0])
+        else:
+            rows = [max(int(self.frame_time(f / (FRAMES - 1))[1]) - 1, 0) for f in range(FRAMES)]
+            pick = self.frame.iloc[rows]
+            ys = pick[[f"rear_y_{k}" for k in range(1, n_points + 1)]].to_numpy().ravel()
+            zs = pick[[f"rear_z_{k}" for k in range(1, n_points + 1)]].to_numpy().ravel()
+        ys, zs = ys[np.isfinite(ys)], zs[np.isfinite(zs)]
+        z0 = math.floor(min(float(zs.min()) - 0.1, 0.0) / 0.5) * 0.5
+        z1 = math.ceil((float(zs.max()) + 0.1) / 0.5) * 0.5
+        lo, hi = float(ys.min()) - 0.1, float(ys.max()) + 0.1
+        while True:                               # Y from a whole 0.5 m, holding every point
+            dy = ratio * (z1 - z0)
+            y0 = math.floor(((lo + hi) - dy) / 2 / 0.5) * 0.5
+            if y0 <= lo and y0 + dy >= hi:
+                return (y0, y0 + dy), (z0, z1)
+            z1 += 0.5
 
     def label(self, t_f):
         return f"t = {t_f:.3f} s"

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..model.labels import NOT_REACHED
+
 RTOL = 1e-9
 COLUMN_FLOOR = 1e-6
 ABS_FLOOR = 1e-6
@@ -72,8 +74,8 @@ def compare_summary(sheet_rows: list[list], summary: dict) -> list[ColumnDiff]:
             out.append(ColumnDiff(key, np.inf, np.inf, 0, "missing from the Summary sheet"))
             continue
         value = got[key]
-        if want is None:
-            ok = value in ("", None)
+        if want is None:                  # the sheet says so in words (an older workbook: blank)
+            ok = value in (NOT_REACHED, "", None)
             out.append(ColumnDiff(key, 0.0 if ok else np.inf, 0.0, 0, "" if ok else f"sheet {value!r}, evaluator none"))
         elif not isinstance(value, float):
             out.append(ColumnDiff(key, np.inf, np.inf, 0, f"sheet {value!r}, evaluator {want!r}"))

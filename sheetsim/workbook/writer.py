@@ -20,9 +20,11 @@ from ..engine import derived_values, n_rows, run_array, summarize
 from ..errors import SheetsimError
 from ..expr import to_excel
 from ..model import STEPS, Model, model_of
+from ..model.labels import NOT_REACHED, excel_format, sig_format
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import charts, sheetdata, testdata_sheet
+from .printing import page_setup, page_setup_rest
 from . import layout as L
 from .bands_sheet import write_bands
 from .budget_sheet import write_budget
@@ -78,7 +80,7 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             ch = key.split("_", 2)[2]
             what = "RMS" if key.startswith("test_rms_") else "Peak"
             summary_ws.write_string(row, 0, key)
-            summary_ws.write_formula(row, 1, formula, None,
+            summary_ws.write_formula(row, 1, formula, fmt["number"](excel_format(model.column(ch).unit), "value"),
                                      ("" if cached is None else cached) if sentinel is None else sentinel)
             summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
             summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base")
@@ -91,6 +93,7 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     _columns_sheet(wb, model, names, fmt)
     if budget is not None:                  # last: the sheets before it keep their numbers
         write_budget(wb, params, *budget, fmt)
+    page_setup_rest(wb)
     wb.close()
     first, later = _templates(model, names)
     cached = values if sentinel is None else np.full_like(values, sentinel)
@@ -108,9 +111,26 @@ def _formats(wb):
         "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2"}),
         "unit": wb.add_format({"italic": True, "font_color": "#595959"}),
         "wrap": wb.add_format({"text_wrap": False, "font_color": "#404040"}),
+        "number": _NumberFormats(wb),
         "steps": {s: wb.add_format({"bold": True, "bg_color": c, "bottom": 1}) for s, c in _STEP_COLOURS.items()},
         "units": {s: wb.add_format({"italic": True, "bg_color": c}) for s, c in _STEP_COLOURS.items()},
     }
+
+
+class _NumberFormats:
+    """One xlsxwriter format per (number format, cell kind), made once: the Parameters inputs
+    keep their yellow, the derived values their grey."""
+    KINDS = {"input": {"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF"},
+             "calc": {"font_color": "#000000", "bg_color": "#F2F2F2"}, "value": {"align": "right"}}
+
+    def __init__(self, wb):
+        self.wb, self.made = wb, {}
+
+    def __call__(self, num_format: str, kind: str):
+        key = (num_format, kind)
+        if key not in self.made:
+            self.made[key] = self.wb.add_format({**self.KINDS[kind], "num_format": num_format})
+        return self.made[key]
 
 
 def _define(wb, name: str, ref: str):
@@ -134,7 +154,8 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
     for spec in PARAMS:
         r = lay.param_rows[spec.name]
         ws.write_string(r, 0, spec.name)
-        ws.write_number(r, 1, params.values[spec.name], fmt["input"])
+        value = params.values[spec.name]
+        ws.write_number(r, 1, value, fmt["number"](sig_format(value), "input"))
         ws.write_string(r, 2, spec.unit, fmt["unit"])
         ws.write_string(r, 3, spec.description)
         ws.write_string(r, 4, params.notes.get(spec.name, ""))
@@ -145,7 +166,8 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
         r = lay.derived_rows[d.name]
         ws.write_string(r, 0, d.name)
         text = "=" + to_excel(d.expr, names).replace("{r}", "").replace("{p}", "")
-        ws.write_formula(r, 1, text, fmt["calc"], derived[d.name] if sentinel is None else sentinel)
+        ws.write_formula(r, 1, text, fmt["number"](sig_format(derived[d.name], 4), "calc"),
+                         derived[d.name] if sentinel is None else sentinel)
         ws.write_string(r, 2, d.unit, fmt["unit"])
         ws.write_string(r, 3, d.description)
         _define(wb, d.name, lay.param_cell(d.name))
@@ -163,6 +185,7 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
         _define(wb, table, f"={L.PARAM_SHEET}!{xl_rowcol_to_cell(r0, c0, True, True)}:"
                            f"{xl_rowcol_to_cell(r1, c1, True, True)}")
     ws.freeze_panes(L.PARAM_FIRST_ROW, 1)
+    page_setup(ws, landscape=True, wide=1, titles=(L.PARAM_FIRST_ROW - 1, L.PARAM_FIRST_ROW - 1))
 
 
 def _templates(model: Model, names) -> tuple[list[str], list[str]]:
@@ -191,7 +214,7 @@ def _simulation_sheet(wb, model, lay, names, fmt):
     ws.freeze_panes(L.SIM_FIRST_ROW, 2)
     # printing a quarter of a million cells helps nobody: print the first steps only
     ws.print_area(0, 0, min(L.SIM_FIRST_ROW + 60, lay.last_row), min(15, len(model.columns) - 1))
-    ws.set_landscape()
+    page_setup(ws, landscape=True, wide=1, titles=(L.SIM_HEADER_ROW, L.SIM_UNITS_ROW))
 
 
 def summary_formula(item, lay) -> str:
@@ -200,8 +223,8 @@ def summary_formula(item, lay) -> str:
         return f"={L.SIM_SHEET}!${letter}${lay.last_row + 1}"
     flag = lay.sim_range(item.flag)
     target = lay.sim_range(item.value)
-    # "" when the event does not happen within t_end
-    return f'=IFERROR(INDEX({target},MATCH(1,{flag},0)),"")'
+    # in words when the event does not happen within t_end (the evaluator's None)
+    return f'=IFERROR(INDEX({target},MATCH(1,{flag},0)),"{NOT_REACHED}")'
 
 
 def _summary_sheet(wb, model, lay, results, fmt, sentinel):
@@ -215,11 +238,13 @@ def _summary_sheet(wb, model, lay, results, fmt, sentinel):
     for item in model.summary:
         r = lay.summary_rows[item.key]
         cached = results[item.key]
-        cached = "" if cached is None else cached
+        cached = NOT_REACHED if cached is None else cached
         ws.write_string(r, 0, item.key)
-        ws.write_formula(r, 1, summary_formula(item, lay), None, cached if sentinel is None else sentinel)
+        ws.write_formula(r, 1, summary_formula(item, lay), fmt["number"](excel_format(item.unit), "value"),
+                         cached if sentinel is None else sentinel)
         ws.write_string(r, 2, item.unit, fmt["unit"])
         ws.write_string(r, 3, item.description)
+    page_setup(ws, landscape=False, wide=1, titles=(2, 2))
     return ws
 
 
@@ -239,3 +264,5 @@ def _columns_sheet(wb, model, names, fmt):
         ws.write_string(k, 3, c.description)
         ws.write_string(k, 4, to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)"))
     ws.freeze_panes(1, 1)
+    page_setup(ws, landscape=True, wide=1, titles=(0, 0))
+
