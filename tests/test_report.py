@@ -185,9 +185,16 @@ def test_parses_strictly_and_references_nothing_outside(which, request):
 
 def test_headline_numbers_are_the_runs(plain, run):
     summary = sheetsim.summarize(run)
-    got = cells(parse(plain))
+    doc = parse(plain)
+    got = cells(doc)
+    off = " ".join(c.text for c in doc.find(".//p[@id='summary-off']").iter("code"))
     for item in run.attrs["model"].summary:
-        assert value(got[item.key]) == summary[item.key], item.key
+        if item.key in got:
+            assert value(got[item.key]) == summary[item.key], item.key
+        else:                        # an extension's item with the extension off: named once, in a line
+            assert summary[item.key] in (None, 0.0) and item.key in off, item.key
+    assert "rest_time_s" in off and "slide_on = 0" in off and "damper_tables_on = 0" in off
+    assert "ground_contact_time_s" in got and "stop_time_fr_s" in got       # an event not reached stays a row
     assert value(got["model_valid_until_s"]) == summary["model_valid_until_s"] == REGRESSION_CONTACT_S
     text = plain.read_text()
     assert f"The paper&#39;s model applies until t = {REGRESSION_CONTACT_S:g} s" in text
@@ -304,7 +311,8 @@ def test_provenance_of_test_data_extensions_and_no_bands(params, inputs, tmp_pat
     """The lab loader's provenance (filter, t0) is shown; extensions are listed; results
     without a bands file have no bands figure; a parquet file reads as its CSV does."""
     test = load_test_data(inputs["test"], sheetsim.simulate(params).columns)
-    test.attrs["provenance"] = {"source": "ISO-MME 0042", "cfc": 180, "t0": "ramp toe contact, 0.012 s shifted"}
+    test.attrs.update(source="ISO-MME 0042", kind="ISO-MME", cfc=180.0, cfc_model=None, cfc_standard="J211",
+                      t0=0.012, t0_how="ramp toe contact, shifted")
     bare = tmp_path / "bare.parquet"
     inputs["table"].to_parquet(bare)
     uq = read_uq(bare)
@@ -316,9 +324,10 @@ def test_provenance_of_test_data_extensions_and_no_bands(params, inputs, tmp_pat
     doc = html5lib.HTMLParser(strict=True, namespaceHTMLElements=False).parse(text)
     assert list(doc.iter("script")) == [] and "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt; &amp; weighed" in text
     facts = [[x.text for x in dl] for dl in doc.iter("dl") if dl.get("id") == "test-processing"][0]
-    assert facts == ["Filter", "180", "Time zero", "ramp toe contact, 0.012 s shifted"]
-    prov = [[td.text for td in tr.findall("td")] for tr in doc.find(".//table[@id='test-provenance']/tbody")]
-    assert ["source", "ISO-MME 0042"] in prov
+    assert facts == ["Filter", "test CFC 180 (J211); the model unfiltered", "Time zero",
+                     "test time 0.012 s is model t = 0 (ramp toe contact, shifted)"]
+    settings = [x.text for x in doc.find(".//dl[@id='test-settings']")]
+    assert settings[:4] == ["Source", "ISO-MME 0042", "Format", "ISO-MME"]
     assert [li.find("code").text for li in doc.find(".//ul[@id='extensions']")] == ["aero_on = 1",
                                                                                    "rr_coefficient = 0.012"]
     assert doc.find(".//figure[@id='uq-bands']") is None and doc.find(".//section[@id='uq']") is not None
@@ -400,3 +409,41 @@ def test_uq_sidecars_disagreeing_are_warnings_and_bad_files_errors(inputs, tmp_p
     table.to_csv(results, index=False)
     with pytest.raises(SheetsimError, match=r"column sample must count 0..39 in order"):
         read_uq(results)
+
+
+@pytest.fixture(scope="module")
+def lab_report(tmp_path_factory):
+    """The shipped example test, filtered at CFC 60 and the model filtered alike."""
+    out = tmp_path_factory.mktemp("lab") / "lab.html"
+    example = Path(__file__).resolve().parent.parent / "examples" / "corkscrew_test"
+    assert main(["report", "-o", str(out), "--date", DATE, "--test-data", str(example), "--cfc", "60",
+                 "--t0", "0.0523", "--no-animation"]) == 0
+    return out, example
+
+
+def test_lab_report_provenance_in_words_and_residuals_as_compared(lab_report, browser):
+    """In Chromium: the provenance table is words (no Python repr), one row per measured
+    column; each residual panel's RMS is the comparison table's, and that is the RMS of the
+    model filtered at CFC 60 less the test (not of the unfiltered model)."""
+    path, example = lab_report
+    page = browser.new_page()
+    page.goto(path.resolve().as_uri(), wait_until="load")
+    prov = page.inner_text("#test-provenance")
+    rows = page.evaluate("Array.from(document.querySelectorAll('#test-provenance tbody tr'))"
+                         ".map(r => Array.from(r.cells).map(c => c.innerText))")
+    table = page.evaluate("Object.fromEntries(Array.from(document.querySelectorAll('#test-errors [data-key]'))"
+                          ".map(e => [e.dataset.key, Number(e.dataset.value)]))")
+    drawn = page.evaluate("Object.assign({}, document.querySelector('#test-figure').dataset)")
+    page.close()
+    assert "{'" not in prov and "[{" not in prov and "'column'" not in prov
+    assert [r[0] for r in rows] == ["roll_rate_deg", "pitch_rate_deg", "az_g", "s_fl", "s_fr", "s_rl", "s_rr"]
+    assert rows[2][4].startswith("reversed") and "CFC 60" in rows[0][5]
+    params = sheetsim.load_params("convertible")
+    frame = sheetsim.simulate(params)
+    test = sheetsim.load_test(example, params, cfc=60, t0=0.0523)
+    want = errors(frame, test)
+    unfiltered = errors(frame, sheetsim.load_test(example, params, cfc=60, cfc_model="none", t0=0.0523))
+    for ch in ("roll_rate_deg", "az_g", "s_fl"):
+        key = "residualRms" + "".join(w.capitalize() for w in ch.split("_"))
+        assert float(drawn[key]) == pytest.approx(table[f"rms_{ch}"], rel=1e-12) == pytest.approx(want[ch]["rms"], rel=1e-12)
+        assert abs(want[ch]["rms"] - unfiltered[ch]["rms"]) > 1e-6 * unfiltered[ch]["rms"]   # the filter matters

@@ -14,7 +14,8 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..compare import interpolate
+from ..compare import interpolate, model_values
+from ..model.labels import decimals, label
 from .plots import BEYOND_SHORT, plot_run, valid_rows  # selects the headless backend (Agg)
 
 DETERMINISTIC = {"svg.hashsalt": "sheetsim-report", "svg.fonttype": "path", "path.simplify": True}
@@ -46,34 +47,45 @@ def figure_set(frame, summary, test=None) -> str:
         return svg_uri(plot_run(frame, test=test, summary=summary))
 
 
-def comparison(frame, test, errors: dict) -> str:
+def comparison(frame, test, errors: dict) -> tuple[str, dict[str, float | None]]:
     """Per measured channel: model and test against time, and their difference on the
-    model's time base (the error the RMS and peak are taken of)."""
+    model's time base: the residual the RMS and peak are taken of, with the model filtered
+    as the comparison filters it (--cfc-model, ``compare.model_values``).  Returns the figure
+    and the RMS of each residual as drawn (the report shows it beside the table's, equal)."""
     channels = list(test.columns[1:])
+    model_info = frame.attrs["model"]
+    cfc = test.attrs.get("cfc_model")
+    model_name = f"model, CFC {cfc:g}" if cfc else "model"
     with matplotlib.rc_context(DETERMINISTIC):
         fig, axes = plt.subplots(len(channels), 2, figsize=(11, 2.6 * len(channels)), squeeze=False,
                                  constrained_layout=True, gridspec_kw={"width_ratios": [3, 2]})
         t = frame["t"].to_numpy()
         n_valid = valid_rows(frame)
+        drawn = {}
         for (ax, ax_err), ch in zip(axes, channels):
-            model = frame[ch].to_numpy()
-            ax.plot(t[:n_valid], model[:n_valid], lw=1.2, label="model")
-            ax.plot(test["t"], test[ch], ls=":", lw=1.5, color="k", label="test")
+            model = model_values(frame, test, ch)
+            unit = model_info.column(ch).unit
+            ax.plot(t[:n_valid], model[:n_valid], lw=1.2, label=model_name, zorder=3)
+            ax.plot(test["t"], test[ch], ls=":", lw=1.5, color="k", label="test", zorder=2)
             _beyond(ax, t, n_valid)
-            ax.set_ylabel(f"{ch} ({frame.attrs['model'].column(ch).unit})")
+            ax.set_ylabel(label(ch, model_info), fontsize=8)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
             measured = interpolate(test["t"].to_numpy(), test[ch].to_numpy(), t)
             err = model - measured
+            inside = err[~np.isnan(measured)]
+            drawn[ch] = float(np.sqrt(np.mean(inside * inside))) if inside.size else None
             ax_err.plot(t, err, lw=1, color="#C00000")
             ax_err.axhline(0, color="k", lw=0.6)
             e = errors.get(ch, {})
             if e.get("rms") is not None:
-                ax_err.set_title(f"model - test: RMS {e['rms']:.4g}, peak {e['peak']:.4g}", fontsize=9)
+                n = decimals(unit) + 1
+                ax_err.set_title(f"{model_name} - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}", fontsize=9)
+            ax_err.set_ylabel(f"Residual ({unit})", fontsize=8)
             ax_err.grid(alpha=0.3)
         for ax in axes[-1]:
             ax.set_xlabel("Time (s)")
-        return svg_uri(fig)
+        return svg_uri(fig), drawn
 
 
 def _beyond(ax, t, n_valid):

@@ -12,22 +12,22 @@ from __future__ import annotations
 import base64
 import datetime as _dt
 import hashlib
-import json
 import math
 import os
 import platform
 from pathlib import Path
 
 from .._version import __version__
-from ..compare import errors
 from ..engine import derived_values, simulate, summarize
 from ..errors import SheetsimError
+from ..model.labels import decimals, fmt
 from ..outputs import atomic_write, check_output
 from ..params import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME, available
 from ..params.templates import template_dir
 from ..studies.budget import Z95, budget, fit_sampled
 from ..workbook.layout import SCHEMA_VERSION
 from . import figures
+from .comparison import comparison_section
 from .animate import Animation, filmstrip
 from .figures import png_uri
 from .uq import band_channels, describe_dist
@@ -35,8 +35,9 @@ from .uq import band_channels, describe_dist
 GIF_LIMIT = 1_500_000          # bytes: above it the report shows the filmstrip only
 REPORT_ANIMATION = {"fps": 10.0, "slowmo": 2.0, "dpi": 64}
 SWITCHES = ("aero_on", "arch_on", "arm_on", "grip_on", "slide_on")
-FILTER_KEYS = ("cfc", "filter", "cfc_class", "filter_class")
-T0_KEYS = ("t0", "t0_s", "time_zero", "t0_rule")
+# summary items only an extension computes: with it off they are never reached
+EXTENSION_ITEMS = {"slide_on": ("rest_time_s", "rest_x_m", "rest_y_m", "final_roll_deg", "sliding_distance_m"),
+                   "damper_tables_on": ("damper_table_left_time_s", "damper_speed_beyond_table_m_s")}
 
 
 def report_date(date: str | None = None) -> str:
@@ -95,14 +96,14 @@ def build_report(params, *, test=None, uq=None, date: str | None = None, files=(
         "title": f"sheetsim report: {params.vehicle or 'custom vehicle'} on {params.ramp or 'custom ramp'}",
         "date": report_date(date), "params": params, "vehicle": params.vehicle or "custom",
         "ramp": params.ramp or "custom", "descriptions": _descriptions(params), "options": list(options),
-        "summary": _summary_rows(model, summary), "validity": validity(summary, params),
+        "summary": _summary_rows(model, summary, params), "validity": validity(summary, params),
         "budget": _budget_rows(params, uq, fit, units),
         "valid_until": summary["model_valid_until_s"], "extensions": extensions_on(params),
         "parameters": parameter_rows(params), "tables": table_rows(params, model),
         "derived": _derived_rows(model, derived_values(params, model)),
         "figure_set": figures.figure_set(frame, summary, test),
         "animation": _animation(frame, params, summary) if animation else None,
-        "test": _test_section(frame, test) if test is not None else None,
+        "test": comparison_section(frame, test) if test is not None else None,
         "uq": _uq_section(uq, frame, summary, params) if uq is not None else None,
         "provenance": {"sheetsim": __version__, "schema": SCHEMA_VERSION, "python": platform.python_version(),
                        "libraries": _versions(), "files": [_file_row(role, p) for role, p in files]},
@@ -118,6 +119,9 @@ def _render(ctx) -> str:
                              keep_trailing_newline=True)
     env.filters["num"] = num
     env.filters["exact"] = exact
+    env.filters["signed"] = lambda v, unit: f"{float(v):+.{decimals(unit)}f}"
+    env.filters["q"] = lambda v, unit, extra=0: ("not reached" if v is None else
+                                                f"{float(v):.{max(decimals(unit) + extra, 0)}f}")
     return env.get_template("report.html.j2").render(**ctx)
 
 
@@ -147,11 +151,16 @@ def _descriptions(params) -> dict:
     return {"vehicle": available("vehicles").get(params.vehicle, ""), "ramp": available("ramps").get(params.ramp, "")}
 
 
-def _summary_rows(model, summary) -> list[dict]:
-    rows = []
-    for item in model.summary:
-        rows.append({"key": item.key, "value": summary[item.key], "unit": item.unit, "description": item.description})
-    return rows
+def _summary_rows(model, summary, params) -> dict:
+    """The headline rows, each value to its unit's precision; the items of an extension that
+    is off (the sliding phase's rest position, the damper tables' range) are not rows of
+    "not reached" but named once, in ``off``."""
+    off = {switch: keys for switch, keys in EXTENSION_ITEMS.items() if params[switch] <= 0}
+    hidden = {k for keys in off.values() for k in keys}
+    rows = [{"key": item.key, "value": summary[item.key], "unit": item.unit, "description": item.description,
+             "text": fmt(summary[item.key], item.unit, with_unit=False)}
+            for item in model.summary if item.key not in hidden]
+    return {"rows": rows, "off": [{"switch": s, "names": list(keys)} for s, keys in off.items()]}
 
 
 def _budget_rows(params, uq, fit, units) -> dict:
@@ -221,32 +230,6 @@ def _animation(frame, params, summary) -> dict:
            "gif": None, "gif_bytes": len(gif), "limit": GIF_LIMIT}
     if len(gif) <= GIF_LIMIT:
         out["gif"] = "data:image/gif;base64," + base64.b64encode(gif).decode("ascii")
-    return out
-
-
-def _test_section(frame, test) -> dict:
-    model = frame.attrs["model"]
-    errs = errors(frame, test)
-    prov = test.attrs.get("provenance")
-    items = _flatten(prov) if isinstance(prov, dict) else ([("provenance", str(prov))] if prov is not None else [])
-    lower = {k.lower(): v for k, v in items}
-    t_test = test["t"].to_numpy()
-    return {"channels": [{"name": ch, "unit": model.column(ch).unit, "rms": e["rms"], "peak": e["peak"],
-                          "points": int(len(test))} for ch, e in errs.items()],
-            "span": (float(t_test[0]), float(t_test[-1])), "rows": int(len(test)),
-            "figure": figures.comparison(frame, test, errs), "provenance": items,
-            "filter": next((lower[k] for k in FILTER_KEYS if k in lower), None),
-            "t0": next((lower[k] for k in T0_KEYS if k in lower), None)}
-
-
-def _flatten(d, prefix="") -> list[tuple[str, str]]:
-    out = []
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out += _flatten(v, key + ".")
-        else:
-            out.append((key, v if isinstance(v, str) else json.dumps(v, default=str)))
     return out
 
 
