@@ -6,6 +6,7 @@ import argparse
 import copy
 import json
 import math
+import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
@@ -85,6 +86,7 @@ def load_param_file(path: Path, vehicle: str | None = None, ramp: str | None = N
     if path.suffix.lower() in (".xlsx", ".xlsm"):
         if vehicle or ramp:
             raise SheetsimError(f"{path}: a workbook holds all its parameters; give it or --vehicle/--ramp, not both")
+        progress(f"reading {path}")
         return read_params(path)
     raise SheetsimError(f"{path}: expected a .toml parameter file or a .xlsx sheetsim workbook")
 
@@ -247,3 +249,10 @@ def write_csv(path, table, force):
     if path is None:
         return
     atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g"))
+
+
+def progress(message: str) -> None:
+    """A line on stderr, on a terminal only, before a step that can take more than 2 s
+    (reading or recalculating a workbook, a report), so a wait is never silent."""
+    if sys.stderr.isatty():
+        print(f"sheetsim: {message} ...", file=sys.stderr, flush=True)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 
 from ..errors import SheetsimError
+from ..model.labels import value_text
 from .common import EXIT_OK, add_params_args, json_text, params_from
 from .options import Number
 
@@ -88,7 +89,8 @@ def format_explanation(e: dict) -> str:
                 other = e[key]
                 lines.append(f"  {what} (Excel row {other['row']}):  {other['excel']}    Python: {other['python']}")
     elif e["kind"] in ("parameter", "derived"):
-        lines.append(f"  value {_num(e['value'])} {e['unit']}  ({e['cell']})")
+        shown = value_text(e["name"], e["value"], 10) if e["kind"] == "parameter" else _num(e["value"])
+        lines.append(f"  value {shown} {e['unit']}  ({e['cell']})")
         if e["kind"] == "parameter":
             lines.append(f"  source: {e['source'] or '(none given)'}" + ("  [estimate]" if e["estimate"] else ""))
             lines.append(f"  from: {e['origin']}")
@@ -121,7 +123,8 @@ def format_explanation(e: dict) -> str:
             lines.append(f"  at t = {at['t']:.6g} s: {e['name']} = {_num(at['value'])} {e['unit']}")
             for r in at.get("reads", []):
                 label = r["name"] + ("[-1]" if r.get("offset") == -1 else "")
-                value = "table" if isinstance(r["value"], dict) else _num(r["value"])
+                value = ("table" if isinstance(r["value"], dict) else
+                         value_text(r["name"], r["value"], 10) if r.get("kind") == "parameter" else _num(r["value"]))
                 lines.append(f"    {label:<24} {value}")
             if "python_value" in at:
                 same = "equals the run" if at["python_value"] == at["value"] else "DIFFERS from the run"

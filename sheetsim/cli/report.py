@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import SheetsimError
-from .common import EXIT_OK, add_params_args, fit_from, params_from, test_data_from
+from .common import EXIT_OK, add_params_args, fit_from, params_from, progress, test_data_from
 from .options import Number
 
 
@@ -92,6 +92,7 @@ def cmd_report(args) -> int:
         uq = read_uq(args.uq, [s.key for s in model_of(ps).summary])
         files += [(role, p) for role, p in zip(("uncertainty results", "uncertainty bands", "uncertainty meta"),
                                                (uq.path, uq.bands_path, uq.meta_path)) if p is not None]
+    progress("running the model and drawing the report's figures")
     written = write_report(ps, args.output, force=args.force, pdf=args.pdf, test=test, uq=uq, date=date,
                            files=files, options=_options(args), animation=not args.no_animation,
                            fit=fit_from(args) if args.workbook is None else None)

@@ -6,10 +6,11 @@ import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
+from ..model.labels import error_text, event_times, value_text
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLES, available
 from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
-from .common import EXIT_OK, add_params_args, json_text, params_from, test_data_from
+from .common import EXIT_OK, add_params_args, json_text, params_from, progress, test_data_from
 
 
 def register(sub):
@@ -53,7 +54,7 @@ def cmd_params(args) -> int:
     print(f"# {ps.vehicle} on {ps.ramp}")
     print(f"{'name':<20} {'value':>14}  {'unit':<8} note")
     for spec in PARAMS:
-        print(f"{spec.name:<20} {ps.values[spec.name]:>14.6g}  {spec.unit:<8} {ps.notes.get(spec.name, '')}")
+        print(f"{spec.name:<20} {value_text(spec.name, ps.values[spec.name]):>14}  {spec.unit:<8} {ps.notes.get(spec.name, '')}")
     for table in TABLES:
         rows = ps.tables[table.name]
         print(f"\n# table {table.name} ({', '.join(f'{f} {u}' for f, u in zip(table.fields, table.units))}): "
@@ -91,7 +92,8 @@ def cmd_run(args) -> int:
     if args.csv is not None:
         atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
     if args.json:
-        out = _public(summary)
+        row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
+        out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
         if budget is not None:
             out["budget"] = budget[0]
         print(json_text(out, indent=2))
@@ -102,8 +104,9 @@ def cmd_run(args) -> int:
         for key in (k for k in summary if k.startswith("test_rms_")):
             ch = key[len("test_rms_"):]
             rms, peak = summary[key], summary[f"test_peak_{ch}"]
+            unit = frame.attrs["model"].column(ch).unit
             print(f"  test {ch:<28} " + ("no overlap with the run" if rms is None else
-                                         f"RMS error {rms:.4g}, peak error {peak:.4g}"))
+                                         f"RMS error {error_text(rms, unit)}, peak error {error_text(peak, unit)}"))
         if args.csv is not None:
             print(f"wrote {args.csv} ({len(frame)} rows x {frame.shape[1]} columns)")
     return EXIT_OK
@@ -121,6 +124,7 @@ def run_params(args):
             raise SheetsimError(f"{args.workbook}: the workbook holds its parameters; give it or "
                                 "--vehicle/--ramp/--params, not both")
 
+        progress(f"reading {args.workbook}")
         contents = read_workbook(args.workbook)
         ps = params_from(args, workbook=args.workbook) if args.sets else contents.params
         test = contents.test_data

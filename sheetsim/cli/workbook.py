@@ -7,7 +7,7 @@ from ..errors import SheetsimError
 from ..params import PARAMS, TABLES, parse_set
 from ..outputs import check_output
 from .budget import add_budget_args, budget_for, check_budget_args
-from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, test_data_from
+from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, progress, test_data_from
 from .options import Number
 
 
@@ -31,6 +31,8 @@ def register(sub):
     p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
     p.add_argument("workbook", type=Path)
     p.add_argument("--rtol", type=Number(0, 1), default=1e-9, help="relative tolerance (default 1e-9)")
+    p.add_argument("--verbose", "-v", action="store_true",
+                   help="a row for every column and summary value (default: the verdict, then the ones that differ)")
     p.set_defaults(func=cmd_verify)
 
 
@@ -67,7 +69,9 @@ def cmd_verify(args) -> int:
     from ..workbook.reader import budget_rows, read_params
     from ..workbook.verify import agrees, compare_budget, compare_frames, compare_summary
 
+    progress(f"reading {args.workbook}")
     ps = read_params(args.workbook)
+    progress("recalculating it in LibreOffice (about half a minute)")
     try:
         sheets = recalculate(args.workbook, sheets=("Simulation", "Summary"))
     except RecalcError as exc:
@@ -81,15 +85,21 @@ def cmd_verify(args) -> int:
         want = {k: v for k, v in flat(budget(ps)).items() if ".numerical." in k}
         diffs += compare_budget(rows, want)
     ok = agrees(diffs, args.rtol)
-    print(f"{'column':<28} {'worst rel. diff':>16} {'abs diff':>12}  at t")
-    for d in diffs:
+    worst = max(diffs, key=lambda d: d.worst)
+    bad = [d for d in diffs if d.worst > args.rtol or d.problem]
+    print(f"{'AGREE' if ok else 'DIFFER'}: {len(diffs)} columns and summary values"
+          + ("" if ok else f", {len(bad)} differ") + f"; worst {worst.name} {worst.worst:.3e} "
+          f"(tolerance {args.rtol:g} relative)")
+    shown = diffs if args.verbose else bad
+    if shown:
+        print(f"\n{'column':<28} {'worst rel. diff':>16} {'abs diff':>12}  at t")
+    for d in shown:
         flag = "" if (d.worst <= args.rtol and not d.problem) else "  <-- DIFFERS"
         extra = f"  {d.problem}" if d.problem else ""
         t = d.row * ps["dt"]
         print(f"{d.name:<28} {d.worst:>16.3e} {d.abs_diff:>12.3e}  {t:.3f}{flag}{extra}")
-    worst = max(diffs, key=lambda d: d.worst)
-    print(f"\n{'AGREE' if ok else 'DIFFER'}: {len(diffs)} columns and summary values; worst {worst.name} "
-          f"{worst.worst:.3e} (tolerance {args.rtol:g} relative)")
+    if not args.verbose and ok:
+        print("(--verbose lists every column)")
     return EXIT_OK if ok else EXIT_FAILED
 
 
@@ -100,6 +110,7 @@ def cmd_regen(args) -> int:
 
     if args.output.resolve() == args.workbook.resolve():
         raise SheetsimError(f"{args.output}: regen never overwrites the workbook it reads; choose another -o")
+    progress(f"reading {args.workbook}")
     contents = read_workbook(args.workbook)
     ps = contents.params
     if args.params is not None:

@@ -85,3 +85,49 @@ def describe(name: str, model=None) -> tuple[str | None, str]:
     if spec is not None:
         return spec.description, spec.unit
     return None, ""
+
+
+def value_text(name: str, value: float, digits: int = 6) -> str:
+    """A parameter's value as a reader wants it: a switch by its name ("stiff (1)", "off (0)"),
+    a side by its side, any other number to ``digits`` significant digits."""
+    spec = PARAM_BY_NAME.get(name)
+    if spec is not None:
+        word = next((w for w, v in spec.words if v == value), None)
+        if word is None and spec.rule == "switch":
+            word = "on" if value > 0 else "off"
+        if word is None and spec.rule == "side":
+            word = "left" if value > 0 else "right"
+        if word is not None:
+            return f"{word} ({value:g})"
+    return f"{value:.{digits}g}"
+
+
+def error_text(value, unit: str) -> str:
+    """An error (RMS, peak) one decimal finer than its quantity, with the unit."""
+    if value is None:
+        return "no overlap"
+    return f"{float(value):.{decimals(unit) + 1}f}" + ("" if unit in ("-", "") else f" {unit}")
+
+
+def dt_decimals(dt: float) -> int:
+    """The decimals that show a multiple of ``dt`` exactly: 3 for 1 ms, 5 for 0.25 ms."""
+    for n in range(0, 13):
+        if abs(round(dt, n) - dt) <= 1e-12 * max(abs(dt), 1e-300):
+            return n
+    return 12
+
+
+def event_times(summary: dict, model, dt: float, row_events: bool) -> dict:
+    """``summary`` with its event times free of float noise: a time read at a row (a multiple
+    of dt, 51 x 0.001 = 0.051000000000000004) to dt's decimals; an instant interpolated
+    within a step (step_events fraction: exit_t, contact_t, touch_t) left at its own
+    precision unless ``row_events`` (then it too is a row's time)."""
+    n = dt_decimals(dt)
+    out = dict(summary)
+    for item in model.summary:
+        v = out.get(item.key)
+        if item.kind == "first_time" and v is not None and (item.value == "t" or row_events):
+            out[item.key] = round(float(v), n)
+    if "stops_reached" in out:
+        out["stops_reached"] = [{**x, "time_s": round(float(x["time_s"]), n)} for x in out["stops_reached"]]
+    return out
