@@ -146,13 +146,16 @@ def _print(result, ps, args, extra):
     if result.refused:
         reasons = result.results.loc[result.results.refused == 1, "refused_reason"]
         print(f"  refused, e.g.: {reasons.iloc[0]}")
-    print(f"  {'output':<30} {'n':>6} {'mean':>10} {'sd':>9} {'p5':>10} {'p50':>10} {'p95':>10}")
+    from ..model import model_of
+
+    units = {item.key: item.unit for item in model_of(ps).summary}
+    print(f"  {'output':<30} {'n':>6} {'mean':>10} {'sd':>9} {'p5':>10} {'p50':>10} {'p95':>10}  unit")
     for key, s in result.stats.items():
         if s["n"] == 0:
             print(f"  {key:<30} {0:>6} {'(never happened)':>10}")
             continue
         print(f"  {key:<30} {s['n']:>6} {s['mean']:>10.4g} {s['sd']:>9.3g} {s['p5']:>10.4g} {s['p50']:>10.4g} "
-              f"{s['p95']:>10.4g}")
+              f"{s['p95']:>10.4g}  {units.get(key, '')}")
     if extra:
         s = extra["speed_kmh"]
         where = f"; out of reach in {extra['out_of_reach']} samples" if extra["out_of_reach"] else ""

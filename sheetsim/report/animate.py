@@ -230,7 +230,22 @@ def _artists(ax, view, shapes, geoms):
     a["tint"] = ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, fc="#E8B4B4", ec="none", alpha=0.35,
                                        visible=False, zorder=0.5))
     _limits(ax, view, shapes, geoms)
+    _key(ax, view)
     return a
+
+
+def _key(ax, view):
+    """What the colours are: the orange lines are the suspension struts (wheel to body)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Patch(fc=_BODY, ec=_EDGE, label="body"), Patch(fc=_WHEEL, ec="k", label="wheel"),
+               Line2D([], [], color="#C55A11", lw=1.6, label="suspension strut (wheel to body)"),
+               Patch(fc=_RAMP, ec="0.45", label="ramp")]
+    if view == "rear":
+        handles.insert(2, Patch(fc="#8C8C8C", ec="k", label="front wheel (behind)"))
+    # under every moving part (frames are blitted over a still background holding the key)
+    ax.legend(handles=handles, loc="upper left", fontsize=6, framealpha=0.8).set_zorder(0.6)
 
 
 def _update(a, g):

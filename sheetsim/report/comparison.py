@@ -8,7 +8,7 @@ The residuals are the comparison's own: the model filtered as --cfc-model asks
 from __future__ import annotations
 
 from ..compare import errors
-from ..model.labels import decimals, fmt
+from ..model.labels import decimals
 from . import figures
 
 
@@ -47,7 +47,7 @@ def _t0_text(attrs) -> str | None:
     if t0 is None:
         return None
     how = attrs.get("t0_how")
-    return f"test time {fmt(t0, 's', with_unit=False)} s is model t = 0" + (f" ({how})" if how else "")
+    return f"test time {t0:g} s is model t = 0" + (f" ({how})" if how else "")
 
 
 def settings(attrs) -> list[tuple[str, str]]:
@@ -72,7 +72,7 @@ def column_rows(provenance) -> list[dict]:
             continue
         unit_from, unit = p.get("unit_from"), p.get("unit")
         factor = p.get("factor")
-        conversion = (f"{unit_from} as {unit}" if unit_from == unit
+        conversion = (f"{unit} (as delivered)" if unit_from == unit
                       else f"{unit_from} to {unit}" + (f" (x {factor:.6g})" if isinstance(factor, float) else ""))
         sign = p.get("sign")
         sign_text = ("kept" if sign == 1 else "reversed" if sign == -1 else str(sign)) if sign is not None else ""

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..compare import interpolate, model_values
 from ..model.labels import decimals, label
-from .plots import BEYOND_SHORT, plot_run, valid_rows  # selects the headless backend (Agg)
+from .plots import BEYOND_SHORT, column_label, plot_run, valid_rows  # selects the headless backend (Agg)
 
 DETERMINISTIC = {"svg.hashsalt": "sheetsim-report", "svg.fonttype": "path", "path.simplify": True}
 
@@ -57,7 +57,8 @@ def comparison(frame, test, errors: dict) -> tuple[str, dict[str, float | None]]
     cfc = test.attrs.get("cfc_model")
     model_name = f"model, CFC {cfc:g}" if cfc else "model"
     with matplotlib.rc_context(DETERMINISTIC):
-        fig, axes = plt.subplots(len(channels), 2, figsize=(11, 2.6 * len(channels)), squeeze=False,
+        # at most 1.4 times as tall as wide: the figure fits an A4 page in print
+        fig, axes = plt.subplots(len(channels), 2, figsize=(11, min(2.6 * len(channels), 15.4)), squeeze=False,
                                  constrained_layout=True, gridspec_kw={"width_ratios": [3, 2]})
         t = frame["t"].to_numpy()
         n_valid = valid_rows(frame)
@@ -77,10 +78,11 @@ def comparison(frame, test, errors: dict) -> tuple[str, dict[str, float | None]]
             drawn[ch] = float(np.sqrt(np.mean(inside * inside))) if inside.size else None
             ax_err.plot(t, err, lw=1, color="#C00000")
             ax_err.axhline(0, color="k", lw=0.6)
+            _beyond(ax_err, t, n_valid)
             e = errors.get(ch, {})
             if e.get("rms") is not None:
                 n = decimals(unit) + 1
-                ax_err.set_title(f"{model_name} - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}", fontsize=9)
+                ax_err.set_title(f"({model_name}) - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}", fontsize=9)
             ax_err.set_ylabel(f"Residual ({unit})", fontsize=8)
             ax_err.grid(alpha=0.3)
         for ax in axes[-1]:
@@ -110,7 +112,10 @@ def uq_histograms(uq, nominal: dict) -> str:
             if nominal.get(name) is not None:
                 ax.axvline(nominal[name], color="#C00000", lw=1.2, label="this report's run")
                 ax.legend(fontsize=6)
-            ax.set_title(f"{name} (n = {v.size})", fontsize=9)
+            what = column_label(name)
+            ax.set_title(f"{what.rsplit(' (', 1)[0]} (n = {v.size})", fontsize=8)
+            ax.set_xlabel(what, fontsize=7)
+            ax.set_ylabel("Runs", fontsize=7)
             ax.grid(alpha=0.3)
         for ax in axes.ravel()[len(names):]:
             ax.set_visible(False)
@@ -133,8 +138,13 @@ def uq_bands(bands, channels, frame) -> str:
             if ch in frame:
                 ax.plot(frame["t"].to_numpy()[:n_valid], frame[ch].to_numpy()[:n_valid], color="#C00000", lw=1,
                         ls="--", label="this report's run")
-            ax.set_ylabel(ch)
+            ax.set_ylabel(label(ch, frame.attrs["model"]), fontsize=8)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=4)
-        axes[-1, 0].set_xlabel("Time (s)")
+        if "runs_in_model" in bands:              # how many runs the bands are over, at each time
+            twin = axes[0, 0].twinx()
+            twin.step(t, bands["runs_in_model"], where="post", color="0.4", lw=0.9, ls="-.")
+            twin.set_ylim(0, float(bands["runs_in_model"].max()) * 1.05)
+            twin.set_ylabel("Runs within the model (dash-dot)", fontsize=7)
+        axes[-1, 0].set_xlabel("Time (s); the bands are over the runs still within the paper's model")
         return svg_uri(fig)

@@ -14,6 +14,10 @@ import numpy as np  # noqa: E402
 
 from ..compare import model_values  # noqa: E402  (--cfc-model: the model as it is compared)
 from ..engine import summarize  # noqa: E402
+from ..model import model_of  # noqa: E402
+from ..model.labels import decimals  # noqa: E402
+from ..model.labels import label as words_label  # noqa: E402
+from ..params import load_params  # noqa: E402
 from ..outputs import FIGURE_SUFFIXES, atomic_write, check_output  # noqa: E402
 from ..workbook.charts import BEYOND, chart_specs, rear_point_count  # noqa: E402
 
@@ -36,10 +40,30 @@ def _beyond(ax, t, n_valid, label=BEYOND_SHORT):
         ax.set_xlim(t[0], t[-1])
 
 
+_DEFAULT_MODEL = []
+
+
+def column_label(name: str, frame=None) -> str:
+    """A column, summary key or parameter in words with its unit (``labels.label``), from the
+    frame's model or the default one."""
+    model = frame.attrs.get("model") if frame is not None else None
+    if model is None:
+        if not _DEFAULT_MODEL:
+            _DEFAULT_MODEL.append(model_of(load_params("convertible")))
+        model = _DEFAULT_MODEL[0]
+    return words_label(name, model)
+
+
 def _beyond_note(fig, t, n_valid, what="The lines stop at first ground contact"):
+    """The note under a figure whose lines stop at first ground contact, wrapped to the
+    figure's width so it is never clipped."""
+    import textwrap
+
     if n_valid < len(t):
-        fig.supxlabel(f"Shaded: {BEYOND}. {what}, t = {t[n_valid - 1]:.3f} s (model_valid = 0 after it; "
-                      "--set slide_on=1 models the ground phase).", fontsize=8)
+        text = (f"Shaded: {BEYOND}. {what}, t = {t[n_valid - 1]:.3f} s (model_valid = 0 after it; "
+                "--set slide_on=1 models the ground phase).")
+        width = int(fig.get_figwidth() * 14)            # characters of 8 pt text per inch, with margins
+        fig.supxlabel(textwrap.fill(text, width), fontsize=8)
 
 
 def _events(ax, summary):
@@ -107,13 +131,15 @@ def plot_corridor(envelope, channels=("roll_deg", "pitch_deg", "roll_rate_deg", 
     t = envelope["t"].to_numpy()
     n_valid = valid_rows(envelope)       # 1 while every run of the corridor is within the paper's model
     for ax, ch in zip(axes, channels):
-        ax.fill_between(envelope["t"], envelope[f"{ch}_min"], envelope[f"{ch}_max"], alpha=0.3, label=f"corridor {label}")
+        ax.fill_between(envelope["t"], envelope[f"{ch}_min"], envelope[f"{ch}_max"], alpha=0.3,
+                        label="corridor (every run)")
         ax.plot(envelope["t"], envelope[ch], lw=1.2, label="nominal")
         _beyond(ax, t, n_valid, f"{BEYOND_SHORT} (for some runs)")
-        ax.set_ylabel(ch)
+        ax.set_ylabel(column_label(ch, envelope), fontsize=8)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("Time (s)")
+    fig.suptitle(f"Corridor: {label}" if label else "Corridor", fontsize=11)
     _beyond_note(fig, t, n_valid, "The first run reaches first ground contact")
     return fig
 
@@ -121,26 +147,37 @@ def plot_corridor(envelope, channels=("roll_deg", "pitch_deg", "roll_rate_deg", 
 def plot_sweep(table, name, outputs=("roll_at_contact_deg", "pitch_at_contact_deg")):
     fig, ax = plt.subplots(figsize=(7, 4), constrained_layout=True)
     for out in outputs:
-        ax.plot(table[name], table[out].astype(float), marker="o", ms=3, label=out)
-    ax.set_xlabel(name)
-    ax.set_ylabel("deg")
+        ax.plot(table[name], table[out].astype(float), marker="o", ms=3, label=column_label(out))
+    ax.set_xlabel(column_label(name))
+    units = {column_label(o).rsplit("(", 1)[-1].rstrip(")") for o in outputs}
+    ax.set_ylabel(f"Value at the event ({units.pop()})" if len(units) == 1 else "Value")
+    what = column_label(name)
+    unit = what.rsplit("(", 1)[-1].rstrip(")") if what.endswith(")") else ""
+    ax.set_title(f"Sweep: {what.rsplit(' (', 1)[0].lower()} from {table[name].min():g} to {table[name].max():g} "
+                 f"{unit}, {len(table)} runs", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     return fig
 
 
 def plot_tornado(table, output="roll_at_contact_deg"):
-    fig, ax = plt.subplots(figsize=(7, 0.45 * len(table) + 1.5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(table) + 1.8), constrained_layout=True)
     nominal = float(table[f"{output}_nominal"].iloc[0])
+    first = table.iloc[0]
+    pct = 100 * (first["high_value"] / first["nominal_value"] - 1) if first["nominal_value"] else float("nan")
     for i, row in enumerate(table.itertuples()):
         lo, hi = getattr(row, f"{output}_low"), getattr(row, f"{output}_high")
-        ax.barh(i, (lo or nominal) - nominal, left=nominal, color="#4472C4", label="-" if i == 0 else None)
-        ax.barh(i, (hi or nominal) - nominal, left=nominal, color="#ED7D31", label="+" if i == 0 else None)
+        ax.barh(i, (lo or nominal) - nominal, left=nominal, color="#4472C4", label=f"-{pct:g} %" if i == 0 else None)
+        ax.barh(i, (hi or nominal) - nominal, left=nominal, color="#ED7D31", label=f"+{pct:g} %" if i == 0 else None)
     ax.set_yticks(range(len(table)), table["parameter"])
     ax.invert_yaxis()
     ax.axvline(nominal, color="k", lw=0.8)
-    ax.set_xlabel(output)
-    ax.legend(title="parameter change")
+    what = column_label(output)
+    ax.set_xlabel(what)
+    unit = what.rsplit("(", 1)[-1].rstrip(")") if what.endswith(")") else ""
+    ax.set_title(f"{what.rsplit(' (', 1)[0]}: each parameter {pct:g} % down and up "
+                 f"(nominal {nominal:.{decimals(unit)}f} {unit})", fontsize=9)
+    ax.legend(title="parameter changed by", fontsize=8)
     ax.grid(alpha=0.3, axis="x")
     return fig
 
@@ -151,10 +188,10 @@ def plot_fit(frame, test, title="Fit to test data"):
     t = frame["t"].to_numpy()
     n_valid = valid_rows(frame)
     for ax, ch in zip(np.atleast_1d(axes), channels):
-        ax.plot(test["t"], test[ch], ls=":", lw=1.5, label="test")
-        ax.plot(t[:n_valid], frame[ch].to_numpy()[:n_valid], lw=1.2, label="model (tuned)")
+        ax.plot(t[:n_valid], frame[ch].to_numpy()[:n_valid], lw=2.0, alpha=0.8, label="model (tuned)", zorder=2)
+        ax.plot(test["t"], test[ch], ls=":", lw=1.2, color="k", label="test", zorder=3)
         _beyond(ax, t, n_valid)
-        ax.set_ylabel(ch)
+        ax.set_ylabel(column_label(ch, frame), fontsize=8)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(title)
@@ -181,31 +218,46 @@ def plot_correlation(ax, names, correlation, title="Correlation of the fitted va
 
 
 def plot_tune(result, frame, test, title=None):
-    """A tuning: each compared channel (the test on the model's time base, the tuned model,
-    the window compared shaded outside) and the fitted values' correlation matrix."""
+    """A tuning: each compared channel (the test on the model's time base dotted over the
+    tuned model, the window compared shaded outside) with its residual below it, and the
+    fitted values' correlation matrix."""
     channels = result.channels
-    fig = plt.figure(figsize=(13, max(2.8 * len(channels), 5.5)), constrained_layout=True)
-    gs = fig.add_gridspec(len(channels), 2, width_ratios=[2.3, 1])
+    fig = plt.figure(figsize=(13, max(3.6 * len(channels), 5.5)), constrained_layout=True)
+    gs = fig.add_gridspec(2 * len(channels), 2, width_ratios=[2.3, 1], height_ratios=[3, 1] * len(channels))
     t = frame["t"].to_numpy()
     values = frame.to_numpy()            # (column access on the frame would deep-copy attrs)
     n_valid = valid_rows(frame)
     measured = test.to_numpy(dtype=float)
     test_t = measured[:, 0] + result.t_offset
     axes = []
+    lo, hi = result.window
     for k, ch in enumerate(channels):
-        ax = fig.add_subplot(gs[k, 0], sharex=axes[0] if axes else None)
-        axes.append(ax)
-        ax.plot(test_t, measured[:, list(test.columns).index(ch)], ls=":", lw=1.5, label="test" + (
-            f" (shifted {result.t_offset * 1000:+.1f} ms)" if result.t_offset else ""))
-        ax.plot(t[:n_valid], values[:n_valid, frame.columns.get_loc(ch)], lw=1.2, label="model (tuned)")
-        lo, hi = result.window
-        for a, b in ((min(t[0], test_t[0]), lo), (hi, max(t[-1], test_t[-1]))):
-            if b > a:
-                ax.axvspan(a, b, color="0.6", alpha=0.15, lw=0, zorder=0)
-        ax.set_ylabel(f"{ch} ({result.units.get(ch, '')})")
-        ax.set_title(f"{ch}: residual RMS {result.residual_rms[ch]:.3g} {result.units.get(ch, '')}", fontsize=9)
-        ax.grid(alpha=0.3)
+        ax = fig.add_subplot(gs[2 * k, 0], sharex=axes[0] if axes else None)
+        ax_r = fig.add_subplot(gs[2 * k + 1, 0], sharex=ax)
+        axes += [ax, ax_r]
+        unit = result.units.get(ch, "")
+        y_test = measured[:, list(test.columns).index(ch)]
+        y_model = values[:, frame.columns.get_loc(ch)]
+        # the model under, the test dotted over it in black: each stays visible where they meet
+        ax.plot(t[:n_valid], y_model[:n_valid], lw=2.0, color="#4472C4", alpha=0.8, label="model (tuned)", zorder=2)
+        ax.plot(test_t, y_test, ls=":", lw=1.2, color="k", label="test" + (
+            f" (shifted {result.t_offset * 1000:+.1f} ms)" if result.t_offset else ""), zorder=3)
+        inside = (t >= max(lo, test_t[0])) & (t <= min(hi, test_t[-1])) & (np.arange(len(t)) < n_valid)
+        residual = np.full(t.shape, np.nan)
+        residual[inside] = y_model[inside] - np.interp(t[inside], test_t, y_test)
+        ax_r.plot(t, residual, lw=0.9, color="#C00000")
+        ax_r.axhline(0, color="k", lw=0.6)
+        ax_r.set_ylabel(f"model - test\n({unit})", fontsize=7)
+        for a_ in (ax, ax_r):
+            for a, b in ((min(t[0], test_t[0]), lo), (hi, max(t[-1], test_t[-1]))):
+                if b > a:
+                    a_.axvspan(a, b, color="0.6", alpha=0.15, lw=0, zorder=0)
+            a_.grid(alpha=0.3)
+        ax.set_ylabel(column_label(ch, frame), fontsize=8)
+        ax.set_title(f"{column_label(ch, frame)}: residual RMS {result.residual_rms[ch]:.{decimals(unit) + 1}f} {unit}",
+                     fontsize=9)
         ax.legend(fontsize=8)
+        ax.tick_params(labelbottom=False)
     axes[-1].set_xlabel("Time (s); shaded: outside the window compared")
     names = list(result.fitted)
     ax = fig.add_subplot(gs[:, 1])

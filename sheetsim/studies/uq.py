@@ -101,6 +101,9 @@ def run_bands(base: ParamSet, rows: list[dict], channels=BAND_CHANNELS) -> pd.Da
                 q = np.nanpercentile(stack, PERCENTILES, axis=0)
         for p, row in zip(PERCENTILES, q):
             out[f"{ch}_p{p}"] = row
+    # the bands' population: past first ground contact runs leave it one by one, and the
+    # median of those left is not the median of all (it falls as the early rollers leave)
+    out["runs_in_model"] = valid.sum(axis=0).astype(float)
     return pd.DataFrame(out)
 
 

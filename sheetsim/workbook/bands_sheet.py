@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from xlsxwriter.utility import xl_col_to_name
 
+from ..model.labels import label as words_label
 from .corridor_sheet import finish_study_chart
 
 CHANNELS = (("roll_deg", "Roll angle", "deg"), ("pitch_deg", "Pitch angle", "deg"),
@@ -35,6 +36,6 @@ def write_bands(wb, bands, label, lay, fmt):
             color, dash = _STYLE[p]
             chart.add_series({"name": f"{p} %", "categories": t_ref, "values": f"=Bands!${col}$4:${col}${last}",
                               "line": {"color": color, "dash_type": dash, "width": 1.25 if p == 50 else 1}})
-        finish_study_chart(chart, lay, ch, f"{title}: bands over {label}", f"{title} ({unit})")
+        finish_study_chart(chart, lay, ch, f"{title}: bands over {label}", words_label(ch, lay.model))
         ws.insert_chart(f"{'RZ'[j % 2]}{3 + 16 * (j // 2)}", chart)
     ws.freeze_panes(3, 1)

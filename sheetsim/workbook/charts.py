@@ -28,7 +28,7 @@ TIME_CHARTS = [
      [("s_fl", "front left"), ("s_fr", "front right"), ("s_rl", "rear left"), ("s_rr", "rear right")]),
     ("c.g. velocity", "Velocity (m/s)", [("vx", "vx"), ("vy", "vy"), ("vz", "vz")]),
     ("c.g. displacement", "Position (m)", [("x", "x"), ("y", "y"), ("z", "z")]),
-    ("c.g. vertical acceleration", "Acceleration (g)", [("az_g", "az")]),
+    ("c.g. vertical acceleration", "c.g. vertical acceleration (g)", [("az_g", "az")]),
 ]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from xlsxwriter.utility import xl_col_to_name
 
+from ..model.labels import label as words_label
 from .charts import valid_range
 
 CHANNELS = (("roll_deg", "Roll angle", "deg"), ("pitch_deg", "Pitch angle", "deg"),
@@ -31,7 +32,7 @@ def write_corridor(wb, envelope, label, lay, fmt):
             chart.add_series({"name": f"corridor {name}", "categories": t_ref,
                               "values": f"=Corridor!${col}$4:${col}${last}",
                               "line": {"color": "#A6A6A6", "dash_type": "dash", "width": 1}})
-        finish_study_chart(chart, lay, ch, f"{title}: corridor {label}", f"{title} ({unit})")
+        finish_study_chart(chart, lay, ch, f"{title}: corridor {label}", words_label(ch, lay.model))
         ws.insert_chart(f"{'KT'[j % 2]}{3 + 16 * (j // 2)}", chart)
     ws.freeze_panes(3, 1)
 
