@@ -9,7 +9,7 @@
   test time, at 2 kHz (every fifth sample);
 - corkscrew_test.csv: a CSV test of Simulation columns on the model's time base (t = 0 at the
   ramp toe), as `sheetsim.load_test` reads the test with --cfc 60 --t0 0.0523;
-- edited.xlsx: the convertible's workbook (0.8 s) as an analyst hands it back: the mass typed
+- edited.xlsx: the convertible's workbook (0.5 s) as an analyst hands it back: the mass typed
   over in its yellow Parameters cell (1412 -> 1450 kg) and saved.  The cell is edited in the
   file's XML, as a spreadsheet saves it, so every formula, chart and note stays as it was.
 
@@ -39,7 +39,7 @@ from sheetsim.params import load_params  # noqa: E402
 TEST = HERE / "corkscrew_test"
 ZIP_TIME = (2024, 6, 11, 12, 0, 0)
 EDIT = ("mass", 1450.0)                         # the analyst's edit
-EDITED_T_END = 0.8                              # s: past the ramp, a short workbook to read back
+EDITED_T_END = 0.5                              # s: past the ramp, a short workbook to read back
 
 
 def make_zip(out: Path, force: bool) -> Path:

@@ -8,8 +8,8 @@ import pytest
 from openpyxl import load_workbook
 
 from sheetsim.cli import main
-from sheetsim.model.labels import dt_decimals, event_times, fmt, label, value_text
 from sheetsim.model import model_of
+from sheetsim.model.labels import dt_decimals, event_times, fmt, label, value_text
 from sheetsim.params import load_params
 from sheetsim.workbook.writer import write_workbook
 

@@ -15,7 +15,6 @@ import zipfile
 from pathlib import Path
 
 import pandas as pd
-import pytest
 from helpers import console_script
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -94,11 +93,13 @@ def test_every_readme_line_runs_in_order_from_a_fresh_copy(tmp_path):
     assert codes["t"].iloc[0] == -0.1 and abs(codes["t"].diff().iloc[1] - 5e-4) < 1e-9
     columns = pd.read_csv(made / "corkscrew_test.csv")
     assert columns["t"].iloc[0] == 0.0 and {"roll_rate_deg", "pitch_rate_deg", "az_g"} <= set(columns)
-    # the edited workbook carries the analyst's mass, and tuning found the truth's order of size
+    # the edited workbook carries the analyst's mass, and the worked path's tuning comes back to
+    # the example's truth within its 95 % intervals, as the README says
     from sheetsim.workbook.reader import read_workbook
 
     assert read_workbook(made / "edited.xlsx").params["mass"] == 1450.0
     tuned = (tmp_path / "tuned.toml").read_text(encoding="utf-8")
-    c_t_f = float(re.search(r"c_t_f = \{ value = ([\d.e+]+)", tuned).group(1))
-    assert 8000 < c_t_f < 13000                           # the truth 10400, the template 8000
+    for name, truth in (("c_t_f", 10400.0), ("k_t_f", 1.5e6), ("k_t_r", 3.25e5)):
+        low, high = map(float, re.search(rf"{name} = .*?95 % interval \[([-\d.e+]+), ([-\d.e+]+)\]", tuned).groups())
+        assert low <= truth <= high, (name, low, high)
     assert (tmp_path / "midsize.html").stat().st_size > 100_000

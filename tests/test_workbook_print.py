@@ -62,7 +62,6 @@ def test_summary_values_have_number_formats_and_missing_events_say_so(book):
 
 
 def test_summary_formula_gives_not_reached_in_words(book):
-    path, _ = book
     first = next(book[1]["Summary"].iter_rows(min_row=4, max_row=4, values_only=True))
     assert first[1].startswith("=IFERROR(INDEX(") and first[1].endswith(',"not reached")')
 

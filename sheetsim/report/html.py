@@ -27,8 +27,8 @@ from ..params.templates import template_dir
 from ..studies.budget import Z95, budget, fit_sampled
 from ..workbook.layout import SCHEMA_VERSION
 from . import figures
-from .comparison import comparison_section
 from .animate import Animation, filmstrip
+from .comparison import comparison_section
 from .figures import png_uri
 from .uq import band_channels, describe_dist
 

@@ -24,11 +24,11 @@ from ..model.labels import NOT_REACHED, excel_format, sig_format
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLE_BY_NAME, ParamSet
 from . import charts, sheetdata, testdata_sheet
-from .printing import page_setup, page_setup_rest
 from . import layout as L
 from .bands_sheet import write_bands
 from .budget_sheet import write_budget
 from .corridor_sheet import write_corridor
+from .printing import page_setup, page_setup_rest
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
