@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 import sheetsim
+from sheetsim.report.plots import column_label
 from sheetsim.engine import simulate_batch
 from sheetsim.cli import main
 from sheetsim.params import load_params
@@ -183,8 +184,9 @@ def test_sweep_cli_takes_the_range_as_a_set(tmp_path, capsys, saved):
     (fig,) = saved                                             # the plot draws the table's values
     lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
     for col in ("roll_at_contact_deg", "pitch_at_contact_deg"):
-        assert list(lines[col].get_xdata()) == [70.0, 75.0, 80.0]
-        assert np.array_equal(lines[col].get_ydata(), table[col].to_numpy(dtype=float))
+        line = lines[column_label(col)]                        # labelled in words (issue 21)
+        assert list(line.get_xdata()) == [70.0, 75.0, 80.0]
+        assert np.array_equal(line.get_ydata(), table[col].to_numpy(dtype=float))
     assert main(["sweep", "--set", "speed_kmh=70"]) == 2
     assert "exactly one range" in capsys.readouterr().err
 

@@ -175,9 +175,9 @@ def test_uq_command_resumes_an_interrupted_study_with_two_workers(tmp_path, caps
 
     monkeypatch.setattr(executors, "_chunk_task", stopping)
     out = tmp_path / "res.csv"
-    assert main(base + ["--workers", "1", "-o", str(out)]) == 2
+    assert main(base + ["--workers", "1", "-o", str(out)]) == 130          # an interrupt's exit code
     err = capsys.readouterr().err
-    assert "interrupted; 2 of 4 chunks kept in" in err and "rerun with --resume" in err and err.count("\n") == 1
+    assert "interrupted; 2 of 4 chunks kept in" in err and "with --resume" in err and err.count("\n") == 1
     parts = tmp_path / "res.csv.parts"
     kept = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in parts.glob("chunk_*.csv")}
     assert sorted(kept) == ["chunk_000000.csv", "chunk_000001.csv"]
