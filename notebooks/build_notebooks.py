@@ -1,9 +1,14 @@
-"""Write the example notebooks (nbformat v4, outputs empty).
+"""Write the example notebooks (nbformat v4), executed, with their outputs.
 
-    python notebooks/build_notebooks.py
+    python notebooks/build_notebooks.py            # build and execute (a few minutes)
+    python notebooks/build_notebooks.py --no-run   # sources only, outputs empty
 
 The notebooks are generated from this file so their JSON is always valid; edit the cells
-here and re-run it.  ``tests/test_notebooks.py`` executes every ``notebooks/*.ipynb``.
+here and re-run it.  They are committed with their outputs, so a repository page shows the
+figures and tables; each is executed top to bottom in a fresh kernel of this interpreter, in
+an empty folder.  ``tests/test_notebooks.py`` checks that the committed sources are this
+file's, that every cell which gives output in a fresh run has its output committed, and
+executes every notebook again.
 """
 from __future__ import annotations
 
@@ -266,14 +271,61 @@ def more_notebooks() -> dict:
     return found
 
 
-def build(folder: Path = HERE) -> list[Path]:
+def notebook(cells) -> nbformat.NotebookNode:
+    """A notebook of ``cells`` with stable cell ids (so a rebuild changes only what changed)."""
+    cells = [nbformat.from_dict(dict(c)) for c in cells]
+    for k, cell in enumerate(cells):
+        cell["id"] = f"cell-{k:02d}"
+    nb = new_notebook(cells=cells, metadata={
+        "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
+        "language_info": {"name": "python"},
+    })
+    nbformat.validate(nb)
+    return nb
+
+
+def notebooks() -> dict:
+    """name -> the notebook's source (outputs empty)."""
+    return {name: notebook(cells) for name, cells in (NOTEBOOKS | more_notebooks()).items()}
+
+
+def kernel_manager(kernel_dir: Path):
+    """A kernel manager whose only ``python3`` kernel is this interpreter (an installed kernel
+    spec may name another Python); no user or system kernel spec is read or changed."""
+    import sys
+
+    from ipykernel import kernelspec as ipykernel_spec
+    from jupyter_client.kernelspec import KernelSpecManager
+    from jupyter_client.manager import AsyncKernelManager
+
+    ipykernel_spec.write_kernel_spec(path=str(kernel_dir / "python3"))
+    ksm = KernelSpecManager(kernel_dirs=[str(kernel_dir)], ensure_native_kernel=False)
+    if ksm.get_kernel_spec("python3").argv[0] != sys.executable:
+        raise RuntimeError("the kernel spec does not run this interpreter")
+    return AsyncKernelManager(kernel_name="python3", kernel_spec_manager=ksm)
+
+
+def execute(nb, workdir: Path, kernel_dir: Path, timeout: int = 600):
+    """Run ``nb`` top to bottom in a fresh kernel with ``workdir`` as its folder (in place)."""
+    import nbclient
+
+    client = nbclient.NotebookClient(nb, km=kernel_manager(kernel_dir), timeout=timeout, kernel_name="python3",
+                                     record_timing=False, resources={"metadata": {"path": str(workdir)}})
+    client.execute()        # raises CellExecutionError on any cell error
+    return nb
+
+
+def build(folder: Path = HERE, run: bool = True) -> list[Path]:
+    import tempfile
+
     written = []
-    for name, cells in (NOTEBOOKS | more_notebooks()).items():
-        nb = new_notebook(cells=cells, metadata={
-            "kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"},
-            "language_info": {"name": "python"},
-        })
-        nbformat.validate(nb)
+    for name, nb in notebooks().items():
+        if run:
+            with tempfile.TemporaryDirectory() as work, tempfile.TemporaryDirectory() as kernels:
+                execute(nb, Path(work), Path(kernels))
+            for cell in nb.cells:
+                if cell.cell_type == "code":
+                    cell.metadata = {}
         path = folder / name
         nbformat.write(nb, path)
         written.append(path)
@@ -281,5 +333,7 @@ def build(folder: Path = HERE) -> list[Path]:
 
 
 if __name__ == "__main__":
-    for p in build():
+    import sys
+
+    for p in build(run="--no-run" not in sys.argv[1:]):
         print(p)
