@@ -1,5 +1,5 @@
-"""The engine choice: single runs answer at once, numba is compiled only where it pays,
-and both engines give the same numbers."""
+"""The engine choice: single runs answer at once, the compiled engine ("numba", LLVM IR
+since issue 18) is compiled only where it pays, and both engines give the same numbers."""
 from __future__ import annotations
 
 import dataclasses
@@ -31,7 +31,7 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
                           env=_env(cache), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr == ""                                   # no compile, no notice
-    assert not list(cache.glob("*.ready"))                     # and nothing compiled behind the user's back
+    assert not list(cache.glob("*.o"))                         # and nothing compiled behind the user's back
     ps = sheetsim.load_params("suv")
     want = sheetsim.summarize(sheetsim.simulate(ps, engine="numba"))
     got = json.loads(proc.stdout)
@@ -42,17 +42,19 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
 
 def _fresh_loops(ps):
     """The model's loops without anything this process already compiled or timed."""
-    return dataclasses.replace(engine.loops_for(model_of(ps)), numba=None, python_seconds=0.0, python_rows_run=0,
+    return dataclasses.replace(engine.loops_for(model_of(ps)), compiled=None, python_seconds=0.0, python_rows_run=0,
                                compiled_here=[])
 
 
-def test_auto_takes_python_for_few_runs_and_numba_where_it_pays(convertible, tmp_path, monkeypatch):
+def test_auto_takes_python_for_few_runs_and_compiles_where_it_pays(convertible, tmp_path, monkeypatch):
     monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))        # nothing cached here
     monkeypatch.delenv("SHEETSIM_ENGINE", raising=False)
     loops = _fresh_loops(convertible)
+    # the default estimate, 4 s (an LLVM compile; numba's took 45): 22 runs of 0.18 s pay
+    assert engine.compile_estimate() == engine.COMPILE_SECONDS == 4.0
     assert loops.rows("auto", runs=1, rows=1501) is loops.python
-    assert loops.rows("auto", runs=40, rows=1501) is loops.python        # 40 x 0.18 s < the compile
-    assert loops._worth_compiling(1000, 1501)                            # 1000 x 0.18 s > the compile
+    assert loops.rows("auto", runs=20, rows=1501) is loops.python        # 20 x 0.18 s < the compile
+    assert loops._worth_compiling(30, 1501)                              # 30 x 0.18 s > the compile
     (tmp_path / "compile_seconds").write_text("300.0\n")                 # a slow machine's compile
     assert not loops._worth_compiling(1000, 1501)
     assert loops._worth_compiling(10000, 1501)
@@ -72,10 +74,13 @@ def test_python_time_spent_in_a_process_makes_compiling_pay(convertible, tmp_pat
 
 
 def test_engine_names_are_checked(convertible, monkeypatch):
-    with pytest.raises(SheetsimError, match="engine 'fast': expected one of auto, numba, python"):
+    with pytest.raises(SheetsimError, match="engine 'fast': expected one of auto, numba, compiled, python"):
         sheetsim.simulate(convertible, engine="fast")
     monkeypatch.setenv("SHEETSIM_ENGINE", "python")
     assert engine.resolve("auto") == "python" and engine.resolve("numba") == "numba"
+    assert engine.resolve("compiled") == "numba"                       # the compiled engine's other name
+    monkeypatch.setenv("SHEETSIM_ENGINE", "compiled")
+    assert engine.resolve("auto") == "numba" and engine.resolve("python") == "python"
     monkeypatch.setenv("SHEETSIM_ENGINE", "turbo")
     with pytest.raises(SheetsimError, match="SHEETSIM_ENGINE='turbo'"):
         engine.resolve("auto")
@@ -89,7 +94,7 @@ from sheetsim.model import model_of
 base = sheetsim.load_params().with_values(t_end=0.05)
 result = sheetsim.simulate_batch([{"speed_kmh": 70 + i * 0.01} for i in range(int(sys.argv[2]))], base)
 kernel = loops_of(base, varied=["speed_kmh"])._kernel
-print(len(result.summaries), "numba" if kernel["numba"] is not None else "python")
+print(len(result.summaries), "compiled" if kernel["compiled"] is not None else "python")
 """
 
 
@@ -99,20 +104,20 @@ def test_a_batch_that_pays_compiles_once_with_a_notice_and_later_runs_load_it(tm
     # 0.05 s runs: 51 rows each, so a 200-run batch does not pay and a 40000-run batch does
     small = subprocess.run([sys.executable, "-c", BATCH_THEN_CHECK, "batch", "200"], capture_output=True, text=True,
                            env=env)
-    assert small.returncode == 0 and small.stderr == "" and not list(cache.glob("*.ready"))
+    assert small.returncode == 0 and small.stderr == "" and not list(cache.glob("*.o"))
     assert small.stdout.split() == ["200", "python"]
     big = subprocess.run([sys.executable, "-c", BATCH_THEN_CHECK, "batch", "40000"], capture_output=True, text=True,
                          env=env)
     assert big.returncode == 0, big.stderr
-    assert big.stdout.split() == ["40000", "numba"]
-    notices = [line for line in big.stderr.splitlines() if "compiling the batch kernel with numba" in line]
-    assert len(notices) == 1 and "about" in notices[0] and str(cache) in notices[0]
-    assert [p.name.split("_")[0] for p in cache.glob("*.ready")] == ["summaries"]
-    assert float((cache / "compile_seconds").read_text()) > 1.0
+    assert big.stdout.split() == ["40000", "compiled"]
+    notices = [line for line in big.stderr.splitlines() if "compiling the batch kernel" in line]
+    assert len(notices) == 1 and "about 4 s" in notices[0] and str(cache) in notices[0]
+    assert [p.name.split("_")[0] for p in cache.glob("*.o")] == ["summaries"]
+    assert 0.0 < float((cache / "compile_seconds").read_text()) < 30.0      # seconds, not numba's minute
     again = subprocess.run([sys.executable, "-c", BATCH_THEN_CHECK, "batch", "300"], capture_output=True, text=True,
                            env=env)
     assert again.returncode == 0 and again.stderr == ""
-    assert again.stdout.split() == ["300", "numba"]           # cached: the compiled kernel, no notice
+    assert again.stdout.split() == ["300", "compiled"]        # cached: the compiled kernel, no notice
 
 
 # -- loops specialised on the switches ------------------------------------------------

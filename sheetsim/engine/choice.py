@@ -1,5 +1,6 @@
 """Which engine to use, and what a compile costs on this machine: the rule ``Loops`` applies
-(see sheetsim.engine.loops).  ``SHEETSIM_ENGINE`` (numba or python) wins over ``auto``."""
+(see sheetsim.engine.loops).  ``SHEETSIM_ENGINE`` (numba, compiled or python) wins over
+``auto``; "compiled" is another name of "numba", the compiled engine."""
 from __future__ import annotations
 
 import math
@@ -8,25 +9,26 @@ import os
 from ..errors import SheetsimError
 from ..expr.to_python import cache_dir
 
-ENGINES = ("auto", "numba", "python")
-# measured here (benchmarks/bench_engine.py): the first compile of the ~400-column loop
-# specialised on the paper configuration's switches (row loop 44 s, batch kernel 35 s; the
-# generic ones 65 and 73 s), and the Python engine per row; the compile estimate is replaced
-# by the last measured one
-COMPILE_SECONDS = 45.0
+ENGINES = ("auto", "numba", "compiled", "python")
+# measured here (benchmarks/bench_engine.py, 2 cores under load): the first compile of the
+# ~400-column row loop, IR built and compiled by LLVM, 2.5-4 s (the batch kernel 2-3 s;
+# numba took 35-100 s), and the Python engine per row; the compile estimate is replaced by
+# the last measured one
+COMPILE_SECONDS = 4.0
 PYTHON_SECONDS_PER_ROW = 1.2e-4
 _LAST_COMPILE = "compile_seconds"
 
 
 def resolve(engine: str) -> str:
+    """auto, numba or python ("compiled" is numba)."""
     if engine not in ENGINES:
         raise SheetsimError(f"engine {engine!r}: expected one of {', '.join(ENGINES)}")
     forced = os.environ.get("SHEETSIM_ENGINE", "").strip().lower()
     if engine == "auto" and forced:
-        if forced not in ("numba", "python"):
-            raise SheetsimError(f"SHEETSIM_ENGINE={forced!r}: expected numba or python")
-        return forced
-    return engine
+        if forced not in ENGINES[1:]:
+            raise SheetsimError(f"SHEETSIM_ENGINE={forced!r}: expected numba, compiled or python")
+        engine = forced
+    return "numba" if engine == "compiled" else engine
 
 
 def compile_estimate() -> float:
@@ -35,7 +37,7 @@ def compile_estimate() -> float:
         seconds = float((cache_dir() / _LAST_COMPILE).read_text())
     except (OSError, ValueError):
         return COMPILE_SECONDS
-    return seconds if math.isfinite(seconds) and seconds >= 1.0 else COMPILE_SECONDS
+    return seconds if math.isfinite(seconds) and seconds > 0.0 else COMPILE_SECONDS
 
 
 def save_compile_time(seconds: float):

@@ -1,27 +1,30 @@
 """Which engine runs a model's row loop: answer at once, compile only where it pays.
 
-Both engines run the same generated source and give the same numbers bit for bit (a test
-checks it).  The plain-Python loop is ready at once and takes about a quarter of a second
-for a 1.5 s run; numba's compiled loop takes ~1 ms but costs 35-75 s to compile the first
-time on a machine (its on-disk cache makes later processes load it in a moment).
+Both engines run the same loop, generated from the same expression tree, and give the same
+numbers bit for bit (a test checks it).  The plain-Python loop (``expr.to_python``) is ready
+at once and takes about a quarter of a second for a 1.5 s run; the compiled loop (LLVM IR
+from ``expr.to_llvm``, compiled by ``engine.jit``) takes ~1 ms but costs a few seconds to
+compile the first time on a machine (its on-disk cache makes later processes load it in a
+moment).  The compiled engine is called "numba", the name it had when numba compiled the
+generated Python (35-100 s a loop, most of it numba's type inference), kept so that
+``SHEETSIM_ENGINE=numba`` and ``engine="numba"`` still work; "compiled" is the same.
 
 ``engine="auto"`` (the default everywhere) therefore takes:
-- numba's loop when it is compiled in this process or cached on disk;
-- else numba, compiled now with a one-line notice on stderr, when the work ahead is worth
+- the compiled loop when it is compiled in this process or cached on disk;
+- else compiles it now, with a one-line notice on stderr, when the work ahead is worth
   it: the runs a caller announces (a batch, a study, a tuning) or the Python time this
   process has already spent on the model, at the Python engine's speed, exceed the
   compile time;
 - else the Python loop.
-``engine="numba"`` or ``"python"`` forces one; so does the environment variable
-``SHEETSIM_ENGINE`` (numba or python), which wins over ``auto``.
+``engine="numba"`` (or "compiled") or ``"python"`` forces one; so does the environment
+variable ``SHEETSIM_ENGINE``, which wins over ``auto``.
 
 A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
 law or an extension (rule switch, choice or side) and the derived values resting on them
 alone are fixed to their numbers and the branches they rule out are removed
-(``expr.fold``), and the batch kernel computes only the columns its summary rests on.  In
-the paper configuration that halves the kernel's compile time and takes a third off the row
-loop's (benchmarks/bench_engine.py); each set of switches is its own loop (and numba cache
-entry), every value the same to the bit as the generic loop's.
+(``expr.fold``), and the batch kernel computes only the columns its summary rests on, so
+each compiles faster; each set of switches is its own loop (and cache entry), every value
+the same to the bit as the generic loop's.
 """
 from __future__ import annotations
 
@@ -34,13 +37,14 @@ from functools import lru_cache
 from ..errors import SheetsimError
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
-from ..expr.to_python import (cache_dir, kernel_source, loop_source, numba_available, numba_cached, numba_kernel,
-                              numba_rows, python_rows)
+from ..expr.to_llvm import kernel_ir, loop_ir
+from ..expr.to_python import cache_dir, kernel_source, loop_source, python_rows
 from ..model import Model, model_of
 from ..params import PARAMS
 from ..params.schema import PARAM_BY_NAME
 from .choice import PYTHON_SECONDS_PER_ROW, compile_estimate, resolve, save_compile_time
 from .derived import derived_code, derived_env, model_derived_code
+from .jit import jit_cached, jit_function
 from .summary import summary_columns
 
 SWITCH_RULES = ("switch", "choice", "side")
@@ -48,7 +52,7 @@ SWITCH_RULES = ("switch", "choice", "side")
 
 @dataclass(eq=False)
 class Loops:
-    """A model's loop in both engines (numba's built when first wanted) and the
+    """A model's loop in both engines (the compiled one built when first wanted) and the
     quantities every call needs (parameter order, table order, derived-value code)."""
 
     model: Model
@@ -59,11 +63,11 @@ class Loops:
     tables: tuple[tuple[str, str], ...]
     derived_code: object
     python: object
-    numba: object = None
+    compiled: object = None         # the compiled engine's rows (engine.jit.Rows)
     python_seconds: float = 0.0     # spent in the Python loop in this process
     python_rows_run: int = 0
     compiled_here: list = field(default_factory=list)   # seconds of each compile in this process
-    _kernel: dict = field(default_factory=dict)         # the batch kernel: source, python, numba
+    _kernel: dict = field(default_factory=dict)         # the batch kernel: source, python, compiled
 
     def kernel(self, engine: str = "auto", runs: int = 1, rows: int = 1501):
         """The batch kernel ``summaries(PM, R, T, S, status)`` (every variant in one call,
@@ -73,32 +77,32 @@ class Loops:
             m = self.model
             items = [(it.kind, it.flag, it.value) for it in m.summary]
             columns, order = _summary_closure(self.columns, m)
-            k["source"] = kernel_source(columns, order, list(self.param_names), list(self.tables), items,
-                                        stop=m.summary_final_when_zero)
+            args = (columns, order, list(self.param_names), list(self.tables), items)
+            k["source"] = kernel_source(*args, stop=m.summary_final_when_zero)
+            k["ir"] = lambda: kernel_ir(*args, stop=m.summary_final_when_zero)
             namespace = {"math": math}
             exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
-            k["python"], k["numba"] = namespace["summaries"], None
+            k["python"], k["compiled"] = namespace["summaries"], None
         engine = resolve(engine)
         if engine == "python":
             return k["python"]
-        if k["numba"] is not None:
-            return k["numba"]
-        cached = numba_available() and numba_cached(k["source"], "summaries")
-        if not (engine == "numba" or cached or (numba_available() and runs * rows * PYTHON_SECONDS_PER_ROW
-                                                > compile_estimate())):
+        if k["compiled"] is not None:
+            return k["compiled"]
+        cached = jit_cached("summaries", k["source"])
+        if not (engine == "numba" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
             return k["python"]
-        k["numba"] = self._compile(lambda n: numba_kernel(k["source"], n), cached, "batch kernel")
-        return k["numba"]
+        k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel")
+        return k["compiled"]
 
     def rows(self, engine: str = "auto", runs: int = 1, rows: int = 1501):
         """The ``rows(P, T, out)`` function to use for ``runs`` runs of ``rows`` rows."""
         engine = resolve(engine)
         if engine == "python":
             return self.python
-        if self.numba is not None:
-            return self.numba
+        if self.compiled is not None:
+            return self.compiled
         if engine == "numba" or self._worth_compiling(runs, rows):
-            return self._load_numba()
+            return self._load_compiled()
         return self.python
 
     def run(self, rows_fn, p_vec, t_arrays, out):
@@ -113,29 +117,28 @@ class Loops:
             self.python_rows_run += out.shape[0]
 
     def _worth_compiling(self, runs: int, rows: int) -> bool:
-        if not numba_available():
-            return False
-        if numba_cached(self.source):
+        if jit_cached("rows", self.source):
             return True
         per_row = (self.python_seconds / self.python_rows_run) if self.python_rows_run else PYTHON_SECONDS_PER_ROW
         return self.python_seconds + runs * rows * per_row > compile_estimate()
 
-    def _load_numba(self):
-        self.numba = self._compile(lambda n: numba_rows(self.source, n), numba_cached(self.source), "row loop")
-        return self.numba
+    def _load_compiled(self):
+        args = (self.columns, self.model.order, list(self.param_names), list(self.tables))
+        self.compiled = self._compile("rows", self.source, lambda: loop_ir(*args), jit_cached("rows", self.source),
+                                      "row loop")
+        return self.compiled
 
-    def _compile(self, build, cached: bool, what: str):
-        """numba's function from ``build(n_tables)``: loaded when cached, else compiled with
-        a one-line notice; the compile time is kept as the next estimate."""
-        if not numba_available():
-            raise SheetsimError("engine numba: numba is not installed (pip install numba), use engine python")
+    def _compile(self, name: str, source: str, make_ir, cached: bool, what: str):
+        """The compiled function: loaded when cached, else compiled with a one-line notice;
+        the compile time is kept as the next estimate.  The cache is keyed by the Python
+        source (the same tree's other form), so checking it needs no IR."""
         if not cached:
-            print(f"sheetsim: compiling the {what} with numba, once for this model on this machine "
+            print(f"sheetsim: compiling the {what}, once for this model on this machine "
                   f"(about {compile_estimate():.0f} s; cached in {cache_dir()})", file=sys.stderr, flush=True)
         start = time.perf_counter()
-        fn = build(len(self.tables))
+        fn, compiled_now = jit_function(name, source, make_ir)
         seconds = time.perf_counter() - start
-        if sum(fn.stats.cache_misses.values()):     # compiled, not loaded from numba's cache
+        if compiled_now:
             self.compiled_here.append(seconds)
             save_compile_time(seconds)
         return fn

@@ -1,18 +1,15 @@
-"""Python back end: an expression tree as Python source, and a whole row loop compiled
-from it.
+"""Python back end: an expression tree as Python source, and a whole row loop (and the
+batch kernel) generated from it.
 
 The generated loop is plain scalar Python over the ``math`` module (the C library's
-functions, as LibreOffice uses), so it runs as is; when numba is available the very same
-source is compiled with ``numba.njit`` (no fastmath: IEEE semantics are kept, so both
-engines give identical numbers; a test checks this).
+functions, as LibreOffice uses), so it runs as is.  The compiled engine's LLVM IR
+(``to_llvm``) means the same, operation for operation, so both engines give identical
+numbers (a test checks this); the source also keys the compiled engine's cache.
 """
 from __future__ import annotations
 
-import hashlib
-import importlib.util
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Protocol
 
@@ -208,104 +205,11 @@ def _cols(expr):
     return [n for n in walk(expr) if isinstance(n, Col)]
 
 
-def compile_loop(source: str, engine: str = "python"):
-    """The ``rows`` function of the generated source: plain Python ("python", built at
-    once), or compiled by numba ("numba": compiles now, or loads numba's on-disk cache)."""
-    if engine == "python":
-        return python_rows(source)
-    if engine == "numba":
-        return numba_rows(source)
-    raise ValueError(f"engine must be numba or python, not {engine!r}")
-
-
 def python_rows(source: str):
+    """The ``rows`` function of the generated source, as plain Python (built at once)."""
     namespace = {"math": math}
     exec(compile(source, "<sheetsim rows>", "exec"), namespace)
     return namespace["rows"]
-
-
-def _jit_source(source: str) -> str:
-    header = "import math\nimport numba\n"
-    return header + source.replace("\ndef ", "\n@numba.njit(cache=True, error_model='numpy')\ndef ")
-
-
-def _jit_digest(source: str) -> str:
-    return hashlib.sha256(_jit_source(source).encode()).hexdigest()[:16]
-
-
-def numba_rows(source: str, n_tables: int | None = None):
-    """numba's ``rows``.  With ``n_tables`` it is compiled now for the evaluator's argument
-    types (P 1-d, T a tuple of n 1-d arrays, out 2-d, all float64 and C-contiguous), which
-    is what makes a later ``numba_cached`` true; without, on its first call."""
-    return numba_function(source, "rows", None if n_tables is None else _signature("rows", n_tables))
-
-
-def numba_kernel(source: str, n_tables: int | None = None):
-    """numba's ``summaries`` (``kernel_source``), compiled now with ``n_tables``."""
-    return numba_function(source, "summaries", None if n_tables is None else _signature("summaries", n_tables))
-
-
-def _signature(name: str, n_tables: int):
-    import numba
-
-    f64 = numba.types.float64
-    vec, mat = f64[::1], f64[:, ::1]
-    tables = numba.types.UniTuple(vec, n_tables) if n_tables else numba.types.Tuple(())
-    if name == "rows":
-        return (vec, tables, mat)
-    return (mat, numba.types.int64[::1], tables, mat, numba.types.int64[::1])
-
-
-def numba_function(source: str, name: str, signature=None):
-    # numba caches compiled code next to a real source file, so write one, named by hash
-    jit_source = _jit_source(source)
-    digest = _jit_digest(source)
-    path = cache_dir() / f"{name}_{digest}.py"
-    if not path.exists():
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(jit_source)
-        os.replace(tmp, path)
-    module_name = f"sheetsim_{name}_{digest}"
-    module = sys.modules.get(module_name)
-    if module is None:
-        spec = importlib.util.spec_from_file_location(module_name, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[module_name] = module
-        spec.loader.exec_module(module)
-    fn = getattr(module, name)
-    if signature is not None:
-        fn.compile(signature)
-        _ready_marker(name, digest).write_text(_numba_stamp())
-    return fn
-
-
-def numba_cached(source: str, name: str = "rows") -> bool:
-    """True when numba's on-disk cache holds this loop for this numba and Python (written
-    by a compile with its signature here before), so loading it takes a moment."""
-    digest = _jit_digest(source)
-    marker = _ready_marker(name, digest)
-    try:
-        if marker.read_text() != _numba_stamp():
-            return False
-    except OSError:
-        return False
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return True
-    return any((marker.parent / "__pycache__").glob(f"{name}_{digest}.{name}-*.nbi"))
-
-
-def numba_available() -> bool:
-    return importlib.util.find_spec("numba") is not None
-
-
-def _numba_stamp() -> str:
-    from importlib.metadata import version
-
-    return f"numba {version('numba')}, python {sys.version.split()[0]}\n"
-
-
-def _ready_marker(name: str, digest: str) -> Path:
-    return cache_dir() / f"{name}_{digest}.ready"
 
 
 def cache_dir() -> Path:

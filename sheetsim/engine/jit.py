@@ -1,0 +1,146 @@
+"""The compiled engine's runtime: LLVM IR (``expr.to_llvm``) compiled for this CPU, its
+object code cached on disk, the functions called through ctypes on numpy arrays.
+
+The cache key is a hash of the loop's Python source (``expr.to_python``: the same tree,
+so the same source means the same IR, and it is at hand without building the IR), the
+code of the LLVM back end and of this module, llvmlite's version and the CPU's name and
+features: an entry is only ever loaded by the code and the machine it was compiled for,
+and loading it takes milliseconds.  Entries are written atomically (``<name>_<digest>.o``
+in ``expr.to_python.cache_dir()``), so processes sharing a cache never see half a file.
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import hashlib
+import os
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..expr import to_llvm
+from ..expr.to_llvm import LIBM, libm_symbol
+from ..expr.to_python import cache_dir
+
+# O3: the loops run as fast as numba's (O2 ran the row loop 30 % slower) for a compile of
+# a few seconds (benchmarks/bench_engine.py)
+OPT_LEVEL = 3
+_P, _I = ctypes.c_void_p, ctypes.c_int64
+_ROWS = ctypes.CFUNCTYPE(None, _P, _P, _P, _P, _I, _I)
+_SUMMARIES = ctypes.CFUNCTYPE(None, _P, _I, _I, _P, _P, _P, _P, _I, _P)
+
+
+@lru_cache(maxsize=None)
+def _machine():
+    """The host's target machine, with the C library's functions known to the JIT under
+    the names the IR calls them by; and the text that names machine and back end."""
+    import llvmlite                     # LLVM itself loads only when a compiled loop is wanted
+    import llvmlite.binding as llvm
+
+    llvm.initialize_native_target()
+    llvm.initialize_native_asmprinter()
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    for cname, _ in LIBM.values():
+        llvm.add_symbol(libm_symbol(cname), ctypes.cast(getattr(libm, cname), ctypes.c_void_p).value)
+    features = llvm.get_host_cpu_features().flatten()
+    target = llvm.Target.from_default_triple()
+    tm = target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
+                                      codemodel="jitdefault", jit=True)
+    code = b"".join(Path(f).read_bytes() for f in (to_llvm.__file__, __file__))
+    stamp = (f"llvmlite {llvmlite.__version__}, {llvm.get_host_cpu_name()} {features}, "
+             f"back end {hashlib.sha256(code).hexdigest()}")
+    return llvm, tm, stamp
+
+
+def _path(name: str, source: str) -> Path:
+    digest = hashlib.sha256((_machine()[2] + "\n" + source).encode()).hexdigest()[:20]
+    return cache_dir() / f"{name}_{digest}.o"
+
+
+def jit_cached(name: str, source: str) -> bool:
+    """True when this machine's object code for the loop of ``source`` is on disk."""
+    return _path(name, source).exists()
+
+
+def jit_function(name: str, source: str, make_ir):
+    """(the compiled function ``name`` of the loop of ``source``, whether it was compiled
+    now, from ``make_ir()``, rather than loaded from the cache)."""
+    llvm, tm, _ = _machine()
+    path = _path(name, source)
+    try:
+        obj = path.read_bytes()
+        compiled = False
+    except OSError:
+        obj, compiled = _compile(llvm, tm, make_ir()), True
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        try:
+            tmp.write_bytes(obj)
+            os.replace(tmp, path)
+        except OSError:
+            pass                        # a read-only cache: compiled again next time
+    engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), tm)
+    engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
+    engine.finalize_object()
+    address = engine.get_function_address(name)
+    wrapper = Rows if name == "rows" else Summaries
+    return wrapper(engine, address), compiled
+
+
+def _compile(llvm, tm, ir_text: str) -> bytes:
+    module = llvm.parse_assembly(ir_text)
+    module.triple, module.data_layout = tm.triple, str(tm.target_data)
+    module.verify()
+    pto = llvm.create_pipeline_tuning_options(speed_level=OPT_LEVEL)
+    pb = llvm.create_pass_builder(tm, pto)
+    pb.getModulePassManager().run(module, pb)
+    return tm.emit_object(module)
+
+
+def _tables(T):
+    T = [np.ascontiguousarray(a, dtype=np.float64) for a in T]
+    pointers = (ctypes.c_void_p * max(len(T), 1))(*[a.ctypes.data for a in T])
+    lengths = (ctypes.c_int64 * max(len(T), 1))(*[a.shape[0] for a in T])
+    return T, pointers, lengths
+
+
+def _out(a, dtype, ndim, what):
+    """An array the function writes into: it must be the caller's own, as given."""
+    if not (isinstance(a, np.ndarray) and a.dtype == dtype and a.ndim == ndim and a.flags.c_contiguous
+            and a.flags.writeable):
+        raise TypeError(f"{what}: expected a writeable C-contiguous {ndim}-d {np.dtype(dtype).name} array")
+    return a
+
+
+class Rows:
+    """``rows(P, T, out)``: as the generated Python's, on float64 arrays."""
+
+    def __init__(self, engine, address):
+        self._engine, self._fn = engine, _ROWS(address)
+
+    def __call__(self, P, T, out):
+        P = np.ascontiguousarray(P, dtype=np.float64)
+        out = _out(out, np.float64, 2, "rows: out")
+        keep, pointers, lengths = _tables(T)
+        if out.shape[0]:
+            self._fn(P.ctypes.data, pointers, lengths, out.ctypes.data, out.shape[0], out.shape[1])
+        return out
+
+
+class Summaries:
+    """``summaries(PM, R, T, S, status)``: as the generated Python's."""
+
+    def __init__(self, engine, address):
+        self._engine, self._fn = engine, _SUMMARIES(address)
+
+    def __call__(self, PM, R, T, S, status):
+        PM = np.ascontiguousarray(PM, dtype=np.float64)
+        R = np.ascontiguousarray(R, dtype=np.int64)
+        S = _out(S, np.float64, 2, "summaries: S")
+        status = _out(status, np.int64, 1, "summaries: status")
+        if not (PM.ndim == 2 and R.shape == (PM.shape[0],) and S.shape[0] == PM.shape[0] == status.shape[0]):
+            raise ValueError("summaries: PM, R, S and status must have one row per variant")
+        keep, pointers, lengths = _tables(T)
+        self._fn(PM.ctypes.data, PM.shape[0], PM.shape[1], R.ctypes.data, pointers, lengths, S.ctypes.data,
+                 S.shape[1], status.ctypes.data)
+        return S

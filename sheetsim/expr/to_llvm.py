@@ -1,0 +1,357 @@
+"""LLVM back end: the row loop and the batch kernel as LLVM IR, straight from the
+expression tree (llvmlite builds the text; ``engine.jit`` compiles it).
+
+Every value is a double, so there is nothing to infer: the IR is emitted in one pass and
+LLVM compiles it in seconds, where numba spent a minute typing the generated Python.  The
+two functions mean exactly what ``to_python.loop_source`` and ``kernel_source`` generate,
+operation for operation, so the numbers are the Python engine's to the bit:
+- comparisons are ordered (NaN compares false) but ``<>``, which is unordered (NaN <> x);
+- IF branches (blocks and a phi, never a select: the untaken branch may index a table out
+  of range); AND and OR evaluate every argument, as Python's ``&`` and ``|``;
+- MIN and MAX are Python's (the first argument kept unless a later one is strictly
+  smaller / larger); ABS and SQRT are exact in IEEE arithmetic; SIN, COS, ATAN2 and ``^``
+  call the C library's sin, cos, atan2 and pow, as Python's math module does, under names
+  LLVM does not know (``LIBM``), so it neither folds nor rewrites them;
+- a division by zero gives inf or NaN (as numba's numpy error model; the Python engine
+  raises, and a run's caller refuses a non-finite value either way);
+- no fast-math flags and no contraction: every operation is rounded as Python rounds it.
+"""
+from __future__ import annotations
+
+import math
+
+import llvmlite.ir as ir
+
+from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
+
+F64, I64, I1 = ir.DoubleType(), ir.IntType(64), ir.IntType(1)
+PF64, PI64 = F64.as_pointer(), I64.as_pointer()
+# the C library's functions, by the names the JIT maps to their addresses (engine.jit)
+LIBM = {"SIN": ("sin", 1), "COS": ("cos", 1), "ATAN2": ("atan2", 2), "^": ("pow", 2)}
+_ORDERED = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "=": "=="}
+_ARITH = {"+": "fadd", "-": "fsub", "*": "fmul", "/": "fdiv"}
+
+
+def libm_symbol(name: str) -> str:
+    return f"sheetsim_libm_{name}"
+
+
+def loop_ir(columns, order, params, tables) -> str:
+    """IR of ``void rows(double* P, double** T, i64* Tn, double* out, i64 n_rows,
+    i64 n_columns)``: ``out`` (row-major) filled row by row, as ``loop_source``'s rows."""
+    module, fn = _module("rows", [PF64, PF64.as_pointer(), PI64, PF64, I64, I64])
+    P, T, Tn, out, n_rows, n_cols = fn.args
+    e = _Emitter(module, fn, columns, order, tables)
+    e.load_tables(T, Tn)
+    e.params = {p: e.b.load(e.b.gep(P, [ir.Constant(I64, i)])) for i, p in enumerate(params)}
+    position = {c.name: k for k, c in enumerate(columns)}
+
+    def store(v, i):
+        base = e.b.mul(i, n_cols)
+        for name, k in position.items():
+            e.b.store(v[name], e.b.gep(out, [e.b.add(base, ir.Constant(I64, k))]))
+
+    v = e.row(True)
+    store(v, ir.Constant(I64, 0))
+    e.keep_lagged(v)
+    with e.counted_loop(ir.Constant(I64, 1), lambda i: e.b.icmp_signed("<", i, n_rows)) as i:
+        v = e.row(False)
+        store(v, i)
+        e.keep_lagged(v)
+    return e.done()
+
+
+def kernel_ir(columns, order, params, tables, items, stop: str | None = None) -> str:
+    """IR of ``void summaries(double* PM, i64 n_variants, i64 n_params, i64* R, double** T,
+    i64* Tn, double* S, i64 n_items, i64* status)``: ``kernel_source``'s summaries (PM and
+    S row-major)."""
+    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64])
+    PM, n_var, n_par, R, T, Tn, S, n_items, status = fn.args
+    e = _Emitter(module, fn, columns, order, tables)
+    e.load_tables(T, Tn)
+    b = e.b
+    firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
+    s_slot = {k: e.slot(F64) for k in firsts}
+    f_slot = {k: e.slot(I1) for k in firsts}
+    last_slot = {k: e.slot(F64) for k, (kind, _, _) in enumerate(items) if kind == "last"}
+    nan, zero, one = ir.Constant(F64, math.nan), ir.Constant(F64, 0.0), ir.Constant(F64, 1.0)
+    with e.counted_loop(ir.Constant(I64, 0), lambda j: b.icmp_signed("<", j, n_var)) as j:
+        row_p = b.mul(j, n_par)
+        e.params = {p: b.load(b.gep(PM, [b.add(row_p, ir.Constant(I64, i))])) for i, p in enumerate(params)}
+        status_j = b.gep(status, [j])
+        b.store(ir.Constant(I64, 0), status_j)
+        for k in firsts:
+            b.store(nan, s_slot[k])
+            b.store(ir.Constant(I1, 0), f_slot[k])
+
+        def keep_last(v):
+            for k, slot in last_slot.items():
+                b.store(v[items[k][2]], slot)
+
+        def record(v):
+            for k in firsts:
+                _, flag_, value = items[k]
+                done = b.load(f_slot[k])
+                rises = b.and_(b.not_(done), b.fcmp_ordered("==", v[flag_], one))
+                b.store(b.select(rises, v[value], b.load(s_slot[k])), s_slot[k])
+                b.store(b.or_(done, rises), f_slot[k])
+
+        v = e.row(True, keep_last)
+        bad = b.not_(_finite(b, e.total(v)))
+        b.store(b.select(bad, ir.Constant(I64, 1), ir.Constant(I64, 0)), status_j)
+        record(v)
+        e.keep_lagged(v)
+        finish = fn.append_basic_block("variant_done")
+        rows_of_j = b.load(b.gep(R, [j]))
+        with e.counted_loop(ir.Constant(I64, 1), lambda i: b.and_(b.not_(bad), b.icmp_signed("<", i, rows_of_j)),
+                            exit_to=finish) as i:
+            v = e.row(False, keep_last)
+            ok = fn.append_basic_block("finite")
+            broke = fn.append_basic_block("broke")
+            b.cbranch(_finite(b, e.total(v)), ok, broke)
+            b.position_at_end(broke)
+            b.store(b.add(i, ir.Constant(I64, 1)), status_j)
+            b.branch(finish)
+            b.position_at_end(ok)
+            record(v)
+            if stop:
+                go_on = fn.append_basic_block("go_on")
+                b.cbranch(b.fcmp_ordered("==", v[stop], zero), finish, go_on)
+                b.position_at_end(go_on)
+            e.keep_lagged(v)
+        b.position_at_end(finish)
+        row_s = b.mul(j, n_items)
+        for k in range(len(items)):
+            value = b.load(last_slot[k] if k in last_slot else s_slot[k])
+            b.store(value, b.gep(S, [b.add(row_s, ir.Constant(I64, k))]))
+    return e.done()
+
+
+def _module(name, arg_types):
+    module = ir.Module(name=f"sheetsim_{name}")
+    module.triple = ""                       # the JIT's target machine sets it
+    fn = ir.Function(module, ir.FunctionType(ir.VoidType(), arg_types), name=name)
+    for arg in fn.args:
+        if isinstance(arg.type, ir.PointerType):
+            arg.add_attribute("noalias")      # numpy arrays of their own
+    fn.append_basic_block("entry")
+    return module, fn
+
+
+def _finite(b, x):
+    """math.isfinite: |x| < inf, false for NaN (ordered)."""
+    return b.fcmp_ordered("<", _intrinsic(b, "llvm.fabs", x), ir.Constant(F64, math.inf))
+
+
+def _intrinsic(b, name, *args):
+    fn = b.module.declare_intrinsic(name, [F64], ir.FunctionType(F64, [F64] * len(args)))
+    return b.call(fn, args)
+
+
+class _Loop:
+    """``for i in range(start, ...)`` as blocks: a header with the counter's phi, the body
+    (whatever the ``with`` block emits), the exit block the builder is left at."""
+
+    def __init__(self, e, start, test, exit_to):
+        self.e, self.start, self.test, self.exit_to = e, start, test, exit_to
+
+    def __enter__(self):
+        b, fn = self.e.b, self.e.fn
+        self.head = fn.append_basic_block("head")
+        self.body = fn.append_basic_block("body")
+        self.exit = self.exit_to or fn.append_basic_block("exit")
+        before = b.block
+        b.branch(self.head)
+        b.position_at_end(self.head)
+        self.i = b.phi(I64)
+        self.i.add_incoming(self.start, before)
+        b.cbranch(self.test(self.i), self.body, self.exit)
+        b.position_at_end(self.body)
+        return self.i
+
+    def __exit__(self, *exc):
+        if exc[0] is None:
+            b = self.e.b
+            self.i.add_incoming(b.add(self.i, ir.Constant(I64, 1)), b.block)
+            b.branch(self.head)
+            b.position_at_end(self.exit)
+        return False
+
+
+class _Emitter:
+    def __init__(self, module, fn, columns, order, tables):
+        self.module, self.fn, self.columns, self.order = module, fn, columns, order
+        # the entry block holds the stack slots only (where mem2reg looks for them); the
+        # code starts in the next block, branched to when the function is done
+        self.allocas = ir.IRBuilder(fn.entry_basic_block)
+        self.start = fn.append_basic_block("start")
+        self.b = ir.IRBuilder(self.start)
+        self.table_index = {key: i for i, key in enumerate(tables)}
+        self.params = {}
+        lagged = sorted({n.name for c in columns for e in (c.expr, c.init) if e is not None
+                         for n in walk(e) if isinstance(n, Col) and n.lag})
+        # the previous row's values live in stack slots LLVM turns into registers (mem2reg)
+        self.lagged = {name: self.slot(F64) for name in lagged}
+        for slot in self.lagged.values():
+            self.b.store(ir.Constant(F64, math.nan), slot)
+        self._match = None
+
+    def slot(self, ty):
+        return self.allocas.alloca(ty)
+
+    def done(self) -> str:
+        self.b.ret_void()
+        self.allocas.branch(self.start)
+        return str(self.module)
+
+    def load_tables(self, T, Tn):
+        b = self.b
+        self.tables = [(b.load(b.gep(T, [ir.Constant(I64, i)])), b.load(b.gep(Tn, [ir.Constant(I64, i)])))
+                       for i in range(len(self.table_index))]
+
+    def counted_loop(self, start, test, exit_to=None):
+        return _Loop(self, start, test, exit_to)
+
+    def row(self, first: bool, after=None) -> dict:
+        """One row's values by column name, in evaluation order (then ``after(values)``)."""
+        self.prev = {name: self.b.load(slot) for name, slot in self.lagged.items()}
+        v = {}
+        for k in self.order:
+            c = self.columns[k]
+            v[c.name] = self.expr(c.init if (first and c.init is not None) else c.expr, v)
+        if after is not None:
+            after(v)
+        return v
+
+    def keep_lagged(self, v):
+        for name, slot in self.lagged.items():
+            self.b.store(v[name], slot)
+
+    def total(self, v):
+        """The sum of every column, left to right (the kernel's one finiteness test a row)."""
+        total = None
+        for c in self.columns:
+            total = v[c.name] if total is None else self.b.fadd(total, v[c.name])
+        return total
+
+    def table(self, table, field):
+        key = (table, field)
+        if key not in self.table_index:
+            raise ExprError(f"unknown table column {table}.{field}")
+        return self.tables[self.table_index[key]]
+
+    def expr(self, node: Expr, v: dict):
+        b = self.b
+        if isinstance(node, Const):
+            if not math.isfinite(node.value):
+                raise ExprError(f"{node.value} cannot be evaluated as a constant")
+            return ir.Constant(F64, float(node.value))
+        if isinstance(node, Param):
+            return self.params[node.name]
+        if isinstance(node, Col):
+            return self.prev[node.name] if node.lag else v[node.name]
+        if isinstance(node, Neg):
+            return b.fneg(self.expr(node.operand, v))
+        if isinstance(node, BinOp):
+            left, right = self.expr(node.left, v), self.expr(node.right, v)
+            if node.op == "^":
+                return self.libm("^", left, right)
+            return getattr(b, _ARITH[node.op])(left, right)
+        if isinstance(node, Compare):
+            left, right = self.expr(node.left, v), self.expr(node.right, v)
+            if node.op == "<>":
+                return b.fcmp_unordered("!=", left, right)
+            return b.fcmp_ordered(_ORDERED[node.op], left, right)
+        if isinstance(node, Func):
+            return self.func(node, v)
+        if isinstance(node, Match):
+            key, n = self.table(node.table, node.key)
+            return b.call(self.match_fn(), [key, n, self.expr(node.x, v)])
+        if isinstance(node, TableAt):
+            data, n = self.table(node.table, node.field)
+            index = b.sub(b.fptosi(self.expr(node.index, v), I64), ir.Constant(I64, 1))
+            # a negative index counts from the end, as in Python and numba
+            index = b.select(b.icmp_signed("<", index, ir.Constant(I64, 0)), b.add(index, n), index)
+            return b.load(b.gep(data, [index]))
+        if isinstance(node, TableRows):
+            return b.sitofp(self.table(node.table, node.field)[1], F64)
+        raise ExprError(f"the LLVM back end cannot express {type(node).__name__}: {node!r}")
+
+    def func(self, node: Func, v: dict):
+        b, a, name = self.b, node.args, node.name
+        if name == "IF":
+            cond = self.expr(a[0], v)
+            then, other, merge = (self.fn.append_basic_block(x) for x in ("then", "else", "endif"))
+            b.cbranch(cond, then, other)
+            results = []
+            for block, arg in ((then, a[1]), (other, a[2])):
+                b.position_at_end(block)
+                results.append((self.expr(arg, v), b.block))
+                b.branch(merge)
+            b.position_at_end(merge)
+            phi = b.phi(F64)
+            for value, block in results:
+                phi.add_incoming(value, block)
+            return phi
+        if name in ("AND", "OR"):
+            values = [self.expr(x, v) for x in a]
+            acc = values[0]
+            for x in values[1:]:
+                acc = b.and_(acc, x) if name == "AND" else b.or_(acc, x)
+            return acc
+        if name == "NOT":
+            return b.not_(self.expr(a[0], v))
+        if name in ("MIN", "MAX"):
+            # Python's min/max: a later argument replaces the one kept only when strictly
+            # smaller (larger), so NaN and ties behave as the Python engine's
+            values = [self.expr(x, v) for x in a]
+            acc = values[0]
+            for x in values[1:]:
+                acc = b.select(b.fcmp_ordered("<" if name == "MIN" else ">", x, acc), x, acc)
+            return acc
+        if name == "ABS":
+            return _intrinsic(b, "llvm.fabs", self.expr(a[0], v))
+        if name == "SQRT":
+            return _intrinsic(b, "llvm.sqrt", self.expr(a[0], v))
+        if name == "PI":
+            return ir.Constant(F64, math.pi)
+        if name in LIBM:
+            return self.libm(name, *[self.expr(x, v) for x in a])
+        raise ExprError(f"the LLVM back end has no form of {name}")
+
+    def libm(self, name, *args):
+        cname, arity = LIBM[name]
+        symbol = libm_symbol(cname)
+        fn = self.module.globals.get(symbol)
+        if fn is None:
+            fn = ir.Function(self.module, ir.FunctionType(F64, [F64] * arity), name=symbol)
+            fn.attributes.add("nounwind")
+        return self.b.call(fn, args)
+
+    def match_fn(self):
+        """``_match(key, x)`` of the generated Python: x raised to key[0], the first i with
+        key[i] > x (linear scan from 1), clamped to n - 1; as a double."""
+        if self._match is not None:
+            return self._match
+        fn = ir.Function(self.module, ir.FunctionType(F64, [PF64, I64, F64]), name="sheetsim_match")
+        fn.linkage = "internal"
+        key, n, x = fn.args
+        entry, head, test, step, done = (fn.append_basic_block(x) for x in ("entry", "head", "test", "step", "done"))
+        b = ir.IRBuilder(entry)
+        k0 = b.load(key)
+        x1 = b.select(b.fcmp_ordered("<", x, k0), k0, x)
+        b.branch(head)
+        b.position_at_end(head)
+        i = b.phi(I64)
+        i.add_incoming(ir.Constant(I64, 1), entry)
+        b.cbranch(b.icmp_signed("<", i, n), test, done)
+        b.position_at_end(test)
+        b.cbranch(b.fcmp_ordered("<=", b.load(b.gep(key, [i])), x1), step, done)
+        b.position_at_end(step)
+        i.add_incoming(b.add(i, ir.Constant(I64, 1)), step)
+        b.branch(head)
+        b.position_at_end(done)
+        last = b.sub(n, ir.Constant(I64, 1))
+        b.ret(b.sitofp(b.select(b.icmp_signed("<", last, i), last, i), F64))
+        self._match = fn
+        return fn
