@@ -33,8 +33,9 @@ _SUMMARIES = ctypes.CFUNCTYPE(None, _P, _I, _I, _P, _P, _P, _P, _I, _P)
 
 @lru_cache(maxsize=None)
 def _machine():
-    """The host's target machine, with the C library's functions known to the JIT under
-    the names the IR calls them by; and the text that names machine and back end."""
+    """llvmlite, with the C library's functions known to the JIT under the names the IR
+    calls them by; a maker of the host's target machine (an execution engine owns and frees
+    the one it is given, so each gets its own); the text naming machine and back end."""
     import llvmlite                     # LLVM itself loads only when a compiled loop is wanted
     import llvmlite.binding as llvm
 
@@ -45,12 +46,15 @@ def _machine():
         llvm.add_symbol(libm_symbol(cname), ctypes.cast(getattr(libm, cname), ctypes.c_void_p).value)
     features = llvm.get_host_cpu_features().flatten()
     target = llvm.Target.from_default_triple()
-    tm = target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
-                                      codemodel="jitdefault", jit=True)
+
+    def machine():
+        return target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
+                                            codemodel="jitdefault", jit=True)
+
     code = b"".join(Path(f).read_bytes() for f in (to_llvm.__file__, __file__))
     stamp = (f"llvmlite {llvmlite.__version__}, {llvm.get_host_cpu_name()} {features}, "
              f"back end {hashlib.sha256(code).hexdigest()}")
-    return llvm, tm, stamp
+    return llvm, machine, stamp
 
 
 def _path(name: str, source: str) -> Path:
@@ -66,7 +70,8 @@ def jit_cached(name: str, source: str) -> bool:
 def jit_function(name: str, source: str, make_ir):
     """(the compiled function ``name`` of the loop of ``source``, whether it was compiled
     now, from ``make_ir()``, rather than loaded from the cache)."""
-    llvm, tm, _ = _machine()
+    llvm, machine, _ = _machine()
+    tm = machine()
     path = _path(name, source)
     try:
         obj = path.read_bytes()

@@ -1,0 +1,140 @@
+"""The LLVM back end against the Python back end, bit for bit: random trees (the same
+builders as the LibreOffice differential tests) as the columns of one compiled row loop,
+and the semantics the generated Python has and LLVM would not give by default (Python's
+min/max with NaN, unordered ``<>``, lazy IF, negative table indices, the lookup's clamp,
+the C library's functions)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from sheetsim.engine.jit import jit_cached, jit_function
+from sheetsim.expr import And, Atan2, Col, Const, Cos, If, Max, Min, Not, Or, Param, Pi, Sin, Sqrt, flag
+from sheetsim.expr.nodes import Match, TableAt, TableRows
+from sheetsim.expr.to_llvm import loop_ir
+from sheetsim.expr.to_python import loop_source, python_rows
+
+from strategies import PARAMS, random_trees
+
+a, b, c = (Param(p) for p in PARAMS)
+NAN = math.nan
+
+
+@dataclass
+class Column:
+    name: str
+    expr: object
+    init: object = None
+
+
+def _compiled(columns, tables=()):
+    order, params = list(range(len(columns))), list(PARAMS)
+    source = loop_source(columns, order, params, list(tables))
+    fn, compiled_now = jit_function("rows", source, lambda: loop_ir(columns, order, params, list(tables)))
+    return python_rows(source), fn, compiled_now, source
+
+
+def _run(rows, env, n_rows, n_cols, T=()):
+    out = np.full((n_rows, n_cols), -7.0)
+    with np.errstate(all="ignore"):
+        rows(np.array([env[p] for p in PARAMS]), T, out)
+    return out
+
+
+def _python_value(rows, env):
+    """The generated Python's value, or None where Python raises (a division by zero, a
+    square root of a negative: the compiled engine gives inf or NaN there, and a run's
+    caller refuses a non-finite value either way)."""
+    try:
+        with np.errstate(all="ignore"):
+            return _run(rows, env, 1, 1)[0, 0]
+    except (ArithmeticError, ValueError):
+        return None
+
+
+ENVS = [{"a": 1.7, "b": -2.3, "c": 0.45}, {"a": -0.8, "b": 3.1, "c": 0.45}, {"a": 0.0, "b": 2.0, "c": -1e-3}]
+
+
+def test_random_trees_compute_what_the_python_loop_computes_to_the_bit(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    trees = random_trees(seed=18, n=300)
+    columns = [Column(f"k{i}", t) for i, t in enumerate(trees)]
+    _, compiled, compiled_now, source = _compiled(columns)
+    assert compiled_now and jit_cached("rows", source)                  # compiled, and now on disk
+    singles = [python_rows(loop_source([Column("x", t)], [0], list(PARAMS), [])) for t in trees]
+    checked = 0
+    for env in ENVS:
+        got = _run(compiled, env, 2, len(columns))
+        for k, tree in enumerate(trees):
+            want = _python_value(singles[k], env)
+            if want is None:
+                continue
+            checked += 1
+            assert got[0, k].tobytes() == got[1, k].tobytes() == np.float64(want).tobytes(), (tree, env)
+    assert checked >= 0.8 * len(trees) * len(ENVS)
+    # a second build loads the object code: the same numbers, nothing compiled
+    _, again, compiled_now, _ = _compiled(columns)
+    assert not compiled_now
+    assert np.array_equal(_run(again, ENVS[0], 2, len(columns)), _run(compiled, ENVS[0], 2, len(columns)),
+                          equal_nan=True)
+
+
+def test_python_semantics_where_llvm_would_differ(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    cases = {
+        "min_nan_first": (Min(a, b), NAN),            # env a = NaN, b = 1: Python keeps the NaN
+        "min_nan_second": (Min(b, a), 1.0),           # and drops a later NaN
+        "max_nan_second": (Max(b, a, c), 3.0),
+        "ne_nan": (flag(a.ne(b)), 1.0),               # NaN <> 1 is true, NaN = 1 false
+        "eq_nan": (flag(a.eq(b)), 0.0),
+        "lt_nan": (flag(Not(a < b)), 1.0),
+        "and_or": (flag(Or(And(b > 0.5, c > 2.0), a.eq(a))), 1.0),
+        # the untaken branch indexes far outside the table: a select would read it
+        "lazy_if": (If(b > 0.0, Const(5.0), TableAt("t", "y", Const(1e12))), 5.0),
+        "index_wraps": (TableAt("t", "y", Const(0.0)), 40.0),          # index 0 -> -1 -> the last entry
+        "index_truncates": (TableAt("t", "y", Const(2.9)), 20.0),      # int() truncates
+        "match_below": (Match("t", "x", Const(-5.0)), 1.0),
+        "match_inside": (Match("t", "x", Const(2.5)), 2.0),
+        "match_at_key": (Match("t", "x", Const(3.0)), 3.0),
+        "match_above": (Match("t", "x", Const(99.0)), 3.0),            # clamped to n - 1
+        "match_nan": (Match("t", "x", a), 1.0),
+        "rows": (TableRows("t", "x"), 4.0),
+        "sqrt_negative": (Sqrt(-c), NAN),                              # numba's numpy error model: NaN
+        "divide_by_zero": (b / (c - c), math.inf),
+        "pi": (Pi(), math.pi),
+        "trig": (Sin(c * 1e6) + Cos(c) * Atan2(b, -c), math.sin(3e6) + math.cos(3.0) * math.atan2(1.0, -3.0)),
+        "pow": (b ** c + c ** Const(0.5) + c ** Const(2.0), 1.0 + math.pow(3.0, 0.5) + math.pow(3.0, 2.0)),
+        "lag": (Col("lag").prev + 1.0, None),
+    }
+    columns = [Column(n, e) for n, (e, _) in cases.items() if n != "lag"]
+    columns.append(Column("lag", cases["lag"][0], init=Const(10.0)))
+    tables = [("t", "x"), ("t", "y")]
+    T = (np.array([1.0, 2.0, 3.0, 4.0]), np.array([10.0, 20.0, 30.0, 40.0]))
+    _, compiled, _, _ = _compiled(columns, tables)
+    env = {"a": NAN, "b": 1.0, "c": 3.0}
+    got = _run(compiled, env, 3, len(columns), T)
+    for k, column in enumerate(columns):
+        want = cases[column.name][1]
+        if want is not None and math.isnan(want):
+            assert math.isnan(got[0, k]), column.name
+        elif want is not None:
+            assert got[0, k].tobytes() == np.float64(want).tobytes(), (column.name, got[0, k], want)
+    assert got[:, -1].tolist() == [10.0, 11.0, 12.0]                  # init, then the previous row + 1
+    # the Python loop gives the same, wherever it does not raise (SQRT, the division)
+    python_columns = [col for col in columns if col.name not in ("sqrt_negative", "divide_by_zero")]
+    python, compiled, _, _ = _compiled(python_columns, tables)
+    want, got = (_run(f, env, 3, len(python_columns), T) for f in (python, compiled))
+    assert want.tobytes() == got.tobytes()
+
+
+def test_the_compiled_loop_refuses_an_array_it_cannot_write_into(tmp_path, monkeypatch):
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    _, compiled, _, _ = _compiled([Column("x", a + 1.0)])
+    with pytest.raises(TypeError, match="writeable C-contiguous 2-d float64"):
+        compiled(np.zeros(3), (), np.zeros((4, 1), dtype=np.float32))
+    out = np.zeros((3, 2))[:, :1]                                     # a view: not contiguous
+    with pytest.raises(TypeError, match="rows: out"):
+        compiled(np.zeros(3), (), out)
