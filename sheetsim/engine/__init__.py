@@ -1,9 +1,12 @@
 """The engine: the model's columns run as a loop, one run or many.
 
 From the bottom up, each module with one job:
-- ``choice``: which engine (numba or plain Python) and what a compile costs here;
+- ``choice``: which engine (compiled, "numba" by its old name, or plain Python) and what a
+  compile costs here;
 - ``derived``: the derived values (the Parameters sheet's formula cells) in plain Python;
 - ``summary``: a run's headline results from its rows;
+- ``jit``: the compiled engine's runtime (LLVM IR from ``expr.to_llvm``, compiled and
+  cached on disk);
 - ``loops``: the generated loops, specialised on a run's switches, each engine built
   when it pays;
 - ``run``: a single run (``simulate``);

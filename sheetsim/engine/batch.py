@@ -78,8 +78,8 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
             raise SheetsimError("the numpy batch engine keeps summaries only; use engine='numba' for series")
         return BatchResult(pd.concat([overrides, pd.DataFrame(_numpy_summaries(sets), index=overrides.index)],
                                      axis=1), None, sets)
-    # the whole batch is announced to the engine once per model: numba is compiled (with a
-    # notice) when the batch's Python time would exceed the compile time
+    # the whole batch is announced to the engine once per model: the loop is compiled (with
+    # a notice) when the batch's Python time would exceed the compile time
     work: dict = {}                   # the loops (a model and its switches) -> (runs, longest run's rows)
     loops = [loops_of(ps) for ps in sets]
     for ps, lp in zip(sets, loops):

@@ -28,8 +28,9 @@ def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", veh
     """Run the model; one row per timestep, columns as on the Simulation sheet.
 
     ``params`` is a ParamSet, or a dict of overrides on the template (vehicle, ramp).
-    ``engine``: "auto" (numba's compiled loop when cached, else the Python loop, which
-    gives the same numbers; see sheetsim.engine.loops), "numba" or "python"."""
+    ``engine``: "auto" (the compiled loop when cached, else the Python loop, which gives
+    the same numbers; see sheetsim.engine.loops), "numba" (the compiled engine; also
+    "compiled") or "python"."""
     params = _as_params(params, vehicle, ramp)
     model = model_of(params)
     values = run_array(params, model, engine)
