@@ -2,7 +2,7 @@
 builders as the LibreOffice differential tests) as the columns of one compiled row loop,
 and the semantics the generated Python has and LLVM would not give by default (Python's
 min/max with NaN, unordered ``<>``, lazy IF, negative table indices, the lookup's clamp,
-the C library's functions)."""
+the C library's functions), and the batch kernel's summaries and stops."""
 from __future__ import annotations
 
 import math
@@ -14,8 +14,8 @@ import pytest
 from sheetsim.engine.jit import jit_cached, jit_function
 from sheetsim.expr import And, Atan2, Col, Const, Cos, If, Max, Min, Not, Or, Param, Pi, Sin, Sqrt, flag
 from sheetsim.expr.nodes import Match, TableAt, TableRows
-from sheetsim.expr.to_llvm import loop_ir
-from sheetsim.expr.to_python import loop_source, python_rows
+from sheetsim.expr.to_llvm import kernel_ir, loop_ir
+from sheetsim.expr.to_python import kernel_source, loop_source, python_rows
 
 from strategies import PARAMS, random_trees
 
@@ -138,3 +138,36 @@ def test_the_compiled_loop_refuses_an_array_it_cannot_write_into(tmp_path, monke
     out = np.zeros((3, 2))[:, :1]                                     # a view: not contiguous
     with pytest.raises(TypeError, match="rows: out"):
         compiled(np.zeros(3), (), out)
+
+
+def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch):
+    """Summaries at the first row a flag rises, the last row's value, the early stop, and
+    the status of a run whose columns' sum stops being finite: by a NaN, or by an overflow
+    of the sum alone (each column finite), which the compiled test must catch as well."""
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    t = Col("t")
+    columns = [Column("t", t.prev + 1.0, init=Const(0.0)), Column("x", a * t), Column("y", a * t),
+               Column("hit", flag(t >= b)), Column("go", flag(t < c))]
+    items = [("first_time", "hit", "t"), ("at_first", "hit", "x"), ("last", None, "y")]
+    args = (columns, list(range(len(columns))), list(PARAMS), [], items)
+    source = kernel_source(*args, stop="go")
+    namespace = {"math": math}
+    exec(compile(source, "<kernel>", "exec"), namespace)
+    compiled, _ = jit_function("summaries", source, lambda: kernel_ir(*args, stop="go"))
+    PM = np.array([[2.0, 3.0, 100.0],        # the flag rises at row 3; runs all 10 rows
+                   [1e308, 3.0, 100.0],      # x + y overflows at row 1: status 2
+                   [NAN, 3.0, 100.0],        # NaN from row 0: status 1
+                   [2.0, 30.0, 5.0],         # stops at row 5 (go falls), the flag never rose
+                   [-1.5, 0.0, 100.0]])      # the flag is up at row 0
+    R = np.array([10, 10, 10, 10, 1])
+    out = []
+    for fn in (namespace["summaries"], compiled):
+        S, status = np.full((len(PM), len(items)), -1.0), np.full(len(PM), -1)
+        with np.errstate(over="ignore"):    # numpy's scalars in the Python kernel: the overflow
+            fn(PM, R, (), S, status)
+        out.append((S, status))
+    (S, status), (S2, status2) = out
+    assert status.tolist() == status2.tolist() == [0, 2, 1, 0, 0]
+    assert S.tobytes() == S2.tobytes()
+    assert S[0].tolist() == [3.0, 6.0, 18.0] and S[3, 2] == 10.0 and math.isnan(S[3, 0])
+    assert S[4].tolist() == [0.0, -0.0, -0.0]

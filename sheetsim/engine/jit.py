@@ -41,7 +41,7 @@ def _machine():
 
     llvm.initialize_native_target()
     llvm.initialize_native_asmprinter()
-    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    libm = _libm()
     for cname, _ in LIBM.values():
         llvm.add_symbol(libm_symbol(cname), ctypes.cast(getattr(libm, cname), ctypes.c_void_p).value)
     features = llvm.get_host_cpu_features().flatten()
@@ -55,6 +55,14 @@ def _machine():
     stamp = (f"llvmlite {llvmlite.__version__}, {llvm.get_host_cpu_name()} {features}, "
              f"back end {hashlib.sha256(code).hexdigest()}")
     return llvm, machine, stamp
+
+
+def _libm():
+    """The C library's maths, the one Python's math module calls (the UCRT on Windows)."""
+    name = ctypes.util.find_library("m")
+    if name:
+        return ctypes.CDLL(name)
+    return ctypes.CDLL("ucrtbase" if os.name == "nt" else None)
 
 
 def _path(name: str, source: str) -> Path:

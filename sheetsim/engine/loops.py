@@ -34,7 +34,6 @@ import time
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
-from ..errors import SheetsimError
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
 from ..expr.to_llvm import kernel_ir, loop_ir

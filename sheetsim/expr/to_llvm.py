@@ -19,6 +19,7 @@ operation for operation, so the numbers are the Python engine's to the bit:
 from __future__ import annotations
 
 import math
+import sys
 
 import llvmlite.ir as ir
 
@@ -97,7 +98,7 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None) ->
                 b.store(b.or_(done, rises), f_slot[k])
 
         v = e.row(True, keep_last)
-        bad = b.not_(_finite(b, e.total(v)))
+        bad = b.not_(e.total_finite(v))
         b.store(b.select(bad, ir.Constant(I64, 1), ir.Constant(I64, 0)), status_j)
         record(v)
         e.keep_lagged(v)
@@ -108,7 +109,7 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None) ->
             v = e.row(False, keep_last)
             ok = fn.append_basic_block("finite")
             broke = fn.append_basic_block("broke")
-            b.cbranch(_finite(b, e.total(v)), ok, broke)
+            b.cbranch(e.total_finite(v), ok, broke)
             b.position_at_end(broke)
             b.store(b.add(i, ir.Constant(I64, 1)), status_j)
             b.branch(finish)
@@ -227,12 +228,32 @@ class _Emitter:
         for name, slot in self.lagged.items():
             self.b.store(v[name], slot)
 
-    def total(self, v):
-        """The sum of every column, left to right (the kernel's one finiteness test a row)."""
-        total = None
-        for c in self.columns:
-            total = v[c.name] if total is None else self.b.fadd(total, v[c.name])
-        return total
+    def total_finite(self, v):
+        """math.isfinite of the sum of every column, left to right (the kernel's one test a
+        row), without the sum's chain of dependent additions in the common case: when no
+        |column| reaches DBL_MAX / (2 n) (a test that is false for NaN and inf too), every
+        partial sum is below DBL_MAX, so the sum is finite; otherwise it is summed as the
+        Python kernel sums it.  The answer is the same in every case."""
+        b, values = self.b, [v[c.name] for c in self.columns]
+        limit = ir.Constant(F64, sys.float_info.max / (2 * len(values)))
+        flags = [b.fcmp_unordered(">=", _intrinsic(b, "llvm.fabs", x), limit) for x in values]
+        while len(flags) > 1:                 # a balanced OR: short dependency chains
+            flags = [b.or_(x, y) for x, y in zip(flags[::2], flags[1::2])] + flags[len(flags) // 2 * 2:]
+        exact, fast, merge = (self.fn.append_basic_block(x) for x in ("sum_exact", "sum_small", "sum_done"))
+        b.cbranch(flags[0], exact, fast)
+        b.position_at_end(exact)
+        total = values[0]
+        for x in values[1:]:
+            total = b.fadd(total, x)
+        finite, exact_end = _finite(b, total), b.block
+        b.branch(merge)
+        b.position_at_end(fast)
+        b.branch(merge)
+        b.position_at_end(merge)
+        phi = b.phi(I1)
+        phi.add_incoming(finite, exact_end)
+        phi.add_incoming(ir.Constant(I1, 1), fast)
+        return phi
 
     def table(self, table, field):
         key = (table, field)
