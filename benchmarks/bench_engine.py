@@ -117,6 +117,7 @@ def compile_figures(kind, loop, cache, tree=None):
 def export_before(folder: Path) -> Path:
     """Commit 13936bd's files, as ``git archive`` gives them (no worktree to clean up)."""
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", BEFORE], capture_output=True, check=True).stdout
+    folder.mkdir(parents=True, exist_ok=True)
     subprocess.run(["tar", "-x", "-C", str(folder)], input=archive, check=True)
     return folder
 
