@@ -10,10 +10,10 @@ from ..errors import SheetsimError
 from ..expr.to_python import cache_dir
 
 ENGINES = ("auto", "numba", "compiled", "python")
-# measured here (benchmarks/bench_engine.py, 2 cores under load): the first compile of the
-# ~400-column row loop, IR built and compiled by LLVM, 2.5-4 s (the batch kernel 2-3 s;
-# numba took 35-100 s), and the Python engine per row; the compile estimate is replaced by
-# the last measured one
+# measured here (benchmarks/bench_engine.py, 2 shared cores): the first compile of the
+# ~400-column row loop, IR built and compiled by LLVM, 1.5 s quiet to 4.7 s under load (the
+# batch kernel 3.3-3.5 s; numba's took 70-255 s and 45-145 s in the same runs), and the
+# Python engine per row; the compile estimate is replaced by the last measured one
 COMPILE_SECONDS = 4.0
 PYTHON_SECONDS_PER_ROW = 1.2e-4
 _LAST_COMPILE = "compile_seconds"
