@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import sheetsim
+from sheetsim.model.labels import event_times
 from sheetsim import engine
 from sheetsim.errors import SheetsimError
 from sheetsim.model import model_of
@@ -34,6 +35,9 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
     assert not list(cache.glob("*.o"))                         # and nothing compiled behind the user's back
     ps = sheetsim.load_params("suv")
     want = sheetsim.summarize(sheetsim.simulate(ps, engine="numba"))
+    # the CLI prints event times read at a row to dt's decimals (issue 21): the same rounding here
+    row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
+    want = event_times(want, model_of(ps), ps["dt"], row_events)
     got = json.loads(proc.stdout)
     assert got == json.loads(json.dumps({k: v for k, v in want.items() if not k.startswith("stop_time_")}))
     frame_py = sheetsim.simulate(ps, engine="python").to_numpy()
