@@ -248,16 +248,18 @@ def test_samples_of_the_fitted_normal_follow_its_intervals(base):
 def test_the_fit_figure_shows_each_channel_on_the_model_time_base_and_the_correlations(base):
     import matplotlib.pyplot as plt
 
-    from sheetsim.report.plots import plot_tune
+    from sheetsim.report.plots import column_label, plot_tune
 
     test = synthetic(base.with_values(**FAR[1]), noise=NOISE, seed=9, shift=0.01)
     r = tune(base.with_values(**FAR[1]), test, FREE + ["t_offset"], starts=0, t_offset=0.01)
     frame = sheetsim.simulate(r.params)
     fig = plot_tune(r, frame, test)
     try:
-        channel_axes, matrix = fig.axes[:len(CHANNELS)], fig.axes[len(CHANNELS)]
-        assert [ax.get_ylabel().split()[0] for ax in channel_axes] == CHANNELS
-        measured = channel_axes[0].get_lines()[0]
+        n = len(CHANNELS)              # each channel's axes, then its residual below it, then the matrix
+        channel_axes, residual_axes, matrix = fig.axes[0:2 * n:2], fig.axes[1:2 * n:2], fig.axes[2 * n]
+        assert [ax.get_ylabel() for ax in channel_axes] == [column_label(ch, frame) for ch in CHANNELS]
+        assert all(ax.get_ylabel().startswith("model - test") for ax in residual_axes)
+        measured = next(line for line in channel_axes[0].get_lines() if line.get_label().startswith("test"))
         assert measured.get_xdata()[0] == pytest.approx(test["t"].iloc[0] + r.t_offset)   # on the model's base
         shown = {t.get_text() for t in matrix.texts}
         assert f"{r.correlation['k_t_f']['t_offset']:+.2f}" in shown and "+1.00" in shown
