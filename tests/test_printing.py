@@ -3,6 +3,7 @@ times free of float noise, verify's verdict first."""
 from __future__ import annotations
 
 import json
+import sys
 
 import pytest
 from openpyxl import load_workbook
@@ -83,3 +84,13 @@ def test_verify_prints_its_verdict_first_and_rows_only_with_verbose(short_book, 
     assert main(["verify", str(short_book), "--verbose"]) == 0
     loud = capsys.readouterr().out.splitlines()
     assert loud[0] == quiet[0] and len(loud) > 400 and any(line.startswith("roll_deg ") for line in loud)
+
+
+def test_a_wait_is_said_on_a_terminal_only(tmp_path, capsys, monkeypatch):
+    """A step that can take more than 2 s says so first, on a terminal; piped, it stays quiet."""
+    args = ["sweep", "--set", "speed_kmh=70:80:3", "--set", "t_end=0.3", "--csv", str(tmp_path / "a.csv")]
+    assert main(args) == 0
+    assert "sheetsim: running" not in capsys.readouterr().err
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(args[:-1] + [str(tmp_path / "b.csv")]) == 0
+    assert "sheetsim: running 3 runs of speed_kmh ..." in capsys.readouterr().err

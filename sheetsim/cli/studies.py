@@ -5,7 +5,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from ..outputs import FIGURE_SUFFIXES
-from .common import add_params_args, json_text, outputs_free, params_from, test_data_from, write_csv
+from .common import add_params_args, json_text, outputs_free, params_from, progress, test_data_from, write_csv
 from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
 
@@ -84,6 +84,7 @@ def cmd_sweep(args):
     ps = params_from(args)
     name, values = grid(ranges[0])
     outputs_free(args, "csv", "plot")
+    progress(f"running {len(values)} runs of {name}")
     table = sweep(ps, name, values)
     cols = [name, "roll_at_contact_deg", "pitch_at_contact_deg", "ground_contact_time_s", "ramp_exit_time_s",
             "roll_rate_at_exit_deg_s"]
@@ -105,6 +106,7 @@ def cmd_speed_for_roll(args):
     ps = params_from(args)
     if "t_end" not in {s.split("=", 1)[0].strip() for s in args.sets}:
         ps = ps.with_values(t_end=max(ps["t_end"], 2.5))      # slower runs touch down later
+    progress(f"searching {args.lo:g}-{args.hi:g} km/h for {args.roll:g} deg of roll")
     r = speed_for_roll(ps, args.roll, args.lo, args.hi)
     if args.json:
         print(json_text({"speed_kmh": r.speed_kmh, "roll_at_contact_deg": r.roll_at_contact_deg,
@@ -121,6 +123,7 @@ def cmd_corridor(args):
     ps = params_from(args)
     varies = [parse_vary(v) for v in args.vary]
     outputs_free(args, "csv", "plot", "workbook")
+    progress(f"running {args.samples} runs for the corridor")
     envelope, summaries = corridor(ps, varies, args.samples)
     label = ", ".join(f"{n} {lo:+.0%}..{hi:+.0%}" if k == "%" else f"{n} {lo:g}..{hi:g}" for n, lo, hi, k in varies)
     roll = summaries["roll_at_contact_deg"].astype(float)

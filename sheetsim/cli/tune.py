@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
-from .common import add_params_args, json_text, outputs_free, params_from, test_data_from
+from .common import add_params_args, json_text, outputs_free, params_from, progress, test_data_from
 from .options import SEED_MAX, Number
 
 
@@ -107,6 +107,7 @@ def cmd_tune(args):
         raise SheetsimError(f"-o {args.output}: expected a name ending in .toml")
     outputs_free(args, "output", "plot")
     test = test_data_from(args.test_data, ps)
+    progress(f"fitting {', '.join(free)} to {args.test_data.name} from {args.starts} starts")
     r = tune(ps, test, free, bounds, args.max_evals, starts=args.starts, local=args.local, window=window,
              weights=weights, loss=args.loss, f_scale=args.f_scale, seed=args.seed, profile=args.profile,
              t_offset=args.t_offset, test_name=args.test_data.name)

@@ -53,6 +53,7 @@ def cmd_workbook(args) -> int:
                 + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")
                 + ". 95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd (docs/uq.md).")
         budget = (b, units, note)
+    progress(f"writing {args.output}")
     path = write_workbook(ps, args.output, force=args.force, test_data=test, budget=budget)
     model = model_of(ps)
     print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
