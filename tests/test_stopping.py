@@ -56,7 +56,6 @@ def _wait(what, seconds):
     return False
 
 
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 def test_kill_9_of_a_study_leaves_no_worker(tmp_path):
     proc = _study(tmp_path, 2)
     workers = []

@@ -110,10 +110,11 @@ def read_table(path, header_only: bool = False) -> Table:
 def _is_unit(cell: str) -> bool:
     """A units row's first cell: empty or a word (``s``, ``ms``), not a number gone wrong."""
     c = cell.strip()
-    return not _is_number(c.replace(",", ".")) and (c == "" or re.search(r"[^0-9\s.,+\-eE]", c) is not None)
+    return not is_number(c.replace(",", ".")) and (c == "" or re.search(r"[^0-9\s.,+\-eE]", c) is not None)
 
 
-def _is_number(s) -> bool:
+def is_number(s) -> bool:
+    """Whether ``float`` reads ``s``."""
     try:
         float(s)
         return True

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import SheetsimError
 from .channels import Channel, LabTest
-from .dialect import read_table
+from .dialect import is_number, read_table
 from .isomme import NOVALUE
 
 
@@ -50,7 +50,7 @@ def read_lab_csv(path) -> LabTest:
             if s.upper() in (NOVALUE, "") and name != "t":
                 values.append(math.nan)
                 continue
-            v = float(s) if _is_number(s) else math.nan
+            v = float(s) if is_number(s) else math.nan
             if not math.isfinite(v):
                 raise SheetsimError(f"{path}:{i}: column {name} = {s!r}; expected a finite number (or NOVALUE)")
             values.append(v)
@@ -84,11 +84,3 @@ def _fast(table, width) -> list:
             or not np.all(np.diff(values[:, 0]) > 0):
         return []
     return [(i, list(v)) for (i, _), v in zip(rows, values)]
-
-
-def _is_number(s) -> bool:
-    try:
-        float(s)
-        return True
-    except (TypeError, ValueError):
-        return False
