@@ -14,7 +14,8 @@ import pytest
 from sheetsim.engine.jit import jit_cached, jit_function
 from sheetsim.expr import And, Atan2, Col, Const, Cos, If, Max, Min, Not, Or, Param, Pi, Sin, Sqrt, flag
 from sheetsim.expr.nodes import Match, TableAt, TableRows
-from sheetsim.expr.to_llvm import kernel_ir, loop_ir
+from sheetsim.expr.to_llvm import loop_ir
+from sheetsim.expr.to_llvm_lanes import kernel_ir
 from sheetsim.expr.to_python import kernel_source, loop_source, python_rows
 
 from strategies import PARAMS, random_trees
@@ -140,20 +141,29 @@ def test_the_compiled_loop_refuses_an_array_it_cannot_write_into(tmp_path, monke
         compiled(np.zeros(3), (), out)
 
 
-def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch):
+def _kernels(columns, items, stop=None, tables=(), width=4):
+    """The Python kernel and the compiled one of ``width`` lanes, for the same columns."""
+    args = (columns, list(range(len(columns))), list(PARAMS), list(tables), items)
+    source = kernel_source(*args, stop=stop)
+    namespace = {"math": math}
+    exec(compile(source, "<kernel>", "exec"), namespace)
+    compiled, _ = jit_function("summaries", source, lambda: kernel_ir(*args, stop=stop, width=width), lanes=width)
+    return namespace["summaries"], compiled
+
+
+@pytest.mark.parametrize("width", [4, 2, 3])
+def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch, width):
     """Summaries at the first row a flag rises, the last row's value, the early stop, and
     the status of a run whose columns' sum stops being finite: by a NaN, or by an overflow
-    of the sum alone (each column finite), which the compiled test must catch as well."""
+    of the sum alone (each column finite), which the compiled test must catch as well.
+    The five variants share groups of lanes (and the last group is padded), each ending
+    at its own row."""
     monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
     t = Col("t")
     columns = [Column("t", t.prev + 1.0, init=Const(0.0)), Column("x", a * t), Column("y", a * t),
                Column("hit", flag(t >= b)), Column("go", flag(t < c))]
     items = [("first_time", "hit", "t"), ("at_first", "hit", "x"), ("last", None, "y")]
-    args = (columns, list(range(len(columns))), list(PARAMS), [], items)
-    source = kernel_source(*args, stop="go")
-    namespace = {"math": math}
-    exec(compile(source, "<kernel>", "exec"), namespace)
-    compiled, _ = jit_function("summaries", source, lambda: kernel_ir(*args, stop="go"))
+    python, compiled = _kernels(columns, items, stop="go", width=width)
     PM = np.array([[2.0, 3.0, 100.0],        # the flag rises at row 3; runs all 10 rows
                    [1e308, 3.0, 100.0],      # x + y overflows at row 1: status 2
                    [NAN, 3.0, 100.0],        # NaN from row 0: status 1
@@ -161,7 +171,7 @@ def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch):
                    [-1.5, 0.0, 100.0]])      # the flag is up at row 0
     R = np.array([10, 10, 10, 10, 1])
     out = []
-    for fn in (namespace["summaries"], compiled):
+    for fn in (python, compiled):
         S, status = np.full((len(PM), len(items)), -1.0), np.full(len(PM), -1)
         with np.errstate(over="ignore"):    # numpy's scalars in the Python kernel: the overflow
             fn(PM, R, (), S, status)
@@ -171,3 +181,63 @@ def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch):
     assert S.tobytes() == S2.tobytes()
     assert S[0].tolist() == [3.0, 6.0, 18.0] and S[3, 2] == 10.0 and math.isnan(S[3, 0])
     assert S[4].tolist() == [0.0, -0.0, -0.0]
+
+
+def test_random_trees_in_the_kernels_lanes_are_the_python_kernels_to_the_bit(tmp_path, monkeypatch):
+    """Every operation in vector form: 300 random trees as the kernel's columns, each
+    variant in its own lane (three variants and a padded lane), against the Python kernel
+    of each tree alone (where it does not raise)."""
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    trees = random_trees(seed=19, n=300)
+    columns = [Column(f"k{i}", t) for i, t in enumerate(trees)]
+    _, compiled = _kernels(columns, [("last", None, col.name) for col in columns])
+    PM = np.array([[env[p] for p in PARAMS] for env in ENVS])
+    S, status = np.empty((len(PM), len(trees))), np.zeros(len(PM), dtype=np.int64)
+    compiled(PM, np.full(len(PM), 2), (), S, status)
+    checked = 0
+    for k, tree in enumerate(trees):
+        args = ([Column("x", tree)], [0], list(PARAMS), [], [("last", None, "x")])
+        namespace = {"math": math}
+        exec(compile(kernel_source(*args), "<kernel>", "exec"), namespace)
+        for j in range(len(PM)):
+            one = np.empty((1, 1))
+            try:
+                with np.errstate(all="ignore"):
+                    namespace["summaries"](PM[j:j + 1], np.array([2]), (), one, np.zeros(1, dtype=np.int64))
+            except (ArithmeticError, ValueError):
+                continue
+            checked += 1
+            assert S[j, k].tobytes() == one[0, 0].tobytes(), (tree, ENVS[j])
+    assert checked >= 0.8 * len(trees) * len(PM)
+
+
+def test_lanes_take_their_own_branch_and_table_row(tmp_path, monkeypatch):
+    """Variants in one group of lanes that take different sides of an IF: a side another
+    lane takes may index far outside the table for this one (read clamped, thrown away),
+    a lookup and the C library's functions lane by lane, and a lane that ends early keeps
+    its summary while the others run on."""
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    t = Col("t")
+    # each side indexes a row 1e13 out for the lanes that take the other side
+    then = TableAt("t", "y", 1.0 + Max(Const(0.0), 0.5 - b) * 1e13) + Sin(a) * Cos(b)
+    other = TableAt("t", "y", 2.0 + Max(Const(0.0), b - 0.5) * 1e13) + t
+    columns = [Column("t", t.prev + 1.0, init=Const(0.0)), Column("pick", If(b > 0.5, then, other)),
+               Column("wrap", TableAt("t", "y", a - 3.0)),               # a <= 3: counts from the end
+               Column("seg", Match("t", "x", a * t)), Column("go", flag(t < c))]
+    items = [("last", None, "pick"), ("last", None, "wrap"), ("last", None, "t"), ("last", None, "seg")]
+    tables = [("t", "x"), ("t", "y")]
+    T = (np.array([1.0, 2.0, 3.0, 4.0]), np.array([10.0, 20.0, 30.0, 40.0]))
+    python, compiled = _kernels(columns, items, stop="go", tables=tables)
+    PM = np.array([[2.5, 1.0, 100.0], [1.0, 1e-9, 2.0], [0.5, 0.5, 7.0], [2.0, 2.0, 4.0], [1.5, 3.0, 9.0]])
+    R = np.array([20, 20, 20, 20, 20])
+    results = []
+    for fn in (python, compiled):
+        S, status = np.empty((len(PM), len(items))), np.zeros(len(PM), dtype=np.int64)
+        fn(PM, R, T, S, status)
+        results.append((S, status))
+    (S, status), (S2, status2) = results
+    assert status.tolist() == status2.tolist() == [0] * 5
+    assert S.tobytes() == S2.tobytes()
+    assert S[:, 2].tolist() == [19.0, 2.0, 7.0, 4.0, 9.0]              # each stopped at its own row
+    assert S[0, 0] == 10.0 + math.sin(2.5) * math.cos(1.0) and S[1, 0] == 22.0 and S[2, 0] == 27.0
+    assert S[:, 1].tolist() == [40.0, 20.0, 20.0, 30.0, 30.0] and S[:, 3].tolist() == [3.0, 2.0, 3.0, 3.0, 3.0]

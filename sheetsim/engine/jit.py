@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..expr import to_llvm
+from ..expr import to_llvm, to_llvm_lanes
 from ..expr.to_llvm import LIBM, libm_symbol
 from ..expr.to_python import cache_dir
 
@@ -51,7 +51,7 @@ def _machine():
         return target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
                                             codemodel="jitdefault", jit=True)
 
-    code = b"".join(Path(f).read_bytes() for f in (to_llvm.__file__, __file__))
+    code = b"".join(Path(f).read_bytes() for f in (to_llvm.__file__, to_llvm_lanes.__file__, __file__))
     stamp = (f"llvmlite {llvmlite.__version__}, {llvm.get_host_cpu_name()} {features}, "
              f"back end {hashlib.sha256(code).hexdigest()}")
     return llvm, machine, stamp
@@ -70,17 +70,19 @@ def _path(name: str, source: str) -> Path:
     return cache_dir() / f"{name}_{digest}.o"
 
 
-def jit_cached(name: str, source: str) -> bool:
+def jit_cached(name: str, source: str, lanes: int = 1) -> bool:
     """True when this machine's object code for the loop of ``source`` is on disk."""
-    return _path(name, source).exists()
+    return _path(name if lanes == 1 else f"{name}_lanes{lanes}", source).exists()
 
 
-def jit_function(name: str, source: str, make_ir):
+def jit_function(name: str, source: str, make_ir, lanes: int = 1):
     """(the compiled function ``name`` of the loop of ``source``, whether it was compiled
-    now, from ``make_ir()``, rather than loaded from the cache)."""
+    now, from ``make_ir()``, rather than loaded from the cache).  ``lanes``: the kernel
+    steps that many variants at once (``expr.to_llvm_lanes``), cached on its own."""
+    key = name if lanes == 1 else f"{name}_lanes{lanes}"
     llvm, machine, _ = _machine()
     tm = machine()
-    path = _path(name, source)
+    path = _path(key, source)
     try:
         obj = path.read_bytes()
         compiled = False
@@ -96,8 +98,9 @@ def jit_function(name: str, source: str, make_ir):
     engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
     engine.finalize_object()
     address = engine.get_function_address(name)
-    wrapper = Rows if name == "rows" else Summaries
-    return wrapper(engine, address), compiled
+    if name == "rows":
+        return Rows(engine, address), compiled
+    return Summaries(engine, address, lanes), compiled
 
 
 def _compile(llvm, tm, ir_text: str) -> bytes:
@@ -141,10 +144,11 @@ class Rows:
 
 
 class Summaries:
-    """``summaries(PM, R, T, S, status)``: as the generated Python's."""
+    """``summaries(PM, R, T, S, status)``: as the generated Python's.  A kernel of several
+    lanes gets whole groups: the batch padded with copies of its last variant."""
 
-    def __init__(self, engine, address):
-        self._engine, self._fn = engine, _SUMMARIES(address)
+    def __init__(self, engine, address, lanes: int = 1):
+        self._engine, self._fn, self.lanes = engine, _SUMMARIES(address), lanes
 
     def __call__(self, PM, R, T, S, status):
         PM = np.ascontiguousarray(PM, dtype=np.float64)
@@ -154,6 +158,18 @@ class Summaries:
         if not (PM.ndim == 2 and R.shape == (PM.shape[0],) and S.shape[0] == PM.shape[0] == status.shape[0]):
             raise ValueError("summaries: PM, R, S and status must have one row per variant")
         keep, pointers, lengths = _tables(T)
-        self._fn(PM.ctypes.data, PM.shape[0], PM.shape[1], R.ctypes.data, pointers, lengths, S.ctypes.data,
-                 S.shape[1], status.ctypes.data)
+        n = PM.shape[0]
+        pad = -n % self.lanes
+        if n == 0:
+            return S
+        if pad:
+            PM = np.concatenate([PM, np.repeat(PM[-1:], pad, axis=0)])
+            R = np.concatenate([R, np.repeat(R[-1:], pad)])
+            S_all, status_all = np.empty((n + pad, S.shape[1])), np.empty(n + pad, dtype=np.int64)
+        else:
+            S_all, status_all = S, status
+        self._fn(PM.ctypes.data, PM.shape[0], PM.shape[1], R.ctypes.data, pointers, lengths, S_all.ctypes.data,
+                 S.shape[1], status_all.ctypes.data)
+        if pad:
+            S[...], status[...] = S_all[:n], status_all[:n]
         return S

@@ -36,7 +36,8 @@ from functools import lru_cache
 
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
-from ..expr.to_llvm import kernel_ir, loop_ir
+from ..expr.to_llvm import loop_ir
+from ..expr.to_llvm_lanes import WIDTH, kernel_ir
 from ..expr.to_python import cache_dir, kernel_source, loop_source, python_rows
 from ..model import Model, model_of
 from ..params import PARAMS
@@ -87,10 +88,10 @@ class Loops:
             return k["python"]
         if k["compiled"] is not None:
             return k["compiled"]
-        cached = jit_cached("summaries", k["source"])
+        cached = jit_cached("summaries", k["source"], lanes=WIDTH)
         if not (engine == "numba" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
             return k["python"]
-        k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel")
+        k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel", lanes=WIDTH)
         return k["compiled"]
 
     def rows(self, engine: str = "auto", runs: int = 1, rows: int = 1501):
@@ -127,7 +128,7 @@ class Loops:
                                       "row loop")
         return self.compiled
 
-    def _compile(self, name: str, source: str, make_ir, cached: bool, what: str):
+    def _compile(self, name: str, source: str, make_ir, cached: bool, what: str, lanes: int = 1):
         """The compiled function: loaded when cached, else compiled with a one-line notice;
         the compile time is kept as the next estimate.  The cache is keyed by the Python
         source (the same tree's other form), so checking it needs no IR."""
@@ -135,7 +136,7 @@ class Loops:
             print(f"sheetsim: compiling the {what}, once for this model on this machine "
                   f"(about {compile_estimate():.0f} s; cached in {cache_dir()})", file=sys.stderr, flush=True)
         start = time.perf_counter()
-        fn, compiled_now = jit_function(name, source, make_ir)
+        fn, compiled_now = jit_function(name, source, make_ir, lanes=lanes)
         seconds = time.perf_counter() - start
         if compiled_now:
             self.compiled_here.append(seconds)

@@ -1,9 +1,10 @@
-"""LLVM back end: the row loop and the batch kernel as LLVM IR, straight from the
-expression tree (llvmlite builds the text; ``engine.jit`` compiles it).
+"""LLVM back end: the row loop as LLVM IR, straight from the expression tree (llvmlite
+builds the text; ``engine.jit`` compiles it); ``to_llvm_lanes`` emits the batch kernel
+with this module's emitter, several variants in a vector's lanes.
 
 Every value is a double, so there is nothing to infer: the IR is emitted in one pass and
 LLVM compiles it in seconds, where numba spent a minute typing the generated Python.  The
-two functions mean exactly what ``to_python.loop_source`` and ``kernel_source`` generate,
+functions mean exactly what ``to_python.loop_source`` and ``kernel_source`` generate,
 operation for operation, so the numbers are the Python engine's to the bit:
 - comparisons are ordered (NaN compares false) but ``<>``, which is unordered (NaN <> x);
 - IF branches (blocks and a phi, never a select: the untaken branch may index a table out
@@ -62,72 +63,6 @@ def loop_ir(columns, order, params, tables) -> str:
     return e.done()
 
 
-def kernel_ir(columns, order, params, tables, items, stop: str | None = None) -> str:
-    """IR of ``void summaries(double* PM, i64 n_variants, i64 n_params, i64* R, double** T,
-    i64* Tn, double* S, i64 n_items, i64* status)``: ``kernel_source``'s summaries (PM and
-    S row-major)."""
-    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64])
-    PM, n_var, n_par, R, T, Tn, S, n_items, status = fn.args
-    e = _Emitter(module, fn, columns, order, tables)
-    e.load_tables(T, Tn)
-    b = e.b
-    firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
-    s_slot = {k: e.slot(F64) for k in firsts}
-    f_slot = {k: e.slot(I1) for k in firsts}
-    last_slot = {k: e.slot(F64) for k, (kind, _, _) in enumerate(items) if kind == "last"}
-    nan, zero, one = ir.Constant(F64, math.nan), ir.Constant(F64, 0.0), ir.Constant(F64, 1.0)
-    with e.counted_loop(ir.Constant(I64, 0), lambda j: b.icmp_signed("<", j, n_var)) as j:
-        row_p = b.mul(j, n_par)
-        e.params = {p: b.load(b.gep(PM, [b.add(row_p, ir.Constant(I64, i))])) for i, p in enumerate(params)}
-        status_j = b.gep(status, [j])
-        b.store(ir.Constant(I64, 0), status_j)
-        for k in firsts:
-            b.store(nan, s_slot[k])
-            b.store(ir.Constant(I1, 0), f_slot[k])
-
-        def keep_last(v):
-            for k, slot in last_slot.items():
-                b.store(v[items[k][2]], slot)
-
-        def record(v):
-            for k in firsts:
-                _, flag_, value = items[k]
-                done = b.load(f_slot[k])
-                rises = b.and_(b.not_(done), b.fcmp_ordered("==", v[flag_], one))
-                b.store(b.select(rises, v[value], b.load(s_slot[k])), s_slot[k])
-                b.store(b.or_(done, rises), f_slot[k])
-
-        v = e.row(True, keep_last)
-        bad = b.not_(e.total_finite(v))
-        b.store(b.select(bad, ir.Constant(I64, 1), ir.Constant(I64, 0)), status_j)
-        record(v)
-        e.keep_lagged(v)
-        finish = fn.append_basic_block("variant_done")
-        rows_of_j = b.load(b.gep(R, [j]))
-        with e.counted_loop(ir.Constant(I64, 1), lambda i: b.and_(b.not_(bad), b.icmp_signed("<", i, rows_of_j)),
-                            exit_to=finish) as i:
-            v = e.row(False, keep_last)
-            ok = fn.append_basic_block("finite")
-            broke = fn.append_basic_block("broke")
-            b.cbranch(e.total_finite(v), ok, broke)
-            b.position_at_end(broke)
-            b.store(b.add(i, ir.Constant(I64, 1)), status_j)
-            b.branch(finish)
-            b.position_at_end(ok)
-            record(v)
-            if stop:
-                go_on = fn.append_basic_block("go_on")
-                b.cbranch(b.fcmp_ordered("==", v[stop], zero), finish, go_on)
-                b.position_at_end(go_on)
-            e.keep_lagged(v)
-        b.position_at_end(finish)
-        row_s = b.mul(j, n_items)
-        for k in range(len(items)):
-            value = b.load(last_slot[k] if k in last_slot else s_slot[k])
-            b.store(value, b.gep(S, [b.add(row_s, ir.Constant(I64, k))]))
-    return e.done()
-
-
 def _module(name, arg_types):
     module = ir.Module(name=f"sheetsim_{name}")
     module.triple = ""                       # the JIT's target machine sets it
@@ -140,13 +75,30 @@ def _module(name, arg_types):
 
 
 def _finite(b, x):
-    """math.isfinite: |x| < inf, false for NaN (ordered)."""
-    return b.fcmp_ordered("<", _intrinsic(b, "llvm.fabs", x), ir.Constant(F64, math.inf))
+    """math.isfinite: |x| < inf, false for NaN (ordered); lane by lane on a vector."""
+    return b.fcmp_ordered("<", _intrinsic(b, "llvm.fabs", x), constant(x.type, math.inf))
 
 
-def _intrinsic(b, name, *args):
-    fn = b.module.declare_intrinsic(name, [F64], ir.FunctionType(F64, [F64] * len(args)))
+def constant(ty, x):
+    """x as a constant of ``ty``: a double, or the same double in every lane of a vector."""
+    return ir.Constant(ty, [x] * ty.count if isinstance(ty, ir.VectorType) else x)
+
+
+def _intrinsic(b, name, *args, result=None):
+    """A call of the LLVM intrinsic ``name`` overloaded on its arguments' type (and on
+    ``result``'s when that differs): ``llvm.fabs.f64``, ``llvm.fabs.v4f64``, ..."""
+    ty = args[0].type
+    types = [result, ty] if result is not None else [ty]
+    full = ".".join([name] + [_suffix(t) for t in types])
+    fn = b.module.globals.get(full) or ir.Function(b.module, ir.FunctionType(result or ty, [ty] * len(args)),
+                                                   name=full)
     return b.call(fn, args)
+
+
+def _suffix(ty):
+    if isinstance(ty, ir.VectorType):
+        return f"v{ty.count}{_suffix(ty.element)}"
+    return "f64" if ty == F64 else f"i{ty.width}"
 
 
 class _Loop:
@@ -180,6 +132,8 @@ class _Loop:
 
 
 class _Emitter:
+    ty = F64                                  # a value's type (lanes.Lanes: a vector of doubles)
+
     def __init__(self, module, fn, columns, order, tables):
         self.module, self.fn, self.columns, self.order = module, fn, columns, order
         # the entry block holds the stack slots only (where mem2reg looks for them); the
@@ -192,13 +146,16 @@ class _Emitter:
         lagged = sorted({n.name for c in columns for e in (c.expr, c.init) if e is not None
                          for n in walk(e) if isinstance(n, Col) and n.lag})
         # the previous row's values live in stack slots LLVM turns into registers (mem2reg)
-        self.lagged = {name: self.slot(F64) for name in lagged}
+        self.lagged = {name: self.slot(self.ty) for name in lagged}
         for slot in self.lagged.values():
-            self.b.store(ir.Constant(F64, math.nan), slot)
+            self.b.store(self.const(math.nan), slot)
         self._match = None
 
     def slot(self, ty):
         return self.allocas.alloca(ty)
+
+    def const(self, x):
+        return constant(self.ty, x)
 
     def done(self) -> str:
         self.b.ret_void()
@@ -266,7 +223,7 @@ class _Emitter:
         if isinstance(node, Const):
             if not math.isfinite(node.value):
                 raise ExprError(f"{node.value} cannot be evaluated as a constant")
-            return ir.Constant(F64, float(node.value))
+            return self.const(float(node.value))
         if isinstance(node, Param):
             return self.params[node.name]
         if isinstance(node, Col):
@@ -335,7 +292,7 @@ class _Emitter:
         if name == "SQRT":
             return _intrinsic(b, "llvm.sqrt", self.expr(a[0], v))
         if name == "PI":
-            return ir.Constant(F64, math.pi)
+            return self.const(math.pi)
         if name in LIBM:
             return self.libm(name, *[self.expr(x, v) for x in a])
         raise ExprError(f"the LLVM back end has no form of {name}")

@@ -1,0 +1,228 @@
+"""The batch kernel of the LLVM back end with several variants in a vector's lanes.
+
+Every variant of a batch runs the same columns, so ``width`` of them (4: an AVX2 register
+of doubles) are stepped together, each value a vector of one double per variant.  The
+arithmetic is ``to_llvm``'s lane by lane, so every lane is the Python kernel's
+(``to_python.kernel_source``) variant to the bit; what differs from one variant at a time
+is how a lane leaves the others alone:
+- an IF computes the branch each live lane needs and selects lane by lane; a branch of any
+  size is skipped when no live lane needs it (a branch and a mask test), a small one is
+  always computed (cheaper than the test);
+- so a branch may be computed for a lane that does not take it: a table index is then
+  saturated and clamped into the table (``llvm.fptosi.sat``: no poison from NaN), and the
+  value read is thrown away;
+- SIN, COS, ATAN2, ``^`` and MATCH are the scalar calls, lane by lane;
+- a lane whose run has ended (its rows done, a value not finite, the early stop) is no
+  longer recorded and its previous row is kept, so it repeats a row it has computed; the
+  group of ``width`` ends when every lane has.
+A batch is padded to a whole number of groups by its caller (``engine.jit``).
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import llvmlite.ir as ir
+
+from .nodes import Func, Match, TableAt, TableRows, walk
+from .to_llvm import F64, I1, I64, LIBM, PF64, PI64, _Emitter, _finite, _intrinsic, _module, constant
+
+I32 = ir.IntType(32)
+# a branch of at most this many nodes, with no call and no table read, is computed for
+# every lane without a test (the mask test and branch cost about as much)
+SMALL_BRANCH = 100000
+WIDTH = 4
+
+
+def kernel_ir(columns, order, params, tables, items, stop: str | None = None, width: int = WIDTH) -> str:
+    """IR of ``void summaries(double* PM, i64 n_variants, i64 n_params, i64* R, double** T,
+    i64* Tn, double* S, i64 n_items, i64* status)``: ``to_python.kernel_source``'s
+    summaries (PM and S row-major), n_variants a multiple of ``width``."""
+    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64])
+    PM, n_var, n_par, R, T, Tn, S, n_items, status = fn.args
+    e = Lanes(module, fn, columns, order, tables, width)
+    e.load_tables(T, Tn)
+    b = e.b
+    VI64 = ir.VectorType(I64, width)
+    firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
+    s_slot = {k: e.slot(e.ty) for k in firsts}
+    f_slot = {k: e.slot(e.mask_ty) for k in firsts}
+    last_slot = {k: e.slot(e.ty) for k, (kind, _, _) in enumerate(items) if kind == "last"}
+    active_slot, status_slot = e.slot(e.mask_ty), e.slot(VI64)
+    every = constant(e.mask_ty, 1)
+    n_groups = b.sdiv(n_var, ir.Constant(I64, width))
+    with e.counted_loop(ir.Constant(I64, 0), lambda g: b.icmp_signed("<", g, n_groups)) as g:
+        j = b.mul(g, ir.Constant(I64, width))
+        lanes = [b.add(j, ir.Constant(I64, lane)) for lane in range(width)]
+        e.params = {p: e.gather([b.load(b.gep(PM, [b.add(b.mul(x, n_par), ir.Constant(I64, i))])) for x in lanes])
+                    for i, p in enumerate(params)}
+        rows_of = e.gather([b.load(b.gep(R, [x])) for x in lanes], VI64)
+        for k in firsts:
+            b.store(e.const(math.nan), s_slot[k])
+            b.store(constant(e.mask_ty, 0), f_slot[k])
+
+        def keep_last(mask):
+            def keep(v):
+                for k, slot in last_slot.items():
+                    b.store(b.select(mask, v[items[k][2]], b.load(slot)), slot)
+            return keep
+
+        def record(v, mask):
+            for k in firsts:
+                _, flag_, value = items[k]
+                done = b.load(f_slot[k])
+                rises = b.and_(b.and_(mask, b.not_(done)), b.fcmp_ordered("==", v[flag_], e.const(1.0)))
+                b.store(b.select(rises, v[value], b.load(s_slot[k])), s_slot[k])
+                b.store(b.or_(done, rises), f_slot[k])
+
+        e.live = every
+        v = e.row(True, keep_last(every))
+        finite = e.total_finite(v)
+        b.store(b.select(finite, constant(VI64, 0), constant(VI64, 1)), status_slot)
+        record(v, every)
+        e.keep_lagged(v)
+        b.store(b.and_(finite, b.icmp_signed("<", constant(VI64, 1), rows_of)), active_slot)
+        finish = fn.append_basic_block("group_done")
+        with e.counted_loop(ir.Constant(I64, 1), lambda i: e.any(b.load(active_slot)), exit_to=finish) as i:
+            active = e.live = b.load(active_slot)
+            v = e.row(False, keep_last(active))
+            finite = e.total_finite(v)
+            next_i = e.splat(b.add(i, ir.Constant(I64, 1)), VI64)
+            broke = b.and_(active, b.not_(finite))
+            b.store(b.select(broke, next_i, b.load(status_slot)), status_slot)
+            ok = b.and_(active, finite)
+            record(v, ok)
+            if stop:
+                ok = b.and_(ok, b.not_(b.fcmp_ordered("==", v[stop], e.const(0.0))))
+            b.store(b.and_(ok, b.icmp_signed("<", next_i, rows_of)), active_slot)
+            # a lane that has ended keeps its previous row: it repeats a row it computed
+            for name, slot in e.lagged.items():
+                b.store(b.select(active, v[name], e.prev[name]), slot)
+        b.position_at_end(finish)
+        done_status = b.load(status_slot)
+        for lane, x in enumerate(lanes):
+            b.store(b.extract_element(done_status, ir.Constant(I32, lane)), b.gep(status, [x]))
+            row_s = b.mul(x, n_items)
+            for k in range(len(items)):
+                value = b.load(last_slot[k] if k in last_slot else s_slot[k])
+                b.store(b.extract_element(value, ir.Constant(I32, lane)),
+                        b.gep(S, [b.add(row_s, ir.Constant(I64, k))]))
+    return e.done()
+
+
+class Lanes(_Emitter):
+    """The emitter with every value a vector of ``width`` doubles (comparisons: of bits)."""
+
+    def __init__(self, module, fn, columns, order, tables, width):
+        self.width = width
+        self.ty = ir.VectorType(F64, width)
+        self.mask_ty = ir.VectorType(I1, width)
+        self.live = constant(self.mask_ty, 1)      # the lanes whose values matter here
+        super().__init__(module, fn, columns, order, tables)
+
+    def gather(self, scalars, ty=None):
+        vec = ir.Constant(ty or self.ty, None)
+        for lane, x in enumerate(scalars):
+            vec = self.b.insert_element(vec, x, ir.Constant(I32, lane))
+        return vec
+
+    def splat(self, x, ty=None):
+        return self.gather([x] * self.width, ty)
+
+    def lanes(self, vec):
+        return [self.b.extract_element(vec, ir.Constant(I32, lane)) for lane in range(self.width)]
+
+    def any(self, mask):
+        return self.b.icmp_unsigned("!=", self.b.bitcast(mask, ir.IntType(self.width)),
+                                    ir.Constant(ir.IntType(self.width), 0))
+
+    def total_finite(self, v):
+        """Lane by lane what the scalar kernel's test answers (math.isfinite of the sum of
+        every column, left to right), with the sum taken only when some lane has a
+        |column| of DBL_MAX / (2 n) or more, or NaN."""
+        b, values = self.b, [v[c.name] for c in self.columns]
+        limit = self.const(sys.float_info.max / (2 * len(values)))
+        flags = [b.fcmp_unordered(">=", _intrinsic(b, "llvm.fabs", x), limit) for x in values]
+        while len(flags) > 1:
+            flags = [b.or_(x, y) for x, y in zip(flags[::2], flags[1::2])] + flags[len(flags) // 2 * 2:]
+        exact, fast, merge = (self.fn.append_basic_block(x) for x in ("sum_exact", "sum_small", "sum_done"))
+        b.cbranch(self.any(flags[0]), exact, fast)
+        b.position_at_end(exact)
+        total = values[0]
+        for x in values[1:]:
+            total = b.fadd(total, x)
+        finite = b.or_(b.not_(flags[0]), _finite(b, total))
+        exact_end = b.block
+        b.branch(merge)
+        b.position_at_end(fast)
+        b.branch(merge)
+        b.position_at_end(merge)
+        phi = b.phi(self.mask_ty)
+        phi.add_incoming(finite, exact_end)
+        phi.add_incoming(constant(self.mask_ty, 1), fast)
+        return phi
+
+    def keep_lagged(self, v):
+        for name, slot in self.lagged.items():
+            self.b.store(v[name], slot)
+
+    def expr(self, node, v):
+        b = self.b
+        if isinstance(node, TableRows):
+            return self.splat(b.sitofp(self.table(node.table, node.field)[1], F64))
+        if isinstance(node, Match):
+            key, n = self.table(node.table, node.key)
+            return self.gather([b.call(self.match_fn(), [key, n, x]) for x in self.lanes(self.expr(node.x, v))])
+        if isinstance(node, TableAt):
+            data, n = self.table(node.table, node.field)
+            VI64 = ir.VectorType(I64, self.width)
+            index = _intrinsic(b, "llvm.fptosi.sat", self.expr(node.index, v), result=VI64)
+            index = b.sub(index, constant(VI64, 1))
+            n_vec = self.splat(n, VI64)
+            zero = constant(VI64, 0)
+            # a negative index counts from the end, as in Python; then into the table, for
+            # a lane computing a branch it does not take
+            index = b.select(b.icmp_signed("<", index, zero), b.add(index, n_vec), index)
+            last = b.sub(n_vec, constant(VI64, 1))
+            index = b.select(b.icmp_signed(">", index, last), last, index)
+            index = b.select(b.icmp_signed("<", index, zero), zero, index)
+            return self.gather([b.load(b.gep(data, [x])) for x in self.lanes(index)])
+        return super().expr(node, v)
+
+    def func(self, node: Func, v: dict):
+        if node.name != "IF":
+            return super().func(node, v)
+        b = self.b
+        cond = self.expr(node.args[0], v)
+        sides = []
+        for arg, lanes in ((node.args[1], cond), (node.args[2], b.not_(cond))):
+            if _small(arg):
+                sides.append(self.expr(arg, v))
+                continue
+            need = b.and_(self.live, lanes)
+            run, skip, join = (self.fn.append_basic_block(x) for x in ("lanes_need", "lanes_skip", "lanes_join"))
+            b.cbranch(self.any(need), run, skip)
+            b.position_at_end(run)
+            outer, self.live = self.live, need
+            value = self.expr(arg, v)
+            self.live = outer
+            run_end = b.block
+            b.branch(join)
+            b.position_at_end(skip)
+            b.branch(join)
+            b.position_at_end(join)
+            phi = b.phi(self.ty)
+            phi.add_incoming(value, run_end)
+            phi.add_incoming(self.const(0.0), skip)
+            sides.append(phi)
+        return b.select(cond, sides[0], sides[1])
+
+    def libm(self, name, *args):
+        scalar = super().libm
+        return self.gather([scalar(name, *xs) for xs in zip(*(self.lanes(a) for a in args))])
+
+
+def _small(node) -> bool:
+    nodes = list(walk(node))
+    return len(nodes) <= SMALL_BRANCH and not any(
+        isinstance(n, (Match, TableAt)) or (isinstance(n, Func) and n.name in LIBM) for n in nodes)
