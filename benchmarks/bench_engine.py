@@ -55,7 +55,8 @@ if sys.argv[2] == "rows":
     call, per = (lambda: fn(p, T, out)), 1
 else:
     n = 256
-    PM = np.repeat(p[None, :], n, 0)
+    # the kernel takes the inputs and computes the derived values (the tree before: all)
+    PM = np.repeat(p[None, :len(getattr(loops, "input_names", loops.param_names))], n, 0)
     PM[:, loops.param_names.index("I_pitch")] *= np.linspace(0.85, 1.15, n)
     R, S = np.full(n, rows, dtype=np.int64), np.empty((n, len(loops.model.summary)))
     status = np.zeros(n, dtype=np.int64)

@@ -2,10 +2,15 @@
 
 - the batch kernel's cost per run (1.5 s simulated) against a single ``simulate`` call in
   the same process (goal: at most 0.2 of it per core);
-- ``--workers 2`` against ``--workers 1`` on the same study (goal: at least 1.7x);
+- ``--workers 2`` against ``--workers 1`` on the same 4000 runs (goal: at least 1.6x);
 - a Dask LocalCluster of 2 workers against 1;
+- ``uq --samples 4096`` as the library runs it (``run_uq``: sampling, the runs, the bands'
+  256 series runs, the statistics; no CLI imports) against the kernel's own time for the
+  same runs (goal: within 1.5x), and on 2 local workers against 1 in wall time, worker
+  start-up included (goal: at least 1.6x);
 - a 100,000-run study (Sobol' indices over 10 parameters, N = 8192 base samples, so
-  8192 x 12 = 98,304 runs) on local processes: wall time (goal: at most 60 s) and peak memory.
+  8192 x 12 = 98,304 runs) on 2 local workers (goal: at most 20 s), beside its physical
+  limit: one compiled run's cost times the runs, divided by the cores; peak memory.
 Run:  .venv/bin/python benchmarks/bench_uq.py
 """
 from __future__ import annotations
@@ -20,6 +25,7 @@ from sheetsim.engine import loops_of
 from sheetsim.studies.executors import run_variants
 from sheetsim.studies.global_sensitivity import analyse, model_evaluator
 from sheetsim.studies.uncertain import parse_entry
+from sheetsim.studies.uq import run_uq
 
 PARAMS_10 = ("mass", "I_roll", "I_pitch", "h_cg", "a_cg", "k_s_f", "k_t_f", "k_t_r", "c_t_f", "d_t_f")
 
@@ -28,6 +34,29 @@ def timed(fn):
     t0 = time.perf_counter()
     out = fn()
     return time.perf_counter() - t0, out
+
+
+class Timed:
+    """The compiled kernel with the seconds spent inside it counted."""
+
+    def __init__(self, fn):
+        self.fn, self.seconds, self.runs = fn, 0.0, 0
+
+    def __call__(self, PM, *args):
+        t0 = time.perf_counter()
+        try:
+            return self.fn(PM, *args)
+        finally:
+            self.seconds += time.perf_counter() - t0
+            self.runs += len(PM)
+
+
+def timed_kernel(base, varied):
+    """Put a counting wrapper around the compiled kernel of ``base`` varying ``varied``."""
+    loops = loops_of(base, varied=varied)
+    fn = loops.kernel("numba")
+    counter = loops._kernel["compiled"] = fn if isinstance(fn, Timed) else Timed(fn)
+    return counter
 
 
 def main():
@@ -41,13 +70,15 @@ def main():
     sheetsim.simulate(base)
     # the best of 5 rounds of 100 single runs: the baseline at its fastest
     t_single = min(timed(lambda: [sheetsim.simulate(base) for _ in range(100)])[0] for _ in range(5)) / 100
+    counter = timed_kernel(base, ("I_pitch", "speed_kmh"))
     t_batch, _ = timed(lambda: run_variants(base, rows, workers=1, progress=False))
-    per_run = t_batch / len(rows)
+    per_run, kernel_run = t_batch / len(rows), counter.seconds / counter.runs
     print(f"single simulate():              {t_single * 1e3:7.3f} ms")
-    print(f"batch kernel, per run (1 core): {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2)")
+    print(f"batch per run (1 core):         {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2); "
+          f"of it the kernel {kernel_run * 1e3:.3f} ms")
     t_two, _ = timed(lambda: run_variants(base, rows, workers=2, progress=False))
     print(f"4000 runs, --workers 1: {t_batch:6.2f} s; --workers 2: {t_two:6.2f} s   speed-up {t_batch / t_two:.2f}x "
-          "(goal >= 1.7x)")
+          "(goal >= 1.6x)")
     from dask.distributed import Client, LocalCluster
 
     dask_times = {}
@@ -58,11 +89,24 @@ def main():
             dask_times[n], _ = timed(lambda: run_variants(base, rows, executor=client, progress=False))
     print(f"Dask LocalCluster, 1 worker: {dask_times[1]:6.2f} s; 2 workers: {dask_times[2]:6.2f} s   "
           f"speed-up {dask_times[1] / dask_times[2]:.2f}x")
+
     entries = [parse_entry(n, {"pct": 10}, base, "bench") for n in PARAMS_10]
+    counter = timed_kernel(base, PARAMS_10)
+    t_uq, result = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))
+    print(f"uq --samples 4096 (run_uq, 1 worker): {t_uq:5.2f} s; the kernel's own time for its {counter.runs} runs "
+          f"{counter.seconds:5.2f} s: study / kernel {t_uq / counter.seconds:.2f} (goal <= 1.5); "
+          f"{result.refused} refused")
+    t_uq2, _ = timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))
+    print(f"uq --samples 4096, --workers 2: {t_uq2:5.2f} s (workers started inside): {t_uq / t_uq2:.2f}x one "
+          "(goal >= 1.6x)")
+
+    one_run = counter.seconds / counter.runs          # a compiled run of these 10 parameters' kernel
     t_big, indices = timed(lambda: analyse(entries, model_evaluator(base, workers=2), 8192, seed=0))
+    limit = 98_304 * one_run / 2
     peak_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print(f"Sobol' over 10 parameters, 98,304 runs on 2 workers: {t_big:6.1f} s (goal <= 60 s); peak RSS "
+    print(f"Sobol' over 10 parameters, 98,304 runs on 2 workers: {t_big:6.1f} s (goal <= 20 s); physical limit "
+          f"98,304 x {one_run * 1e3:.3f} ms / 2 cores = {limit:.1f} s ({t_big / limit:.2f}x it); peak RSS "
           f"{peak_self:.0f} MB here, {peak_children:.0f} MB in the largest worker")
     top = sorted(indices["roll_at_contact_deg"].items(), key=lambda kv: -kv[1]["ST"])[:4]
     print("  roll at contact, largest total indices: " + ", ".join(f"{n} {v['ST']:.2f}+-{v['ST_conf']:.2f}"

@@ -150,7 +150,8 @@ def test_a_loop_specialised_on_the_switches_computes_every_column_to_the_bit(veh
     assert len(special._kernel["source"]) < len(generic._kernel["source"])
     S = [np.empty((1, len(model.summary))) for _ in range(2)]
     for kernel, out in zip((kernel_g, kernel_s), S):
-        kernel(p_vec[None, :].copy(), np.array([rows]), t_arrays, out, np.zeros(1, dtype=np.int64))
+        inputs = p_vec[None, :len(generic.input_names)].copy()
+        kernel(inputs, np.array([rows]), t_arrays, out, np.zeros(1, dtype=np.int64))
     assert np.array_equal(S[0], S[1], equal_nan=True)
 
 

@@ -15,7 +15,10 @@ from sheetsim.engine import as_summary, kernel_summaries
 
 
 def _single(ps, rows):
-    return pd.DataFrame([_row(sheetsim.summarize(sheetsim.simulate(ps.with_values(**r)))) for r in rows])
+    """Single runs' summaries as a table; an event no run reached is NaN, as in a batch."""
+    table = pd.DataFrame([_row(sheetsim.summarize(sheetsim.simulate(ps.with_values(**r)))) for r in rows])
+    unreached = [k for k in table if table[k].isna().all()]
+    return table.astype({k: float for k in unreached})
 
 
 def _variants(ps, n, seed):
@@ -74,3 +77,45 @@ def test_a_run_that_breaks_down_is_refused_naming_the_row(convertible):
     table = kernel_summaries(convertible, [{"initial_roll_rate": 1e306}, {}], on_invalid="refuse")
     assert table["refused"].tolist() == [1, 0]
     assert "the run broke down (a non-finite value at row" in table.loc[0, "refused_reason"]
+
+
+def test_the_batch_refuses_exactly_the_variants_a_single_run_refuses(convertible):
+    """The batch checks every variant in one numpy pass (params.checks); a variant must be
+    refused there exactly when ``with_values`` refuses it alone: 400 random variants at and
+    around the limits (each rule, the wheels' shares, explicit stability with the tables
+    and the rim, the timestep), words, strings, bools and an int beyond any double."""
+    rng = np.random.default_rng(11)
+    scaled = ["mass", "a_cg", "I_roll", "I_pitch", "dt", "t_end", "k_t_f", "k_e_r", "c_t_f", "c_n_r", "k_tyre_f",
+              "k_rim_r", "m_wheel_f", "m_wheel_r", "track_f", "speed_kmh", "arb_factor_r"]
+    factors = [-1.0, 0.0, 0.05, 0.3, 0.9, 1.0, 1.1, 3.0, 8.0, 30.0, math.nan, math.inf]
+    special = {"ramp_side": [1, -1, 0, "left", "right", True, 2.0], "spring_tables_on": [0, 1, 0.5],
+               "damper_tables_on": [0.0, 1.0], "tyre_limit": [0, 1], "speed_kmh": ["82.5", "fast", 10 ** 400]}
+    rows = []
+    for _ in range(400):
+        row = {}
+        for name in rng.choice(scaled + list(special), size=rng.integers(1, 4), replace=False):
+            if name in special and (name not in scaled or rng.random() < 0.3):
+                row[name] = special[name][rng.integers(len(special[name]))]
+            else:
+                row[name] = float(convertible[name] * factors[rng.integers(len(factors))])
+        rows.append(row)
+    alone = []
+    for row in rows:
+        try:
+            convertible.with_values(**row)
+            alone.append(False)
+        except SheetsimError:
+            alone.append(True)
+    table = kernel_summaries(convertible, rows, on_invalid="refuse")
+    broke = table["refused_reason"].str.contains("the run broke down")
+    batch = (table["refused"].astype(bool) & ~broke).tolist()
+    assert batch == alone
+    assert 0.3 < np.mean(alone) < 0.8                   # both kinds, in numbers
+    # and a variant that ran is its single run's summary (a word or a string as its number)
+    model = sheetsim.simulate(convertible).attrs["model"]
+    ran = [i for i, bad in enumerate(alone) if not bad]
+    worded = [i for i in ran if any(isinstance(v, str) for v in rows[i].values())]
+    for i in (ran[:3] + worded[:2]):
+        want = sheetsim.summarize(sheetsim.simulate(convertible.with_values(**rows[i])))
+        assert as_summary(table.loc[i].to_dict(), model) == want, rows[i]
+    assert worded

@@ -22,7 +22,7 @@ from .derived import derived_values
 from .kernel import kernel_summaries
 from .loops import loops_for, loops_of
 from .run import loop_inputs, n_rows
-from .summary import as_summary, summarize_array, summary_columns
+from .summary import summarize_array, summary_columns
 
 SUMMARY_SCALARS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
                    "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "contact_point", "roll_at_contact_deg",
@@ -76,7 +76,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     if engine == "numpy":
         if series:
             raise SheetsimError("the numpy batch engine keeps summaries only; use engine='numba' for series")
-        return BatchResult(pd.concat([overrides, pd.DataFrame(_numpy_summaries(sets), index=overrides.index)],
+        return BatchResult(pd.concat([overrides, _typed(pd.DataFrame(_numpy_summaries(sets), index=overrides.index))],
                                      axis=1), None, sets)
     # the whole batch is announced to the engine once per model: the loop is compiled (with
     # a notice) when the batch's Python time would exceed the compile time
@@ -116,7 +116,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
             bar.update(1)
     if bar is not None:
         bar.close()
-    table = pd.concat([overrides, pd.DataFrame(summaries, index=overrides.index)], axis=1)
+    table = pd.concat([overrides, _typed(pd.DataFrame(summaries, index=overrides.index))], axis=1)
     return BatchResult(table, frames if series else None, sets)
 
 
@@ -130,11 +130,35 @@ def _kernel_batch(rows: list[dict], base: ParamSet, engine: str) -> BatchResult:
     if not rows:
         raise SheetsimError("the batch is empty")
     table = kernel_summaries(base, rows, engine=engine)
-    model = model_of(base)
-    summaries = [_row(as_summary(r, model)) for r in table.to_dict("records")]
     overrides = pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="variant"))
-    out = pd.concat([overrides, pd.DataFrame(summaries, index=overrides.index)], axis=1)
+    out = pd.concat([overrides, _summary_rows(table, overrides.index)], axis=1)
     return BatchResult(out, None, _LazyVariants(base, rows))
+
+
+def _typed(summaries: pd.DataFrame) -> pd.DataFrame:
+    """A batch's summary columns as every path gives them: floats, NaN where an event did
+    not happen (also when no variant reached it), the contact point an int where every
+    variant has one."""
+    for k in SUMMARY_SCALARS:
+        summaries[k] = summaries[k].astype(float)
+    if summaries["contact_point"].notna().all():
+        summaries["contact_point"] = summaries["contact_point"].astype(np.int64)
+    return summaries
+
+
+def _summary_rows(table: pd.DataFrame, index) -> pd.DataFrame:
+    """``_row`` of every variant at once, from the kernel's table: the scalars (NaN where
+    an event did not happen; the contact point an int where every variant has one), and
+    the stops reached in time order (as ``finish_summary`` orders them)."""
+    out = _typed(pd.DataFrame({k: table[k].to_numpy(dtype=float) for k in SUMMARY_SCALARS}, index=index))
+    corners = [c for c in ("fl", "fr", "rl", "rr") if f"stop_time_{c}_s" in table]
+    times = table[[f"stop_time_{c}_s" for c in corners]].to_numpy(dtype=float)
+    stops = [""] * len(table)
+    for i in np.flatnonzero(~np.isnan(times).all(axis=1)):      # few variants reach a stop
+        reached = [(t, c) for t, c in zip(times[i], corners) if t == t]
+        stops[i] = ",".join(f"{c}@{t:g}" for t, c in sorted(reached, key=lambda x: x[0]))
+    out["stops_reached"] = stops
+    return out
 
 
 class _LazyVariants(list):

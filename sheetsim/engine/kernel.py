@@ -1,15 +1,20 @@
 """Summaries of many variants in one call of the batch kernel: no rows kept, no
 per-variant DataFrame, a run ends once its summary is settled.
 
-Each variant is a dict of scalar overrides on one base parameter set.  A variant is
-checked exactly as a single run's parameters are (ParamSet.validate); one that fails is
-refused, with the reason, or raises, as the caller chooses.  The kernel computes the
-columns the summary rests on in the row loop's order, specialised on the base's switches as
-the row loop is (engine.loops.switches_of), so every value equals the single run's.
+Each variant is a dict of scalar overrides on one base parameter set.  The batch is
+checked in one numpy pass with the checks a single run's parameters get (``params.checks``):
+each overridden value against its parameter's rule, then the checks combining parameters.
+Only a variant that fails there (or whose values are not plain numbers) is checked alone,
+as ``ParamSet.validate`` checks it, for its message: it is refused, with the reason, or
+raises, as the caller chooses.  The kernel takes the inputs, computes each variant's
+derived values and the columns the summary rests on in the row loop's order, specialised on
+the base's switches as the row loop is (engine.loops.switches_of), so every value equals
+the single run's.
 """
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 import numpy as np
 import pandas as pd
@@ -17,11 +22,11 @@ import pandas as pd
 from ..errors import ParamError, SheetsimError
 from ..model import model_of
 from ..params import ParamSet
+from ..params.checks import physics_ok, rule_ok
 from ..params.paramset import parse_value, unknown_message
 from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
-from .derived import derived_env
 from .loops import loops_of
-from .run import n_rows
+from .run import rows_of
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
@@ -34,35 +39,43 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
     if on_invalid not in ("raise", "refuse"):
         raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
+    for i, row in enumerate(overrides):
+        if not isinstance(row, dict):
+            raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got {type(row).__name__}")
     base.validate()                      # once: each variant then checks only what it changes
     model = model_of(base)
+    names = list(dict.fromkeys(k for row in overrides for k in row))
     # the kernel is specialised on the base's switches, less any a variant sets
-    loops = loops_of(base, model, varied=set(varied) | {k for row in overrides if isinstance(row, dict) for k in row})
+    loops = loops_of(base, model, varied=set(varied) | set(names))
     keys = [item.key for item in model.summary]
-    reasons = [""] * len(overrides)
-    rows_p, rows_n, ran = [], [], []
-    tables = _tables(base, model)
-    for i, row in enumerate(overrides):
+    n = len(overrides)
+    reasons = [""] * n
+    columns, ok = _columns(base, overrides, names)
+    ok &= physics_ok(columns, base)
+    for i in np.flatnonzero(~ok):        # alone, for the message (in order: the first raises)
         try:
-            ps = _variant(base, row, f"variant {first_index + i}")
+            ps = _variant(base, overrides[i], f"variant {first_index + i}")
         except ParamError as exc:
             if on_invalid == "raise":
                 raise
             reasons[i] = str(exc)
             continue
-        values = dict(ps.values)
-        exec(loops.derived_code, derived_env(), {"P": values, "T": tables})
-        rows_p.append([values[n] for n in loops.param_names])
-        rows_n.append(n_rows(ps))
-        ran.append(i)
-    out = np.full((len(overrides), len(keys)), math.nan)
-    if ran:
-        PM = np.ascontiguousarray(rows_p, dtype=float)
-        R = np.ascontiguousarray(rows_n, dtype=np.int64)
+        ok[i] = True                     # should the two checks differ, the single set's decides
+        for name in columns:
+            columns[name][i] = ps.values[name]
+    ran = np.flatnonzero(ok)
+    out = np.full((n, len(keys)), math.nan)
+    if ran.size:
+        position = {name: k for k, name in enumerate(loops.input_names)}
+        PM = np.repeat(np.array([[base.values[p] for p in loops.input_names]]), ran.size, axis=0)
+        for name, values in columns.items():
+            PM[:, position[name]] = values[ran]
+        R = np.broadcast_to(rows_of(_at(columns, base, "t_end", ran), _at(columns, base, "dt", ran)), ran.shape)
+        R = np.ascontiguousarray(R, dtype=np.int64)
         T = tuple(np.ascontiguousarray(base.tables[t][f], dtype=float) for t, f in loops.tables)
-        S = np.empty((len(ran), len(keys)))
-        status = np.zeros(len(ran), dtype=np.int64)
-        kernel = loops.kernel(engine, runs=len(ran), rows=max(rows_n))
+        S = np.empty((ran.size, len(keys)))
+        status = np.zeros(ran.size, dtype=np.int64)
+        kernel = loops.kernel(engine, runs=ran.size, rows=int(R.max()))
         kernel(PM, R, T, S, status)
         for j in np.flatnonzero(status):
             i = ran[j]
@@ -79,11 +92,44 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     return table
 
 
+def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[dict, np.ndarray]:
+    """({name: one value per variant (the base's where a variant does not set it)}, which
+    variants passed their values' rules).  A value that is not a plain number (a word, a
+    string, a bool), an unknown name or a table leaves its variant to be checked alone."""
+    ok = np.ones(len(overrides), dtype=bool)
+    columns = {}
+    for name in names:
+        has = np.array([name in row for row in overrides])
+        spec = PARAM_BY_NAME.get(name)
+        if spec is None or name in TABLE_BY_NAME:
+            ok &= ~has
+            continue
+        default = base.values[name]
+        raw = [row.get(name, default) for row in overrides]
+        plain = np.array([isinstance(x, Real) and not isinstance(x, bool) for x in raw])
+        try:
+            values = np.array([x if p else math.nan for x, p in zip(raw, plain)], dtype=float)
+        except (OverflowError, TypeError, ValueError):     # an int beyond any double: one by one
+            values = np.full(len(raw), math.nan)
+            plain[:] = False
+        for i in np.flatnonzero(~plain):
+            try:                         # a word ("left") or a number in a string
+                values[i] = parse_value(name, raw[i], "variant")
+                plain[i] = True
+            except ParamError:
+                pass
+        ok &= plain & (rule_ok(spec, values) | ~has)
+        columns[name] = values
+    return columns, ok
+
+
+def _at(columns: dict, base: ParamSet, name: str, rows):
+    return columns[name][rows] if name in columns else base.values[name]
+
+
 def _variant(base: ParamSet, row: dict, origin: str) -> ParamSet:
-    """The base with ``row``'s scalars set, validated; tables shared, not copied (the
-    kernel runs every variant on the base's tables)."""
-    if not isinstance(row, dict):
-        raise SheetsimError(f"{origin}: expected a dict of overrides, got {type(row).__name__}")
+    """The base with ``row``'s scalars set, validated as a single run's would be; tables
+    shared, not copied (the kernel runs every variant on the base's tables)."""
     values, origins = dict(base.values), dict(base.origin)
     for name, value in row.items():
         if name in TABLE_BY_NAME:
@@ -95,7 +141,3 @@ def _variant(base: ParamSet, row: dict, origin: str) -> ParamSet:
     ps = ParamSet(values=values, tables=base.tables, notes=base.notes, origin=origins, vehicle=base.vehicle,
                   ramp=base.ramp)
     return ps.validate_changes(row)
-
-
-def _tables(ps: ParamSet, model) -> dict:
-    return {f"{t}.{f}": np.asarray(ps.tables[t][f], dtype=float) for t, fields in model.tables.items() for f in fields}

@@ -69,17 +69,25 @@ class Loops:
     compiled_here: list = field(default_factory=list)   # seconds of each compile in this process
     _kernel: dict = field(default_factory=dict)         # the batch kernel: source, python, compiled
 
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        """The inputs, in the order of ``param_names`` (which then has the derived values)."""
+        return self.param_names[:len(PARAMS)]
+
     def kernel(self, engine: str = "auto", runs: int = 1, rows: int = 1501):
         """The batch kernel ``summaries(PM, R, T, S, status)`` (every variant in one call,
-        the summary only), by the same rule as ``rows``; it is compiled on its own."""
+        the summary only; PM the inputs, ``input_names``, one row per variant), by the same
+        rule as ``rows``; it is compiled on its own."""
         k = self._kernel
         if not k:
             m = self.model
             items = [(it.kind, it.flag, it.value) for it in m.summary]
             columns, order = _summary_closure(self.columns, m)
-            args = (columns, order, list(self.param_names), list(self.tables), items)
-            k["source"] = kernel_source(*args, stop=m.summary_final_when_zero)
-            k["ir"] = lambda: kernel_ir(*args, stop=m.summary_final_when_zero)
+            # the kernel takes the inputs and computes the derived values itself, per variant
+            derived = [(d.name, d.expr) for d in m.derived]
+            args = (columns, order, list(self.input_names), list(self.tables), items)
+            k["source"] = kernel_source(*args, stop=m.summary_final_when_zero, derived=derived)
+            k["ir"] = lambda: kernel_ir(*args, stop=m.summary_final_when_zero, derived=derived)
             namespace = {"math": math}
             exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
             k["python"], k["compiled"] = namespace["summaries"], None

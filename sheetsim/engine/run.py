@@ -6,8 +6,6 @@ expression tree the workbook formulas come from.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pandas as pd
 
@@ -20,7 +18,12 @@ from .loops import loops_for, loops_of
 
 def n_rows(params: ParamSet) -> int:
     """Rows from t = 0 to t_end inclusive (t is step * dt, so rows are counted, not summed)."""
-    return int(math.floor(params["t_end"] / params["dt"] + 1e-9)) + 1
+    return int(rows_of(params["t_end"], params["dt"]))
+
+
+def rows_of(t_end, dt):
+    """``n_rows`` of numbers, or of arrays (one element per variant of a batch)."""
+    return np.floor(np.divide(t_end, dt) + 1e-9).astype(np.int64) + 1
 
 
 def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", vehicle: str | None = None,

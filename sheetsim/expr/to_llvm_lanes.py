@@ -34,7 +34,8 @@ SMALL_BRANCH = 100000
 WIDTH = 4
 
 
-def kernel_ir(columns, order, params, tables, items, stop: str | None = None, width: int = WIDTH) -> str:
+def kernel_ir(columns, order, params, tables, items, stop: str | None = None, derived=(),
+              width: int = WIDTH) -> str:
     """IR of ``void summaries(double* PM, i64 n_variants, i64 n_params, i64* R, double** T,
     i64* Tn, double* S, i64 n_items, i64* status)``: ``to_python.kernel_source``'s
     summaries (PM and S row-major), n_variants a multiple of ``width``."""
@@ -56,6 +57,9 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, wi
         lanes = [b.add(j, ir.Constant(I64, lane)) for lane in range(width)]
         e.params = {p: e.gather([b.load(b.gep(PM, [b.add(b.mul(x, n_par), ir.Constant(I64, i))])) for x in lanes])
                     for i, p in enumerate(params)}
+        e.live = every
+        for name, expr in derived:
+            e.params[name] = e.expr(expr, {})
         rows_of = e.gather([b.load(b.gep(R, [x])) for x in lanes], VI64)
         for k in firsts:
             b.store(e.const(math.nan), s_slot[k])
@@ -75,7 +79,6 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, wi
                 b.store(b.select(rises, v[value], b.load(s_slot[k])), s_slot[k])
                 b.store(b.or_(done, rises), f_slot[k])
 
-        e.live = every
         v = e.row(True, keep_last(every))
         finite = e.total_finite(v)
         b.store(b.select(finite, constant(VI64, 0), constant(VI64, 1)), status_slot)

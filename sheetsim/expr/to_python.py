@@ -144,11 +144,12 @@ def loop_source(columns, order, params, tables) -> str:
     return "\n".join(lines) + "\n"
 
 
-def kernel_source(columns, order, params, tables, items, stop: str | None = None) -> str:
+def kernel_source(columns, order, params, tables, items, stop: str | None = None, derived=()) -> str:
     """Source of ``summaries(PM, R, T, S, status)``: every variant's run in one loop,
     keeping only the summary, no rows stored.
 
-    PM (variants x params), R (rows of each variant), T the tables (shared), S (variants x
+    PM (variants x params), ``derived`` ((name, expression), ...) parameters computed from
+    them per variant, in order, before its first row (the Parameters sheet's formulas), R (rows of each variant), T the tables (shared), S (variants x
     items) receives each item: ``("first_time", flag, value)`` and ``("at_first", flag,
     value)`` value (for a time, t or an interpolated time) in the first row where flag == 1,
     ``("last", None, value)`` value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
@@ -160,6 +161,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     lines.append("    for j in range(PM.shape[0]):")
     ind = "        "
     lines += [f"{ind}p_{p} = PM[j, {i}]" for i, p in enumerate(params)]
+    lines += [f"{ind}p_{name} = {to_python(expr, names)}" for name, expr in derived]
     lines.append(f"{ind}status[j] = 0")
     firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
     for k in firsts:
