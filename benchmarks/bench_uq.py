@@ -52,10 +52,12 @@ class Timed:
 
 
 def timed_kernel(base, varied):
-    """Put a counting wrapper around the compiled kernel of ``base`` varying ``varied``."""
+    """A counting wrapper around the compiled kernel of ``base`` varying ``varied``, its
+    counts at 0 (variants varying other non-switch inputs share the kernel)."""
     loops = loops_of(base, varied=varied)
     fn = loops.kernel("numba")
     counter = loops._kernel["compiled"] = fn if isinstance(fn, Timed) else Timed(fn)
+    counter.seconds, counter.runs = 0.0, 0
     return counter
 
 
@@ -91,7 +93,7 @@ def main():
           f"speed-up {dask_times[1] / dask_times[2]:.2f}x")
 
     entries = [parse_entry(n, {"pct": 10}, base, "bench") for n in PARAMS_10]
-    counter = timed_kernel(base, PARAMS_10)
+    counter = timed_kernel(base, PARAMS_10)        # (the bands' kernel, which records rows, is not counted)
     t_uq, result = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))
     print(f"uq --samples 4096 (run_uq, 1 worker): {t_uq:5.2f} s; the kernel's own time for its {counter.runs} runs "
           f"{counter.seconds:5.2f} s: study / kernel {t_uq / counter.seconds:.2f} (goal <= 1.5); "

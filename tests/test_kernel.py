@@ -119,3 +119,23 @@ def test_the_batch_refuses_exactly_the_variants_a_single_run_refuses(convertible
         want = sheetsim.summarize(sheetsim.simulate(convertible.with_values(**rows[i])))
         assert as_summary(table.loc[i].to_dict(), model) == want, rows[i]
     assert worded
+
+
+@pytest.mark.parametrize("engine", ["numba", "python"])
+def test_kernel_series_are_the_single_runs_rows_until_the_summary_is_settled(convertible, engine):
+    """The batch kernel keeping columns row by row: each variant's rows equal its single
+    run's to the bit up to the row where model_valid falls to 0 (included), NaN after."""
+    from sheetsim.engine import kernel_series
+
+    rows = _variants(convertible, 6, seed=8)
+    record = ["roll_deg", "pitch_rate_deg", "model_valid"]
+    O = kernel_series(convertible, rows, record, engine=engine)
+    assert O.shape == (6, sheetsim.engine.n_rows(convertible), 3)
+    for row, got in zip(rows, O):
+        frame = sheetsim.simulate(convertible.with_values(**row))
+        last = int(np.flatnonzero(frame["model_valid"].to_numpy() == 0)[0])       # the run's settling row
+        want = frame[record].to_numpy()[:last + 1]
+        assert got[:last + 1].tobytes() == want.tobytes()
+        assert np.isnan(got[last + 1:]).all() and last + 1 < len(frame)
+    with pytest.raises(SheetsimError, match="unknown Simulation column 'rol_deg'"):
+        kernel_series(convertible, rows, ["rol_deg"])

@@ -258,3 +258,22 @@ def test_uq_command_gives_the_same_results_on_one_two_workers_and_a_scheduler(tm
     assert outs[0] == outs[1] == outs[2] and outs[0]["samples"] == 16
     assert main(base + ["--scheduler", "tcp://127.0.0.1:1"]) == 2
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+
+
+def test_band_percentiles_are_numpys_to_the_bit():
+    """The bands' percentiles in one pass over the columns equal np.nanpercentile's (the
+    linear method) bit for bit, with NaN anywhere (a run that has left the model) and in
+    whole columns."""
+    import warnings
+
+    from sheetsim.studies.uq import nan_percentiles
+
+    rng = np.random.default_rng(1)
+    for trial in range(30):
+        x = rng.normal(size=(int(rng.integers(1, 300)), 200)) * 10.0 ** rng.integers(-3, 4)
+        x[rng.random(x.shape) < rng.random()] = np.nan
+        x[:, :3] = np.nan
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            want = np.nanpercentile(x, [5, 25, 50, 75, 95], axis=0)
+        assert nan_percentiles(x, [5, 25, 50, 75, 95]).tobytes() == want.tobytes(), trial

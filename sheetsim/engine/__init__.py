@@ -16,12 +16,12 @@ From the bottom up, each module with one job:
 from .batch import BatchResult, grid, simulate_batch, variants_from
 from .choice import COMPILE_SECONDS, ENGINES, compile_estimate, resolve
 from .derived import derived_env, derived_values
-from .kernel import kernel_summaries
+from .kernel import kernel_series, kernel_summaries
 from .loops import Loops, loops_for, loops_of, prepare, switches_of
-from .run import loop_inputs, n_rows, run_array, simulate
+from .run import loop_inputs, n_rows, rows_of, run_array, simulate
 from .summary import as_summary, finish_summary, summarize, summarize_array, summary_columns
 
 __all__ = ["BatchResult", "COMPILE_SECONDS", "ENGINES", "Loops", "as_summary", "compile_estimate", "derived_env",
-           "derived_values", "finish_summary", "grid", "kernel_summaries", "loop_inputs", "loops_for", "loops_of",
-           "n_rows", "prepare", "resolve", "run_array", "simulate", "simulate_batch", "summarize", "summarize_array",
+           "derived_values", "finish_summary", "grid", "kernel_series", "kernel_summaries", "loop_inputs", "loops_for", "loops_of",
+           "n_rows", "prepare", "rows_of", "resolve", "run_array", "simulate", "simulate_batch", "summarize", "summarize_array",
            "summary_columns", "switches_of", "variants_from"]

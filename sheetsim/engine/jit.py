@@ -28,7 +28,7 @@ from ..expr.to_python import cache_dir
 OPT_LEVEL = 3
 _P, _I = ctypes.c_void_p, ctypes.c_int64
 _ROWS = ctypes.CFUNCTYPE(None, _P, _P, _P, _P, _I, _I)
-_SUMMARIES = ctypes.CFUNCTYPE(None, _P, _I, _I, _P, _P, _P, _P, _I, _P)
+_SUMMARIES = ctypes.CFUNCTYPE(None, _P, _I, _I, _P, _P, _P, _P, _I, _P, _P, _I)
 
 
 @lru_cache(maxsize=None)
@@ -144,32 +144,42 @@ class Rows:
 
 
 class Summaries:
-    """``summaries(PM, R, T, S, status)``: as the generated Python's.  A kernel of several
-    lanes gets whole groups: the batch padded with copies of its last variant."""
+    """``summaries(PM, R, T, S, status, O=None)``: as the generated Python's.  A kernel of
+    several lanes gets whole groups: the batch padded with copies of its last variant."""
 
     def __init__(self, engine, address, lanes: int = 1):
         self._engine, self._fn, self.lanes = engine, _SUMMARIES(address), lanes
 
-    def __call__(self, PM, R, T, S, status):
+    def __call__(self, PM, R, T, S, status, O=None):
         PM = np.ascontiguousarray(PM, dtype=np.float64)
         R = np.ascontiguousarray(R, dtype=np.int64)
         S = _out(S, np.float64, 2, "summaries: S")
         status = _out(status, np.int64, 1, "summaries: status")
         if not (PM.ndim == 2 and R.shape == (PM.shape[0],) and S.shape[0] == PM.shape[0] == status.shape[0]):
             raise ValueError("summaries: PM, R, S and status must have one row per variant")
+        if O is not None:
+            O = _out(O, np.float64, 3, "summaries: O")
+            if O.shape[0] != PM.shape[0] or (R.size and O.shape[1] < R.max()):
+                raise ValueError("summaries: O must have one row per variant and room for its longest run")
         keep, pointers, lengths = _tables(T)
         n = PM.shape[0]
         pad = -n % self.lanes
         if n == 0:
             return S
+        O_all = O
         if pad:
             PM = np.concatenate([PM, np.repeat(PM[-1:], pad, axis=0)])
             R = np.concatenate([R, np.repeat(R[-1:], pad)])
             S_all, status_all = np.empty((n + pad, S.shape[1])), np.empty(n + pad, dtype=np.int64)
+            if O is not None:
+                O_all = np.concatenate([O, np.empty((pad,) + O.shape[1:])])
         else:
             S_all, status_all = S, status
         self._fn(PM.ctypes.data, PM.shape[0], PM.shape[1], R.ctypes.data, pointers, lengths, S_all.ctypes.data,
-                 S.shape[1], status_all.ctypes.data)
+                 S.shape[1], status_all.ctypes.data, None if O is None else O_all.ctypes.data,
+                 0 if O is None else O.shape[1])
         if pad:
             S[...], status[...] = S_all[:n], status_all[:n]
+            if O is not None:
+                O[...] = O_all[:n]
         return S

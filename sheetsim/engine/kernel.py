@@ -39,57 +39,91 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
     if on_invalid not in ("raise", "refuse"):
         raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
-    for i, row in enumerate(overrides):
-        if not isinstance(row, dict):
-            raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got {type(row).__name__}")
-    base.validate()                      # once: each variant then checks only what it changes
-    model = model_of(base)
-    names = list(dict.fromkeys(k for row in overrides for k in row))
-    # the kernel is specialised on the base's switches, less any a variant sets
-    loops = loops_of(base, model, varied=set(varied) | set(names))
-    keys = [item.key for item in model.summary]
-    n = len(overrides)
-    reasons = [""] * n
-    columns, ok = _columns(base, overrides, names)
-    ok &= physics_ok(columns, base)
-    for i in np.flatnonzero(~ok):        # alone, for the message (in order: the first raises)
-        try:
-            ps = _variant(base, overrides[i], f"variant {first_index + i}")
-        except ParamError as exc:
-            if on_invalid == "raise":
-                raise
-            reasons[i] = str(exc)
-            continue
-        ok[i] = True                     # should the two checks differ, the single set's decides
-        for name in columns:
-            columns[name][i] = ps.values[name]
-    ran = np.flatnonzero(ok)
-    out = np.full((n, len(keys)), math.nan)
-    if ran.size:
-        position = {name: k for k, name in enumerate(loops.input_names)}
-        PM = np.repeat(np.array([[base.values[p] for p in loops.input_names]]), ran.size, axis=0)
-        for name, values in columns.items():
-            PM[:, position[name]] = values[ran]
-        R = np.broadcast_to(rows_of(_at(columns, base, "t_end", ran), _at(columns, base, "dt", ran)), ran.shape)
-        R = np.ascontiguousarray(R, dtype=np.int64)
-        T = tuple(np.ascontiguousarray(base.tables[t][f], dtype=float) for t, f in loops.tables)
-        S = np.empty((ran.size, len(keys)))
-        status = np.zeros(ran.size, dtype=np.int64)
-        kernel = loops.kernel(engine, runs=ran.size, rows=int(R.max()))
-        kernel(PM, R, T, S, status)
-        for j in np.flatnonzero(status):
-            i = ran[j]
-            message = (f"variant {first_index + i}: the run broke down (a non-finite value at row {status[j] - 1}); "
-                       "check its parameters")
-            if on_invalid == "raise":
-                raise SheetsimError(message)
-            reasons[i] = message
-            S[j] = math.nan
-        out[ran] = S
+    job = _Job(base, overrides, on_invalid, first_index, varied)
+    keys = [item.key for item in job.model.summary]
+    out = np.full((len(overrides), len(keys)), math.nan)
+    if job.ran.size:
+        S, _ = job.run(engine)
+        out[job.ran] = S
     table = pd.DataFrame(out, columns=keys)
-    table["refused"] = [1 if r else 0 for r in reasons]
-    table["refused_reason"] = reasons
+    table["refused"] = [1 if r else 0 for r in job.reasons]
+    table["refused_reason"] = job.reasons
     return table
+
+
+def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto") -> np.ndarray:
+    """The columns ``record`` names, row by row, for every variant (variants x rows x
+    columns), up to the row where its summary is settled (``model_valid`` falls to 0) and
+    NaN after it: the rows a band over the runs while the model applies needs, at the batch
+    kernel's speed.  A bad variant is an error naming it."""
+    job = _Job(base, overrides, "raise", 0, ())
+    record = tuple(record)
+    unknown = [n for n in record if n not in job.model.column_names()]
+    if unknown:
+        raise SheetsimError(unknown_message("Simulation column", unknown[0], job.model.column_names()))
+    O = np.full((len(overrides), int(job.R.max()) if job.ran.size else 0, len(record)), math.nan)
+    if job.ran.size:
+        job.run(engine, record, O)
+    return O
+
+
+class _Job:
+    """A batch made ready for the kernel: the variants checked (``reasons``: "" for each one
+    that runs), the inputs of those that run (``ran``) one row each, their rows, the tables."""
+
+    def __init__(self, base, overrides, on_invalid, first_index, varied):
+        for i, row in enumerate(overrides):
+            if not isinstance(row, dict):
+                raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got "
+                                    f"{type(row).__name__}")
+        base.validate()                  # once: each variant then checks only what it changes
+        self.model = model_of(base)
+        self.on_invalid, self.first_index = on_invalid, first_index
+        names = list(dict.fromkeys(k for row in overrides for k in row))
+        # the kernel is specialised on the base's switches, less any a variant sets
+        self.loops = loops = loops_of(base, self.model, varied=set(varied) | set(names))
+        self.reasons = [""] * len(overrides)
+        columns, ok = _columns(base, overrides, names)
+        ok &= physics_ok(columns, base)
+        for i in np.flatnonzero(~ok):    # alone, for the message (in order: the first raises)
+            try:
+                ps = _variant(base, overrides[i], f"variant {first_index + i}")
+            except ParamError as exc:
+                if on_invalid == "raise":
+                    raise
+                self.reasons[i] = str(exc)
+                continue
+            ok[i] = True                 # should the two checks differ, the single set's decides
+            for name in columns:
+                columns[name][i] = ps.values[name]
+        self.ran = ran = np.flatnonzero(ok)
+        position = {name: k for k, name in enumerate(loops.input_names)}
+        self.PM = np.repeat(np.array([[base.values[p] for p in loops.input_names]]), ran.size, axis=0)
+        for name, values in columns.items():
+            self.PM[:, position[name]] = values[ran]
+        R = np.broadcast_to(rows_of(_at(columns, base, "t_end", ran), _at(columns, base, "dt", ran)), ran.shape)
+        self.R = np.ascontiguousarray(R, dtype=np.int64)
+        self.T = tuple(np.ascontiguousarray(base.tables[t][f], dtype=float) for t, f in loops.tables)
+
+    def run(self, engine, record=(), O=None):
+        """(summaries of the variants that ran, their statuses); a run that broke down is
+        refused (its summary NaN) or raises.  O (all variants) receives what is recorded."""
+        S = np.empty((self.ran.size, len(self.model.summary)))
+        status = np.zeros(self.ran.size, dtype=np.int64)
+        kernel = self.loops.kernel(engine, runs=self.ran.size, rows=int(self.R.max()), record=record)
+        mine = None if O is None else np.ascontiguousarray(O[self.ran])
+        kernel(self.PM, self.R, self.T, S, status, mine)
+        if O is not None:
+            O[self.ran] = mine
+        for j in np.flatnonzero(status):
+            i = self.ran[j]
+            message = (f"variant {self.first_index + i}: the run broke down (a non-finite value at row "
+                       f"{status[j] - 1}); check its parameters")
+            if self.on_invalid == "raise":
+                raise SheetsimError(message)
+            self.reasons[i] = message
+            S[j] = math.nan
+        return S, status
 
 
 def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[dict, np.ndarray]:

@@ -68,26 +68,29 @@ class Loops:
     python_rows_run: int = 0
     compiled_here: list = field(default_factory=list)   # seconds of each compile in this process
     _kernel: dict = field(default_factory=dict)         # the batch kernel: source, python, compiled
+    _recording: dict = field(default_factory=dict)      # record -> a kernel also keeping those columns
 
     @property
     def input_names(self) -> tuple[str, ...]:
         """The inputs, in the order of ``param_names`` (which then has the derived values)."""
         return self.param_names[:len(PARAMS)]
 
-    def kernel(self, engine: str = "auto", runs: int = 1, rows: int = 1501):
-        """The batch kernel ``summaries(PM, R, T, S, status)`` (every variant in one call,
-        the summary only; PM the inputs, ``input_names``, one row per variant), by the same
-        rule as ``rows``; it is compiled on its own."""
-        k = self._kernel
+    def kernel(self, engine: str = "auto", runs: int = 1, rows: int = 1501, record: tuple = ()):
+        """The batch kernel ``summaries(PM, R, T, S, status, O=None)`` (every variant in one
+        call, the summary only; PM the inputs, ``input_names``, one row per variant), by the
+        same rule as ``rows``; it is compiled on its own.  ``record``: columns it also keeps
+        row by row in O, up to each run's end (a kernel of its own)."""
+        k = self._recording.setdefault(tuple(record), {}) if record else self._kernel
         if not k:
             m = self.model
             items = [(it.kind, it.flag, it.value) for it in m.summary]
-            columns, order = _summary_closure(self.columns, m)
+            columns, order = _summary_closure(self.columns, m, record)
             # the kernel takes the inputs and computes the derived values itself, per variant
             derived = [(d.name, d.expr) for d in m.derived]
             args = (columns, order, list(self.input_names), list(self.tables), items)
-            k["source"] = kernel_source(*args, stop=m.summary_final_when_zero, derived=derived)
-            k["ir"] = lambda: kernel_ir(*args, stop=m.summary_final_when_zero, derived=derived)
+            stop, record = m.summary_final_when_zero, list(record)
+            k["source"] = kernel_source(*args, stop=stop, derived=derived, record=record)
+            k["ir"] = lambda: kernel_ir(*args, stop=stop, derived=derived, record=record)
             namespace = {"math": math}
             exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
             k["python"], k["compiled"] = namespace["summaries"], None
@@ -205,11 +208,11 @@ def _switch_inputs() -> tuple[str, ...]:
     return tuple(p.name for p in PARAMS if PARAM_BY_NAME[p.name].rule in SWITCH_RULES)
 
 
-def _summary_closure(columns, model: Model):
-    """The columns the summary (and the early stop) rest on, this row or the previous, in
-    the model's evaluation order: the batch kernel stores no rows, so no other is needed."""
+def _summary_closure(columns, model: Model, record=()):
+    """The columns the summary (and the early stop, and those recorded) rest on, this row or
+    the previous, in the model's evaluation order: the batch kernel stores no other rows."""
     by_name = {c.name: c for c in columns}
-    need = set(summary_columns(model))
+    need = set(summary_columns(model)) | set(record)
     if model.summary_final_when_zero:
         need.add(model.summary_final_when_zero)
     stack = list(need)

@@ -34,13 +34,14 @@ SMALL_BRANCH = 100000
 WIDTH = 4
 
 
-def kernel_ir(columns, order, params, tables, items, stop: str | None = None, derived=(),
+def kernel_ir(columns, order, params, tables, items, stop: str | None = None, derived=(), record=(),
               width: int = WIDTH) -> str:
     """IR of ``void summaries(double* PM, i64 n_variants, i64 n_params, i64* R, double** T,
-    i64* Tn, double* S, i64 n_items, i64* status)``: ``to_python.kernel_source``'s
-    summaries (PM and S row-major), n_variants a multiple of ``width``."""
-    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64])
-    PM, n_var, n_par, R, T, Tn, S, n_items, status = fn.args
+    i64* Tn, double* S, i64 n_items, i64* status, double* O, i64 n_rows)``:
+    ``to_python.kernel_source``'s summaries (PM, S and O row-major; O variants x n_rows x
+    len(record)), n_variants a multiple of ``width``."""
+    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64, PF64, I64])
+    PM, n_var, n_par, R, T, Tn, S, n_items, status, O, O_rows = fn.args
     e = Lanes(module, fn, columns, order, tables, width)
     e.load_tables(T, Tn)
     b = e.b
@@ -71,7 +72,22 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
                     b.store(b.select(mask, v[items[k][2]], b.load(slot)), slot)
             return keep
 
-        def record(v, mask):
+        def keep_rows(v, i, mask):
+            """The recorded columns of row i, for each lane computing it (a branch a lane)."""
+            if not record:
+                return
+            values = [e.lanes(v[name]) for name in record]
+            for lane, x in enumerate(lanes):
+                store, go_on = fn.append_basic_block("keep_row"), fn.append_basic_block("kept_row")
+                b.cbranch(b.extract_element(mask, ir.Constant(I32, lane)), store, go_on)
+                b.position_at_end(store)
+                base = b.mul(b.add(b.mul(x, O_rows), i), ir.Constant(I64, len(record)))
+                for k, lane_values in enumerate(values):
+                    b.store(lane_values[lane], b.gep(O, [b.add(base, ir.Constant(I64, k))]))
+                b.branch(go_on)
+                b.position_at_end(go_on)
+
+        def rises(v, mask):
             for k in firsts:
                 _, flag_, value = items[k]
                 done = b.load(f_slot[k])
@@ -80,21 +96,23 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
                 b.store(b.or_(done, rises), f_slot[k])
 
         v = e.row(True, keep_last(every))
+        keep_rows(v, ir.Constant(I64, 0), every)
         finite = e.total_finite(v)
         b.store(b.select(finite, constant(VI64, 0), constant(VI64, 1)), status_slot)
-        record(v, every)
+        rises(v, every)
         e.keep_lagged(v)
         b.store(b.and_(finite, b.icmp_signed("<", constant(VI64, 1), rows_of)), active_slot)
         finish = fn.append_basic_block("group_done")
         with e.counted_loop(ir.Constant(I64, 1), lambda i: e.any(b.load(active_slot)), exit_to=finish) as i:
             active = e.live = b.load(active_slot)
             v = e.row(False, keep_last(active))
+            keep_rows(v, i, active)
             finite = e.total_finite(v)
             next_i = e.splat(b.add(i, ir.Constant(I64, 1)), VI64)
             broke = b.and_(active, b.not_(finite))
             b.store(b.select(broke, next_i, b.load(status_slot)), status_slot)
             ok = b.and_(active, finite)
-            record(v, ok)
+            rises(v, ok)
             if stop:
                 ok = b.and_(ok, b.not_(b.fcmp_ordered("==", v[stop], e.const(0.0))))
             b.store(b.and_(ok, b.icmp_signed("<", next_i, rows_of)), active_slot)

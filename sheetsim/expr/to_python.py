@@ -144,9 +144,10 @@ def loop_source(columns, order, params, tables) -> str:
     return "\n".join(lines) + "\n"
 
 
-def kernel_source(columns, order, params, tables, items, stop: str | None = None, derived=()) -> str:
-    """Source of ``summaries(PM, R, T, S, status)``: every variant's run in one loop,
-    keeping only the summary, no rows stored.
+def kernel_source(columns, order, params, tables, items, stop: str | None = None, derived=(), record=()) -> str:
+    """Source of ``summaries(PM, R, T, S, status, O=None)``: every variant's run in one
+    loop, keeping only the summary and the columns ``record`` names, row by row, in O
+    (variants x rows x len(record), left as the caller filled it past a run's last row).
 
     PM (variants x params), ``derived`` ((name, expression), ...) parameters computed from
     them per variant, in order, before its first row (the Parameters sheet's formulas), R (rows of each variant), T the tables (shared), S (variants x
@@ -156,7 +157,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     where a value stopped being finite.  ``stop`` names a column whose falling to 0 ends a
     run early: the model guarantees no item changes after it (tests check it)."""
     names = _LoopNames(tables)
-    lines = [_HELPERS, "def summaries(PM, R, T, S, status):"]
+    lines = [_HELPERS, "def summaries(PM, R, T, S, status, O=None):"]
     lines += [f"    t_{t}_{f} = T[{i}]" for i, (t, f) in enumerate(tables)]
     lines.append("    for j in range(PM.shape[0]):")
     ind = "        "
@@ -171,18 +172,19 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     # rests on)
     check = ["total = " + " + ".join(f"v_{c.name}" for c in columns),
              "if not math.isfinite(total):", "    status[j] = i + 1", "    break"]
-    record = []
+    rises = []
     for k in firsts:
         kind, flag_, value = items[k]
-        record += [f"if (not f_{k}) and v_{flag_} == 1.0:", f"    f_{k} = True",
-                   f"    s_{k} = v_{value}"]
+        rises += [f"if (not f_{k}) and v_{flag_} == 1.0:", f"    f_{k} = True",
+                  f"    s_{k} = v_{value}"]
     ending = [f"if v_{stop} == 0.0:", "    break"] if stop else []
+    keep = [f"O[j, i, {k}] = v_{name}" for k, name in enumerate(record)]
     lines.append(f"{ind}i = 0")
     first_check = [check[0], "if not math.isfinite(total):", "    status[j] = 1"]
-    lines += _row_body(columns, order, names, True, ind, first_check + record)
+    lines += _row_body(columns, order, names, True, ind, keep + first_check + rises)
     lines.append(f"{ind}if status[j] == 0:")
     lines.append(f"{ind}    for i in range(1, R[j]):")
-    lines += _row_body(columns, order, names, False, ind + "        ", check + record + ending)
+    lines += _row_body(columns, order, names, False, ind + "        ", keep + check + rises + ending)
     for k, (kind, _, value) in enumerate(items):
         lines.append(f"{ind}S[j, {k}] = {'v_' + value if kind == 'last' else f's_{k}'}")
     lines.append("    return S")

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from .._version import __version__
-from ..engine import kernel_summaries, simulate_batch
+from ..engine import kernel_series, kernel_summaries, rows_of
 from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output
 from ..params import ParamSet
@@ -83,28 +83,46 @@ def describe(values: pd.Series) -> dict:
 
 def run_bands(base: ParamSet, rows: list[dict], channels=BAND_CHANNELS) -> pd.DataFrame | None:
     """5-25-50-75-95 % bands of each channel against time over the runs of ``rows``,
-    each run counted only while its model applies."""
+    each run counted only while its model applies (the batch kernel keeps each run's rows up
+    to there: ``engine.kernel_series``)."""
     if not rows:
         return None
-    series = simulate_batch(rows, base, series=list(channels) + ["model_valid"], progress=False).series
-    length = min(len(f) for f in series)
-    out = {"t": series[0]["t"].to_numpy()[:length]}
-    valid = np.stack([f["model_valid"].to_numpy()[:length] for f in series]) > 0
-    for ch in channels:
-        stack = np.stack([f[ch].to_numpy()[:length] for f in series])
-        stack = np.where(valid, stack, np.nan)
-        with np.errstate(all="ignore"):
-            import warnings
-
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", RuntimeWarning)       # all-NaN rows past every contact
-                q = np.nanpercentile(stack, PERCENTILES, axis=0)
-        for p, row in zip(PERCENTILES, q):
+    record = list(channels) + ["model_valid"]
+    series = kernel_series(base, rows, record)
+    length = int(min(rows_of(r.get("t_end", base["t_end"]), r.get("dt", base["dt"])) for r in rows))
+    # t is step * dt (the model's t column), as the first run has it
+    out = {"t": np.arange(length, dtype=float) * float(rows[0].get("dt", base["dt"]))}
+    valid = series[:, :length, -1] > 0              # NaN past a run's end: not valid
+    for k, ch in enumerate(channels):
+        stack = np.where(valid, series[:, :length, k], np.nan)
+        for p, row in zip(PERCENTILES, nan_percentiles(stack, PERCENTILES)):
             out[f"{ch}_p{p}"] = row
     # the bands' population: past first ground contact runs leave it one by one, and the
     # median of those left is not the median of all (it falls as the early rollers leave)
     out["runs_in_model"] = valid.sum(axis=0).astype(float)
     return pd.DataFrame(out)
+
+
+def nan_percentiles(stack: np.ndarray, percentiles) -> np.ndarray:
+    """``np.nanpercentile(stack, percentiles, axis=0)`` (its linear method, to the bit) in
+    one pass over the columns, where numpy's own loops over them one by one: sorted (NaN
+    last), each column's values counted, numpy's index and interpolation."""
+    ordered = np.sort(stack, axis=0)
+    n = (~np.isnan(stack)).sum(axis=0)
+    out = np.full((len(percentiles), stack.shape[1]), np.nan)
+    has = n > 0
+    for k, p in enumerate(percentiles):
+        virtual = (n[has] - 1) * np.true_divide(p, 100)
+        lower = np.floor(virtual)
+        below = lower.astype(np.intp)
+        above = np.minimum(below + 1, n[has] - 1)
+        a = np.take_along_axis(ordered[:, has], below[None, :], axis=0)[0]
+        b = np.take_along_axis(ordered[:, has], above[None, :], axis=0)[0]
+        gamma = virtual - lower
+        diff = b - a
+        value = a + diff * gamma
+        out[k, has] = np.where(gamma >= 0.5, b - diff * (1 - gamma), value)
+    return out
 
 
 def speed_for_roll_spread(base: ParamSet, entries: list[Uncertain], samples: int, target_deg: float, *,
