@@ -103,7 +103,7 @@ def main():
           "(goal >= 1.6x)")
 
     one_run = counter.seconds / counter.runs          # a compiled run of these 10 parameters' kernel
-    t_big, indices = timed(lambda: analyse(entries, model_evaluator(base, workers=2), 8192, seed=0))
+    t_big, indices = timed(lambda: analyse(entries, model_evaluator(base, workers=2), 8192, seed=0, workers=2))
     limit = 98_304 * one_run / 2
     peak_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024

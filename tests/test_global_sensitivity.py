@@ -118,3 +118,19 @@ def test_a_missing_event_is_an_error_not_a_dropped_sample():
     entries = [_uniform("a", 0, 1), _uniform("b", 0, 1)]
     with pytest.raises(SheetsimError, match="y: 1 of 8 runs have no value"):
         analyse(entries, lambda rows: {"y": [math.nan] + [r["a"] for r in rows[1:]]}, 2, seed=0)
+
+
+@pytest.mark.parametrize("method", ["sobol", "morris"])
+def test_outputs_analysed_in_two_processes_give_the_same_indices(method):
+    """Each output's bootstrap has its own seeded generator: analysing the outputs in two
+    local processes changes nothing, to the last digit."""
+    entries = [_uniform(n, -math.pi, math.pi) for n in ("x1", "x2", "x3")]
+
+    def two(rows):
+        y = ishigami(rows)["y"]
+        return {"y": y, "y2": y * y, "y3": np.abs(y)}
+
+    one = analyse(entries, two, 256, method=method, seed=4, workers=1)
+    both = analyse(entries, two, 256, method=method, seed=4, workers=2)
+    assert one == both and set(one) == {"y", "y2", "y3"}
+    assert one["y"] != one["y2"]

@@ -183,8 +183,9 @@ def _global_sensitivity(args, ps):
             raise SheetsimError(unknown_message("output", key, keys) + " (--output)")
     if "t_end" not in {s.split("=", 1)[0].strip() for s in args.sets}:
         ps = ps.with_values(t_end=max(ps["t_end"], 2.5))      # every sample should reach ground contact
-    indices = analyse(entries, model_evaluator(ps, outputs, **executor_options(args)), args.samples,
-                      method=args.method, seed=args.seed)
+    options = executor_options(args)
+    indices = analyse(entries, model_evaluator(ps, outputs, **options), args.samples, method=args.method,
+                      seed=args.seed, workers=options["workers"] if options["executor"] is None else 1)
     if args.json:
         print(json_text(indices, indent=2))
     else:

@@ -140,7 +140,7 @@ def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[d
             continue
         default = base.values[name]
         raw = [row.get(name, default) for row in overrides]
-        plain = np.array([isinstance(x, Real) and not isinstance(x, bool) for x in raw])
+        plain = np.array([type(x) in (float, int) or (isinstance(x, Real) and not isinstance(x, bool)) for x in raw])
         try:
             values = np.array([x if p else math.nan for x, p in zip(raw, plain)], dtype=float)
         except (OverflowError, TypeError, ValueError):     # an int beyond any double: one by one

@@ -8,6 +8,8 @@ function (Ishigami, in the tests) and the corkscrew model.
 """
 from __future__ import annotations
 
+import os
+from concurrent.futures import ProcessPoolExecutor
 from typing import Callable
 
 import numpy as np
@@ -15,6 +17,7 @@ import numpy as np
 from ..errors import SheetsimError
 from ..params import ParamSet
 from .executors import run_variants
+from .stopping import die_with_parent
 from .uncertain import Uncertain, columns_of, transform
 
 METHODS = ("sobol", "morris")
@@ -22,13 +25,15 @@ DEFAULT_OUTPUTS = ("roll_at_contact_deg", "pitch_at_contact_deg", "ground_contac
 
 
 def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], samples: int, *,
-            method: str = "sobol", seed: int = 0, num_resamples: int = 200, levels: int = 4) -> dict:
+            method: str = "sobol", seed: int = 0, num_resamples: int = 200, levels: int = 4,
+            workers: int = 1) -> dict:
     """{output: {parameter: indices}}: Sobol' {"S1", "S1_conf", "ST", "ST_conf"} or Morris
     {"mu_star", "mu_star_conf", "sigma"} (in output units per unit of the parameter's
     probability, u in [0, 1]).  ``evaluate(rows)`` returns {output: array}, one value per row;
-    every value must be finite (no sample is dropped)."""
-    from SALib.analyze import morris as morris_analyze
-    from SALib.analyze import sobol as sobol_analyze
+    every value must be finite (no sample is dropped).  ``workers`` > 1: the outputs are
+    analysed in that many local processes at once (SALib's bootstrap of a 100,000-run study
+    takes about a second an output); each has its own seeded generator, so the indices are
+    the same either way."""
     from SALib.sample import morris as morris_sample
     from SALib.sample import sobol as sobol_sample
 
@@ -54,26 +59,38 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     values = transform(entries, u)
     rows = [{n: float(values[n][i]) for n in names} for i in range(len(u))]
     outputs = evaluate(rows)
-    result = {}
     for key, y in outputs.items():
-        y = np.asarray(y, dtype=float)
-        bad = int((~np.isfinite(y)).sum())
+        bad = int((~np.isfinite(np.asarray(y, dtype=float))).sum())
         if bad:
             raise SheetsimError(f"{key}: {bad} of {len(y)} runs have no value (the event did not happen by t_end, "
                                 "or the sample was refused); raise t_end, narrow the spreads, or choose other outputs")
-        if method == "sobol":
-            # a Generator, not the int: SALib's Sobol' bootstrap takes the global numpy RNG when
-            # its seed is falsy, so seed 0 (the default) gave other intervals on every run
-            s = sobol_analyze.analyze(problem, y, calc_second_order=False, num_resamples=num_resamples,
-                                      conf_level=0.95, seed=np.random.default_rng(seed))
-            result[key] = {n: {"S1": float(s["S1"][k]), "S1_conf": float(s["S1_conf"][k]),
-                               "ST": float(s["ST"][k]), "ST_conf": float(s["ST_conf"][k])} for k, n in enumerate(factors)}
-        else:
-            s = morris_analyze.analyze(problem, u, y, num_resamples=num_resamples, conf_level=0.95,
-                                       num_levels=levels, seed=seed)
-            result[key] = {n: {"mu_star": float(s["mu_star"][k]), "mu_star_conf": float(s["mu_star_conf"][k]),
-                               "sigma": float(s["sigma"][k])} for k, n in enumerate(factors)}
-    return result
+    jobs = [(problem, factors, method, u if method == "morris" else None, np.asarray(y, dtype=float),
+             num_resamples, levels, seed) for y in outputs.values()]
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=die_with_parent,
+                                 initargs=(os.getpid(),)) as pool:
+            found = list(pool.map(_indices, *zip(*jobs)))
+    else:
+        found = [_indices(*job) for job in jobs]
+    return dict(zip(outputs, found))
+
+
+def _indices(problem, factors, method, u, y, num_resamples, levels, seed) -> dict:
+    """One output's indices by SALib, {factor: indices}."""
+    from SALib.analyze import morris as morris_analyze
+    from SALib.analyze import sobol as sobol_analyze
+
+    if method == "sobol":
+        # a Generator, not the int: SALib's Sobol' bootstrap takes the global numpy RNG when
+        # its seed is falsy, so seed 0 (the default) gave other intervals on every run
+        s = sobol_analyze.analyze(problem, y, calc_second_order=False, num_resamples=num_resamples,
+                                  conf_level=0.95, seed=np.random.default_rng(seed))
+        return {n: {"S1": float(s["S1"][k]), "S1_conf": float(s["S1_conf"][k]),
+                    "ST": float(s["ST"][k]), "ST_conf": float(s["ST_conf"][k])} for k, n in enumerate(factors)}
+    s = morris_analyze.analyze(problem, u, y, num_resamples=num_resamples, conf_level=0.95,
+                               num_levels=levels, seed=seed)
+    return {n: {"mu_star": float(s["mu_star"][k]), "mu_star_conf": float(s["mu_star_conf"][k]),
+                "sigma": float(s["sigma"][k])} for k, n in enumerate(factors)}
 
 
 def model_evaluator(base: ParamSet, outputs=DEFAULT_OUTPUTS, **run) -> Callable[[list[dict]], dict]:
