@@ -82,5 +82,8 @@ def inject_sheets(xlsx_path: str, injections: dict[int, tuple[str, int, int]]):
                     raise RuntimeError("internal: Simulation sheet has no sheetData to extend")
                 xml = xml.replace("</sheetData>", rows + "</sheetData>", 1)
                 data = xml.encode("utf-8")
-            dst.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED, compresslevel=6)
+            # the rows (38 MB of XML for the convertible) at zlib level 2: 8.0 MB in 0.35 s,
+            # where level 6 gave 6.7 MB in 0.88 s (benchmarks/bench_report.py's write)
+            level = 2 if info.filename in members else 6
+            dst.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED, compresslevel=level)
     shutil.move(tmp, xlsx_path)
