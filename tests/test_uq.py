@@ -277,3 +277,15 @@ def test_band_percentiles_are_numpys_to_the_bit():
             warnings.simplefilter("ignore", RuntimeWarning)
             want = np.nanpercentile(x, [5, 25, 50, 75, 95], axis=0)
         assert nan_percentiles(x, [5, 25, 50, 75, 95]).tobytes() == want.tobytes(), trial
+
+
+def test_a_study_is_cut_into_enough_chunks_to_share():
+    """At least 16 chunks where the runs allow (two workers get 8 each, not 3 and 2 of
+    1000), none above 1000 runs or below 64, the same for any number of workers."""
+    from sheetsim.studies.executors import chunk_size
+
+    assert [chunk_size(n) for n in (10, 1000, 4096, 16000, 98_304)] == [64, 64, 256, 1000, 1000]
+    for runs in (1, 63, 64, 65, 1023, 1024, 1025, 5000, 15_999, 16_001, 200_000):
+        size = chunk_size(runs)
+        tasks = -(-runs // size)
+        assert 64 <= size <= 1000 and tasks >= min(16, -(-runs // 64))

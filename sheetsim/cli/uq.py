@@ -19,7 +19,8 @@ def add_executor_args(p):
                    help=f"local worker processes (default: all cores, {os.cpu_count()} here; 1 = this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
                    help="run on this Dask scheduler (or set DASK_SCHEDULER_ADDRESS); needs sheetsim[dask]")
-    p.add_argument("--chunk", type=Number(1, 10 ** 7, integer=True), default=1000, help="variants a task (default 1000)")
+    p.add_argument("--chunk", type=Number(1, 10 ** 7, integer=True), default=None,
+                   help="variants a task (default 1000, or fewer so that a study has 16 tasks, at least 64 each)")
 
 
 def register(sub):

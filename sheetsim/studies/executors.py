@@ -27,14 +27,16 @@ from .stopping import Stops, die_with_parent, is_interrupt
 CHUNK = 1000
 
 
-def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: int | None = 1, chunk: int = CHUNK,
+def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: int | None = 1, chunk: int | None = None,
                  parts: Path | None = None, resume: bool = False, progress: bool | None = None,
                  engine: str = "auto") -> pd.DataFrame:
     """Every variant's summary (``kernel_summaries`` columns), one row per variant in order.
 
     executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; else
     ``workers`` local processes (1: this process).  parts: a folder keeping each finished
-    chunk (resume=True takes the ones already there)."""
+    chunk (resume=True takes the ones already there).  chunk: variants a task; None takes
+    ``chunk_size(len(rows))``."""
+    chunk = chunk_size(len(rows)) if chunk is None else chunk
     if chunk < 1:
         raise SheetsimError(f"chunk {chunk}: expected at least 1 variant a chunk")
     chunks = [(start, rows[start:start + chunk]) for start in range(0, len(rows), chunk)]
@@ -91,6 +93,14 @@ def dask_client(address: str | None):
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+
+
+def chunk_size(runs: int) -> int:
+    """CHUNK variants a task, or fewer so that a study has at least 16 tasks to share among
+    the workers (4096 runs in chunks of 1000 left one of 2 workers a chunk behind: 1.6x, not
+    2x); never below 64, a task's own cost then staying under a tenth of its runs'.  It
+    depends on the runs alone, so a study resumes with any number of workers."""
+    return max(64, min(CHUNK, -(-runs // 16)))
 
 
 def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> pd.DataFrame:
