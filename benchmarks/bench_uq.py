@@ -30,10 +30,16 @@ from sheetsim.studies.uq import run_uq
 PARAMS_10 = ("mass", "I_roll", "I_pitch", "h_cg", "a_cg", "k_s_f", "k_t_f", "k_t_r", "c_t_f", "d_t_f")
 
 
-def timed(fn):
-    t0 = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t0, out
+def timed(fn, repeats=1):
+    """(the best wall time of ``repeats`` calls, the last call's result): this machine's
+    speed drifts by a third from minute to minute, so short figures take the best of 3."""
+    best = None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        seconds = time.perf_counter() - t0
+        best = seconds if best is None else min(best, seconds)
+    return best, out
 
 
 class Timed:
@@ -73,12 +79,12 @@ def main():
     # the best of 5 rounds of 100 single runs: the baseline at its fastest
     t_single = min(timed(lambda: [sheetsim.simulate(base) for _ in range(100)])[0] for _ in range(5)) / 100
     counter = timed_kernel(base, ("I_pitch", "speed_kmh"))
-    t_batch, _ = timed(lambda: run_variants(base, rows, workers=1, progress=False))
-    per_run, kernel_run = t_batch / len(rows), counter.seconds / counter.runs
+    t_batch, _ = timed(lambda: run_variants(base, rows, workers=1, progress=False), 3)
+    per_run, kernel_run = t_batch / len(rows), counter.seconds / counter.runs      # (kernel: the mean of 3)
     print(f"single simulate():              {t_single * 1e3:7.3f} ms")
     print(f"batch per run (1 core):         {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2); "
           f"of it the kernel {kernel_run * 1e3:.3f} ms")
-    t_two, _ = timed(lambda: run_variants(base, rows, workers=2, progress=False))
+    t_two, _ = timed(lambda: run_variants(base, rows, workers=2, progress=False), 3)
     print(f"4000 runs, --workers 1: {t_batch:6.2f} s; --workers 2: {t_two:6.2f} s   speed-up {t_batch / t_two:.2f}x "
           "(goal >= 1.6x)")
     from dask.distributed import Client, LocalCluster
@@ -88,7 +94,7 @@ def main():
         with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                           host="127.0.0.1") as cluster, Client(cluster) as client:
             run_variants(base, rows[:200], executor=client, progress=False)              # warm the workers
-            dask_times[n], _ = timed(lambda: run_variants(base, rows, executor=client, progress=False))
+            dask_times[n], _ = timed(lambda: run_variants(base, rows, executor=client, progress=False), 3)
     print(f"Dask LocalCluster, 1 worker: {dask_times[1]:6.2f} s; 2 workers: {dask_times[2]:6.2f} s   "
           f"speed-up {dask_times[1] / dask_times[2]:.2f}x")
 
@@ -98,9 +104,10 @@ def main():
     print(f"uq --samples 4096 (run_uq, 1 worker): {t_uq:5.2f} s; the kernel's own time for its {counter.runs} runs "
           f"{counter.seconds:5.2f} s: study / kernel {t_uq / counter.seconds:.2f} (goal <= 1.5); "
           f"{result.refused} refused")
-    t_uq2, _ = timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))
-    print(f"uq --samples 4096, --workers 2: {t_uq2:5.2f} s (workers started inside): {t_uq / t_uq2:.2f}x one "
-          "(goal >= 1.6x)")
+    t_uq, _ = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False), 3)
+    t_uq2, _ = timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False), 3)
+    print(f"uq --samples 4096, best of 3: --workers 1 {t_uq:5.2f} s, --workers 2 {t_uq2:5.2f} s (workers started "
+          f"inside): {t_uq / t_uq2:.2f}x (goal >= 1.6x)")
 
     one_run = counter.seconds / counter.runs          # a compiled run of these 10 parameters' kernel
     t_big, indices = timed(lambda: analyse(entries, model_evaluator(base, workers=2), 8192, seed=0, workers=2))
