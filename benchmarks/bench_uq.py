@@ -80,10 +80,10 @@ def main():
     t_single = min(timed(lambda: [sheetsim.simulate(base) for _ in range(100)])[0] for _ in range(5)) / 100
     counter = timed_kernel(base, ("I_pitch", "speed_kmh"))
     t_batch, _ = timed(lambda: run_variants(base, rows, workers=1, progress=False), 3)
-    per_run, kernel_run = t_batch / len(rows), counter.seconds / counter.runs      # (kernel: the mean of 3)
+    per_run, kernel_run = t_batch / len(rows), counter.seconds / counter.runs
     print(f"single simulate():              {t_single * 1e3:7.3f} ms")
-    print(f"batch per run (1 core):         {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2); "
-          f"of it the kernel {kernel_run * 1e3:.3f} ms")
+    print(f"batch per run (1 core, best):   {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2); "
+          f"the kernel {kernel_run * 1e3:.3f} ms a run (the mean of the 3 rounds)")
     t_two, _ = timed(lambda: run_variants(base, rows, workers=2, progress=False), 3)
     print(f"4000 runs, --workers 1: {t_batch:6.2f} s; --workers 2: {t_two:6.2f} s   speed-up {t_batch / t_two:.2f}x "
           "(goal >= 1.6x)")

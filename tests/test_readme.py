@@ -102,4 +102,16 @@ def test_every_readme_line_runs_in_order_from_a_fresh_copy(tmp_path):
     for name, truth in (("c_t_f", 10400.0), ("k_t_f", 1.5e6), ("k_t_r", 3.25e5)):
         low, high = map(float, re.search(rf"{name} = .*?95 % interval \[([-\d.e+]+), ([-\d.e+]+)\]", tuned).groups())
         assert low <= truth <= high, (name, low, high)
-    assert (tmp_path / "midsize.html").stat().st_size > 100_000
+    # the hand-on report is the tuned mid-size car's: its headline numbers as `run` gives them,
+    # and the prediction's spread over the README's 64 samples
+    import json
+
+    from sheetsim.model.labels import fmt
+
+    run = subprocess.run([console_script(), "run", "--params", "tuned.toml", "--vehicle", "midsize", "--json"],
+                         cwd=tmp_path, capture_output=True, text=True, check=True)
+    summary = json.loads(run.stdout)
+    html = (tmp_path / "midsize.html").read_text(encoding="utf-8")
+    for key, unit in (("roll_at_contact_deg", "deg"), ("pitch_at_contact_deg", "deg"), ("roll_at_exit_deg", "deg")):
+        assert f">{fmt(summary[key], unit, with_unit=False)}<" in html, key
+    assert "midsize" in html and re.search(r"\b64\b samples", html)
