@@ -18,25 +18,7 @@ if ready; then
     exit 0
 fi
 
-if [ "$(id -u)" -eq 0 ]; then
-    SUDO=
-elif command -v sudo >/dev/null 2>&1; then
-    SUDO=sudo
-else
-    echo "install-chromium: not root and sudo not found; install the Debian package chromium" >&2
-    exit 1
-fi
-
-install() {
-    $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium libpango-1.0-0 libpangoft2-1.0-0
-}
-
-echo "install-chromium: installing chromium and pango"
-if ! install; then
-    echo "install-chromium: package not found or stale lists; running apt-get update"
-    $SUDO apt-get update
-    install
-fi
+sh "$(dirname "$0")/apt-install.sh" install-chromium chromium libpango-1.0-0 libpangoft2-1.0-0
 
 if ready; then
     echo "install-chromium: done ($("$CHROMIUM" --version 2>/dev/null | head -n 1))"

@@ -9,19 +9,7 @@ if [ -x /usr/bin/ssconvert ]; then
     exit 0
 fi
 
-if [ "$(id -u)" -eq 0 ]; then
-    SUDO=
-elif command -v sudo >/dev/null 2>&1; then
-    SUDO=sudo
-else
-    echo "install-gnumeric: not root and sudo not found; install gnumeric" >&2
-    exit 1
-fi
-
-echo "install-gnumeric: running apt-get update"
-$SUDO apt-get update
-echo "install-gnumeric: installing gnumeric"
-$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends gnumeric
+sh "$(dirname "$0")/apt-install.sh" install-gnumeric gnumeric
 
 if [ -x /usr/bin/ssconvert ]; then
     echo "install-gnumeric: done"

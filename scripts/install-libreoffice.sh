@@ -15,20 +15,7 @@ if ready; then
     exit 0
 fi
 
-if [ "$(id -u)" -eq 0 ]; then
-    SUDO=
-elif command -v sudo >/dev/null 2>&1; then
-    SUDO=sudo
-else
-    echo "install-libreoffice: not root and sudo not found; install libreoffice-calc-nogui python3-uno" >&2
-    exit 1
-fi
-
-echo "install-libreoffice: running apt-get update"
-$SUDO apt-get update
-echo "install-libreoffice: installing libreoffice-calc-nogui python3-uno"
-$SUDO env DEBIAN_FRONTEND=noninteractive \
-    apt-get install -y --no-install-recommends libreoffice-calc-nogui python3-uno
+sh "$(dirname "$0")/apt-install.sh" install-libreoffice libreoffice-calc-nogui python3-uno
 
 if ready; then
     echo "install-libreoffice: done ($("$SOFFICE" --version 2>/dev/null | head -n 1))"
