@@ -20,7 +20,6 @@ operation for operation, so the numbers are the Python engine's to the bit:
 from __future__ import annotations
 
 import math
-import sys
 
 import llvmlite.ir as ir
 
@@ -167,6 +166,24 @@ class _Emitter:
         self.tables = [(b.load(b.gep(T, [ir.Constant(I64, i)])), b.load(b.gep(Tn, [ir.Constant(I64, i)])))
                        for i in range(len(self.table_index))]
 
+    def when(self, cond, make, otherwise, ty):
+        """``make()`` computed in a block of its own only where ``cond`` (an i1) holds, else
+        ``otherwise``; the builder is left after the join, where the phi gives the value."""
+        b = self.b
+        run, skip, join = (self.fn.append_basic_block(x) for x in ("when", "otherwise", "joined"))
+        b.cbranch(cond, run, skip)
+        b.position_at_end(run)
+        value = make()
+        run_end = b.block
+        b.branch(join)
+        b.position_at_end(skip)
+        b.branch(join)
+        b.position_at_end(join)
+        phi = b.phi(ty)
+        phi.add_incoming(value, run_end)
+        phi.add_incoming(otherwise, skip)
+        return phi
+
     def counted_loop(self, start, test, exit_to=None):
         return _Loop(self, start, test, exit_to)
 
@@ -184,33 +201,6 @@ class _Emitter:
     def keep_lagged(self, v):
         for name, slot in self.lagged.items():
             self.b.store(v[name], slot)
-
-    def total_finite(self, v):
-        """math.isfinite of the sum of every column, left to right (the kernel's one test a
-        row), without the sum's chain of dependent additions in the common case: when no
-        |column| reaches DBL_MAX / (2 n) (a test that is false for NaN and inf too), every
-        partial sum is below DBL_MAX, so the sum is finite; otherwise it is summed as the
-        Python kernel sums it.  The answer is the same in every case."""
-        b, values = self.b, [v[c.name] for c in self.columns]
-        limit = ir.Constant(F64, sys.float_info.max / (2 * len(values)))
-        flags = [b.fcmp_unordered(">=", _intrinsic(b, "llvm.fabs", x), limit) for x in values]
-        while len(flags) > 1:                 # a balanced OR: short dependency chains
-            flags = [b.or_(x, y) for x, y in zip(flags[::2], flags[1::2])] + flags[len(flags) // 2 * 2:]
-        exact, fast, merge = (self.fn.append_basic_block(x) for x in ("sum_exact", "sum_small", "sum_done"))
-        b.cbranch(flags[0], exact, fast)
-        b.position_at_end(exact)
-        total = values[0]
-        for x in values[1:]:
-            total = b.fadd(total, x)
-        finite, exact_end = _finite(b, total), b.block
-        b.branch(merge)
-        b.position_at_end(fast)
-        b.branch(merge)
-        b.position_at_end(merge)
-        phi = b.phi(I1)
-        phi.add_incoming(finite, exact_end)
-        phi.add_incoming(ir.Constant(I1, 1), fast)
-        return phi
 
     def table(self, table, field):
         key = (table, field)

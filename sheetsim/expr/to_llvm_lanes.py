@@ -166,22 +166,12 @@ class Lanes(_Emitter):
         flags = [b.fcmp_unordered(">=", _intrinsic(b, "llvm.fabs", x), limit) for x in values]
         while len(flags) > 1:
             flags = [b.or_(x, y) for x, y in zip(flags[::2], flags[1::2])] + flags[len(flags) // 2 * 2:]
-        exact, fast, merge = (self.fn.append_basic_block(x) for x in ("sum_exact", "sum_small", "sum_done"))
-        b.cbranch(self.any(flags[0]), exact, fast)
-        b.position_at_end(exact)
-        total = values[0]
-        for x in values[1:]:
-            total = b.fadd(total, x)
-        finite = b.or_(b.not_(flags[0]), _finite(b, total))
-        exact_end = b.block
-        b.branch(merge)
-        b.position_at_end(fast)
-        b.branch(merge)
-        b.position_at_end(merge)
-        phi = b.phi(self.mask_ty)
-        phi.add_incoming(finite, exact_end)
-        phi.add_incoming(constant(self.mask_ty, 1), fast)
-        return phi
+        def exact():
+            total = values[0]
+            for x in values[1:]:
+                total = b.fadd(total, x)
+            return b.or_(b.not_(flags[0]), _finite(b, total))
+        return self.when(self.any(flags[0]), exact, constant(self.mask_ty, 1), self.mask_ty)
 
     def keep_lagged(self, v):
         for name, slot in self.lagged.items():
@@ -221,21 +211,13 @@ class Lanes(_Emitter):
                 sides.append(self.expr(arg, v))
                 continue
             need = b.and_(self.live, lanes)
-            run, skip, join = (self.fn.append_basic_block(x) for x in ("lanes_need", "lanes_skip", "lanes_join"))
-            b.cbranch(self.any(need), run, skip)
-            b.position_at_end(run)
-            outer, self.live = self.live, need
-            value = self.expr(arg, v)
-            self.live = outer
-            run_end = b.block
-            b.branch(join)
-            b.position_at_end(skip)
-            b.branch(join)
-            b.position_at_end(join)
-            phi = b.phi(self.ty)
-            phi.add_incoming(value, run_end)
-            phi.add_incoming(self.const(0.0), skip)
-            sides.append(phi)
+
+            def side(arg=arg, need=need):
+                outer, self.live = self.live, need
+                value = self.expr(arg, v)
+                self.live = outer
+                return value
+            sides.append(self.when(self.any(need), side, self.const(0.0), self.ty))
         return b.select(cond, sides[0], sides[1])
 
     def libm(self, name, *args):
