@@ -87,8 +87,7 @@ def main():
     print(f"batch per run (1 core, best):   {per_run * 1e3:7.3f} ms   ratio {per_run / t_single:.3f} (goal <= 0.2); "
           f"the kernel {kernel_run * 1e3:.3f} ms a run (the mean of the 3 rounds)")
     t_two, _ = timed(lambda: run_variants(base, rows, workers=2, progress=False), 3)
-    print(f"4000 runs, --workers 1: {t_batch:6.2f} s; --workers 2: {t_two:6.2f} s   speed-up {t_batch / t_two:.2f}x "
-          "")
+    print(f"4000 runs, --workers 1: {t_batch:6.2f} s; --workers 2: {t_two:6.2f} s   speed-up {t_batch / t_two:.2f}x")
     from dask.distributed import Client, LocalCluster
 
     dask_times = {}
