@@ -114,4 +114,4 @@ def test_every_readme_line_runs_in_order_from_a_fresh_copy(tmp_path):
     html = (tmp_path / "midsize.html").read_text(encoding="utf-8")
     for key, unit in (("roll_at_contact_deg", "deg"), ("pitch_at_contact_deg", "deg"), ("roll_at_exit_deg", "deg")):
         assert f">{fmt(summary[key], unit, with_unit=False)}<" in html, key
-    assert "midsize" in html and re.search(r"\b64\b samples", html)
+    assert "midsize" in html and 'data-key="uq_samples" data-value="64"' in html
