@@ -100,19 +100,22 @@ def main():
           f"speed-up {dask_times[1] / dask_times[2]:.2f}x")
 
     entries = [parse_entry(n, {"pct": 10}, base, "bench") for n in PARAMS_10]
-    counter = timed_kernel(base, PARAMS_10)        # (the bands' kernel, which records rows, is not counted)
+    run_uq(base, entries, 64, workers=1, progress=False)        # the bands' kernel (it records rows) loaded
+    counter = timed_kernel(base, PARAMS_10)        # (the bands' kernel is not counted)
     t_uq, result = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))
     print(f"uq --samples 4096 (run_uq, 1 worker): {t_uq:5.2f} s; the kernel's own time for its {counter.runs} runs "
           f"{counter.seconds:5.2f} s: study / kernel {t_uq / counter.seconds:.2f} (goal <= 1.5); "
           f"{result.refused} refused")
-    # 1 and 2 workers in turn, 3 times each (the machine's speed drifts): the best of each
-    one, two = [], []
-    for _ in range(3):
-        one.append(timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0])
-        two.append(timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))[0])
-    print(f"uq --samples 4096, best of 3 in turn: --workers 1 {min(one):5.2f} s, --workers 2 {min(two):5.2f} s "
-          f"(workers started inside): {min(one) / min(two):.2f}x (goal >= 1.6x); medians "
-          f"{sorted(one)[1]:.2f} s and {sorted(two)[1]:.2f} s")
+    # 1 and 2 workers in turn, 5 times each (the machine's speed drifts from minute to minute):
+    # the median of the 5 pairs' ratios
+    pairs = []
+    for _ in range(5):
+        pairs.append((timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0],
+                      timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))[0]))
+    ratios = sorted(a / b for a, b in pairs)
+    print(f"uq --samples 4096, 1 and 2 workers in turn, 5 times (workers started inside): 2 workers "
+          f"{ratios[2]:.2f}x one, the median of the pairs (goal >= 1.6x); the pairs "
+          + ", ".join(f"{a:.2f}/{b:.2f} s" for a, b in pairs))
 
     # the study 3 times, each beside its physical limit measured just before it (one
     # compiled run's cost on 4096 of these samples, in this process, times the runs, over 2)
