@@ -80,7 +80,7 @@ def test_a_sobol_sample_needs_a_power_of_two(tmp_path, short, capsys):
     assert "a Sobol sample needs a power of 2 (e.g. 64 or 128)" in capsys.readouterr().err
 
 
-def test_uq_statistics_equal_the_single_runs_and_refusals_are_counted(tmp_path, short):
+def test_uq_statistics_equal_the_single_runs_and_refusals_are_counted(tmp_path, short, monkeypatch):
     # k_e_f above ~1.4e8 N/m is beyond the explicit stability limit at 1 ms: refused, counted
     text = U_TEXT + 'k_e_f = { dist = "uniform", low = 5e4, high = 3e8 }\n'
     entries = load_uncertain(_u(tmp_path, text), short)
@@ -113,6 +113,15 @@ def test_uq_statistics_equal_the_single_runs_and_refusals_are_counted(tmp_path, 
         got = bands[[f"{ch}_p{p}" for p in (5, 25, 50, 75, 95)]].to_numpy()
         assert np.allclose(got[live], want, rtol=1e-12, atol=1e-12), ch
         assert np.isnan(got[~live]).all()                          # past every run's contact: no band
+    # the band runs are made while the study runs, from the first samples and a margin for
+    # refusals; with no margin the accepted samples beyond them are run after: the same bands,
+    # on 2 workers too
+    import sheetsim.studies.uq as uq_module
+
+    monkeypatch.setattr(uq_module, "BAND_MARGIN", 0)
+    again = run_uq(short, entries, 32, seed=3, band_samples=8, workers=2, progress=False)
+    assert (refused[:8] == 1).any()                                 # so some band runs came after
+    pd.testing.assert_frame_equal(again.bands, bands, check_exact=True)
 
 
 def test_two_workers_and_a_dask_cluster_equal_one_process(short):

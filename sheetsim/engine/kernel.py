@@ -51,12 +51,16 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     return table
 
 
-def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto") -> np.ndarray:
+def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto",
+                  on_invalid: str = "raise") -> np.ndarray:
     """The columns ``record`` names, row by row, for every variant (variants x rows x
     columns), up to the row where its summary is settled (``model_valid`` falls to 0) and
     NaN after it: the rows a band over the runs while the model applies needs, at the batch
-    kernel's speed.  A bad variant is an error naming it."""
-    job = _Job(base, overrides, "raise", 0, ())
+    kernel's speed.  A bad variant is an error naming it, or with on_invalid="refuse" all
+    NaN."""
+    if on_invalid not in ("raise", "refuse"):
+        raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
+    job = _Job(base, overrides, on_invalid, 0, ())
     record = tuple(record)
     unknown = [n for n in record if n not in job.model.column_names()]
     if unknown:
@@ -123,6 +127,8 @@ class _Job:
                 raise SheetsimError(message)
             self.reasons[i] = message
             S[j] = math.nan
+            if O is not None:
+                O[i] = math.nan
         return S, status
 
 

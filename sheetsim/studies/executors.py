@@ -29,13 +29,14 @@ CHUNK = 1000
 
 def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: int | None = 1, chunk: int | None = None,
                  parts: Path | None = None, resume: bool = False, progress: bool | None = None,
-                 engine: str = "auto") -> pd.DataFrame:
+                 engine: str = "auto", meanwhile=None) -> pd.DataFrame:
     """Every variant's summary (``kernel_summaries`` columns), one row per variant in order.
 
     executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; else
     ``workers`` local processes (1: this process).  parts: a folder keeping each finished
     chunk (resume=True takes the ones already there).  chunk: variants a task; None takes
-    ``chunk_size(len(rows))``."""
+    ``chunk_size(len(rows))``.  meanwhile: a function called once while the workers run
+    (the caller's own work, on this process's core), or before the chunks in this process."""
     chunk = chunk_size(len(rows)) if chunk is None else chunk
     if chunk < 1:
         raise SheetsimError(f"chunk {chunk}: expected at least 1 variant a chunk")
@@ -55,12 +56,16 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
             if todo and executor is not None and hasattr(executor, "scheduler_info"):
                 executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
             if executor is None:
+                if meanwhile is not None:
+                    meanwhile()
                 for i in todo:
                     _stop_if_asked(stops)
                     done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied), bar)
             else:
                 futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied)
                            for i in todo}
+                if meanwhile is not None:
+                    meanwhile()
                 for i in todo:                   # in order: results come back in sample order
                     _stop_if_asked(stops)
                     done[i] = _finish(store, i, futures[i].result(), bar)

@@ -28,6 +28,7 @@ HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", 
                     "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg",
                     "pitch_at_contact_deg", "max_wheel_speed_m_s")
 BAND_CHANNELS = ("roll_deg", "pitch_deg", "roll_rate_deg")
+BAND_MARGIN = 32            # band runs made beyond --band-samples, for samples the study refuses
 PERCENTILES = (5, 25, 50, 75, 95)
 
 
@@ -50,7 +51,14 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
            band_samples: int = 256, outputs=HEADLINE_OUTPUTS, **run) -> UQResult:
     """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress)."""
     rows = sample(entries, samples, method, seed)
-    table = run_variants(base, rows, **run)
+    # the bands' runs while the workers run the study: the first samples, a few more than the
+    # bands take in case some are refused (those that are come back all NaN)
+    head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], []
+
+    def meanwhile():
+        if head:
+            early.append(kernel_series(base, head, _band_record(), on_invalid="refuse"))
+    table = run_variants(base, rows, meanwhile=meanwhile, **run)
     inputs = pd.DataFrame(rows, columns=columns_of(entries))
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
@@ -60,8 +68,12 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
                             f"{results.refused_reason.iloc[0]}; narrow the uncertain inputs so that the model "
                             "accepts them")
     stats = {key: describe(results.loc[results.refused == 0, key]) for key in outputs}
-    bands = (run_bands(base, [r for r, ok in zip(rows, results.refused == 0) if ok][:band_samples])
-             if band_samples else None)
+    bands = None
+    if band_samples:
+        chosen = np.flatnonzero(results.refused.to_numpy() == 0)[:band_samples]
+        later = [rows[i] for i in chosen if i >= len(head)]          # more refused than the margin
+        parts = [early[0][chosen[chosen < len(head)]]] + ([kernel_series(base, later, _band_record())] if later else [])
+        bands = bands_table(base, [rows[i] for i in chosen], _stacked(parts))
     meta = {"samples": len(rows), "refused": int(results.refused.sum()), "method": method, "seed": seed,
             "uncertain": {e.name: e.spec() for e in entries}, "vehicle": base.vehicle, "ramp": base.ramp,
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
@@ -81,14 +93,21 @@ def describe(values: pd.Series) -> dict:
             "p50": float(p50), "p95": float(p95), "n": int(v.size)}
 
 
-def run_bands(base: ParamSet, rows: list[dict], channels=BAND_CHANNELS) -> pd.DataFrame | None:
-    """5-25-50-75-95 % bands of each channel against time over the runs of ``rows``,
-    each run counted only while its model applies (the batch kernel keeps each run's rows up
-    to there: ``engine.kernel_series``)."""
+def _band_record(channels=BAND_CHANNELS) -> list[str]:
+    return list(channels) + ["model_valid"]
+
+
+def _stacked(parts: list[np.ndarray]) -> np.ndarray:
+    """Series arrays one after the other, the shorter padded with NaN to the longest run."""
+    rows = max(p.shape[1] for p in parts)
+    return np.concatenate([np.pad(p, ((0, 0), (0, rows - p.shape[1]), (0, 0)), constant_values=np.nan)
+                           for p in parts])
+
+
+def bands_table(base: ParamSet, rows: list[dict], series: np.ndarray, channels=BAND_CHANNELS) -> pd.DataFrame | None:
+    """The bands from ``series`` (``kernel_series`` of ``rows`` with ``_band_record``)."""
     if not rows:
         return None
-    record = list(channels) + ["model_valid"]
-    series = kernel_series(base, rows, record)
     length = int(min(rows_of(r.get("t_end", base["t_end"]), r.get("dt", base["dt"])) for r in rows))
     # t is step * dt (the model's t column), as the first run has it
     out = {"t": np.arange(length, dtype=float) * float(rows[0].get("dt", base["dt"]))}
