@@ -11,12 +11,14 @@
   start-up included (goal: at least 1.6x);
 - a 100,000-run study (Sobol' indices over 10 parameters, N = 8192 base samples, so
   8192 x 12 = 98,304 runs) on 2 local workers (goal: at most 20 s), 3 times, each beside its
-  physical limit measured just before it: one compiled run's cost times the runs, divided
-  by the cores (this machine's speed drifts by a third); peak memory.
+  physical limit measured just before it: the runs over the cores' rates, one compiled run's
+  cost measured on each core (this machine's speed drifts by a third, and its two cores
+  differ); peak memory.
 Run:  .venv/bin/python benchmarks/bench_uq.py
 """
 from __future__ import annotations
 
+import os
 import resource
 import time
 
@@ -122,17 +124,24 @@ def main():
     rows_4096 = [dict(zip(PARAMS_10, x)) for x in zip(*(result.results[n] for n in PARAMS_10))]
     figures = []
     for _ in range(3):
-        counter = timed_kernel(base, PARAMS_10)
-        run_variants(base, rows_4096, workers=1, progress=False)
-        one_run = counter.seconds / counter.runs
+        # this machine's two cores differ (the kernel runs 0.35 ms a run on one, 0.44 on the
+        # other, in the same minute): a run's cost on each, and the limit as their sum of rates
+        cores = sorted(os.sched_getaffinity(0))
+        costs = []
+        for core in cores[:2]:
+            os.sched_setaffinity(0, {core})
+            counter = timed_kernel(base, PARAMS_10)
+            run_variants(base, rows_4096, workers=1, progress=False)
+            costs.append(counter.seconds / counter.runs)
+        os.sched_setaffinity(0, set(cores))
         t_big, indices = timed(lambda: analyse(entries, model_evaluator(base, workers=2), 8192, seed=0, workers=2))
-        figures.append((t_big, 98_304 * one_run / 2, one_run))
+        figures.append((t_big, 98_304 / sum(1 / c for c in costs), costs))
     peak_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     print("Sobol' over 10 parameters, 98,304 runs on 2 workers (goal <= 20 s), 3 times:")
-    for t_big, limit, one_run in figures:
-        print(f"  {t_big:6.1f} s; physical limit 98,304 x {one_run * 1e3:.3f} ms / 2 cores = {limit:.1f} s "
-              f"({t_big / limit:.2f}x it)")
+    for t_big, limit, costs in figures:
+        print(f"  {t_big:6.1f} s; physical limit 98,304 runs at {' and '.join(f'{c * 1e3:.3f}' for c in costs)} ms a "
+              f"run on the 2 cores = {limit:.1f} s ({t_big / limit:.2f}x it)")
     print(f"  median {sorted(f[0] for f in figures)[1]:.1f} s; peak RSS {peak_self:.0f} MB here, "
           f"{peak_children:.0f} MB in the largest worker")
     top = sorted(indices["roll_at_contact_deg"].items(), key=lambda kv: -kv[1]["ST"])[:4]
