@@ -139,3 +139,13 @@ def test_kernel_series_are_the_single_runs_rows_until_the_summary_is_settled(con
         assert np.isnan(got[last + 1:]).all() and last + 1 < len(frame)
     with pytest.raises(SheetsimError, match="unknown Simulation column 'rol_deg'"):
         kernel_series(convertible, rows, ["rol_deg"])
+    if engine == "numba":               # the compiled code writes O blind: its shape is checked first
+        loops = sheetsim.engine.loops_of(convertible)
+        kernel = loops.kernel("numba", record=tuple(record))
+        PM = np.array([[convertible[n] for n in loops.input_names]])
+        R, S, status = np.array([10]), np.empty((1, len(loops.model.summary))), np.zeros(1, dtype=np.int64)
+        T = tuple(np.asarray(convertible.tables[t][f], dtype=float) for t, f in loops.tables)
+        with pytest.raises(ValueError, match="keeps 3 columns row by row; O is missing"):
+            kernel(PM, R, T, S, status)
+        with pytest.raises(ValueError, match="and 3 columns"):
+            kernel(PM, R, T, S, status, np.empty((1, 10, 2)))

@@ -149,6 +149,7 @@ class Summaries:
 
     def __init__(self, engine, address, lanes: int = 1):
         self._engine, self._fn, self.lanes = engine, _SUMMARIES(address), lanes
+        self.recorded = 0               # the columns it keeps row by row in O (set by its maker)
 
     def __call__(self, PM, R, T, S, status, O=None):
         PM = np.ascontiguousarray(PM, dtype=np.float64)
@@ -157,10 +158,14 @@ class Summaries:
         status = _out(status, np.int64, 1, "summaries: status")
         if not (PM.ndim == 2 and R.shape == (PM.shape[0],) and S.shape[0] == PM.shape[0] == status.shape[0]):
             raise ValueError("summaries: PM, R, S and status must have one row per variant")
+        if (O is None) != (self.recorded == 0):
+            raise ValueError(f"summaries: this kernel keeps {self.recorded} columns row by row; O "
+                             + ("is missing" if O is None else "was given"))
         if O is not None:
             O = _out(O, np.float64, 3, "summaries: O")
-            if O.shape[0] != PM.shape[0] or (R.size and O.shape[1] < R.max()):
-                raise ValueError("summaries: O must have one row per variant and room for its longest run")
+            if O.shape[0] != PM.shape[0] or (R.size and O.shape[1] < R.max()) or O.shape[2] != self.recorded:
+                raise ValueError(f"summaries: O must have one row per variant, room for its longest run and "
+                                 f"{self.recorded} columns")
         keep, pointers, lengths = _tables(T)
         n = PM.shape[0]
         pad = -n % self.lanes

@@ -103,6 +103,7 @@ class Loops:
         if not (engine == "numba" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
             return k["python"]
         k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel", lanes=WIDTH)
+        k["compiled"].recorded = len(record)      # its O is checked: the compiled code writes blind
         return k["compiled"]
 
     def rows(self, engine: str = "auto", runs: int = 1, rows: int = 1501):

@@ -173,10 +173,6 @@ class Lanes(_Emitter):
             return b.or_(b.not_(flags[0]), _finite(b, total))
         return self.when(self.any(flags[0]), exact, constant(self.mask_ty, 1), self.mask_ty)
 
-    def keep_lagged(self, v):
-        for name, slot in self.lagged.items():
-            self.b.store(v[name], slot)
-
     def expr(self, node, v):
         b = self.b
         if isinstance(node, TableRows):
