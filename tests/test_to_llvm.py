@@ -154,8 +154,9 @@ def _kernels(columns, items, stop=None, tables=(), width=4):
 @pytest.mark.parametrize("width", [4, 2, 3])
 def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch, width):
     """Summaries at the first row a flag rises, the last row's value, the early stop, and
-    the status of a run whose columns' sum stops being finite: by a NaN, or by an overflow
-    of the sum alone (each column finite), which the compiled test must catch as well.
+    the status of a run where a column stops being finite: by a NaN, or by an overflow of
+    a column; an overflow of the columns' sum alone (each column finite) is no breakdown,
+    as in a single run.
     The five variants share groups of lanes (and the last group is padded), each ending
     at its own row."""
     monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
@@ -165,7 +166,7 @@ def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch, wi
     items = [("first_time", "hit", "t"), ("at_first", "hit", "x"), ("last", None, "y")]
     python, compiled = _kernels(columns, items, stop="go", width=width)
     PM = np.array([[2.0, 3.0, 100.0],        # the flag rises at row 3; runs all 10 rows
-                   [1e308, 3.0, 100.0],      # x + y overflows at row 1: status 2
+                   [1e308, 3.0, 100.0],      # x + y overflows at row 1, x itself at row 2: status 3
                    [NAN, 3.0, 100.0],        # NaN from row 0: status 1
                    [2.0, 30.0, 5.0],         # stops at row 5 (go falls), the flag never rose
                    [-1.5, 0.0, 100.0]])      # the flag is up at row 0
@@ -177,7 +178,7 @@ def test_the_kernel_stops_where_the_python_kernel_does(tmp_path, monkeypatch, wi
             fn(PM, R, (), S, status)
         out.append((S, status))
     (S, status), (S2, status2) = out
-    assert status.tolist() == status2.tolist() == [0, 2, 1, 0, 0]
+    assert status.tolist() == status2.tolist() == [0, 3, 1, 0, 0]
     assert S.tobytes() == S2.tobytes()
     assert S[0].tolist() == [3.0, 6.0, 18.0] and S[3, 2] == 10.0 and math.isnan(S[3, 0])
     assert S[4].tolist() == [0.0, -0.0, -0.0]
@@ -241,3 +242,26 @@ def test_lanes_take_their_own_branch_and_table_row(tmp_path, monkeypatch):
     assert S[:, 2].tolist() == [19.0, 2.0, 7.0, 4.0, 9.0]              # each stopped at its own row
     assert S[0, 0] == 10.0 + math.sin(2.5) * math.cos(1.0) and S[1, 0] == 22.0 and S[2, 0] == 27.0
     assert S[:, 1].tolist() == [40.0, 20.0, 20.0, 30.0, 30.0] and S[:, 3].tolist() == [3.0, 2.0, 3.0, 3.0, 3.0]
+
+
+def test_a_lookup_in_lanes_stops_where_each_lanes_scan_stops(tmp_path, monkeypatch):
+    """MATCH scans the key once for a group of lanes: each lane's segment is where its own
+    scan stops, on a key that is not sorted (the scan stops at the first key above x, not
+    at the last), below the first key, past the last, NaN, and in a table of one row."""
+    monkeypatch.setenv("SHEETSIM_CACHE", str(tmp_path))
+    columns = [Column("seg", Match("t", "x", a)), Column("one", Match("u", "x", b)), Column("go", Const(1.0))]
+    items = [("last", None, "seg"), ("last", None, "one")]
+    tables = [("t", "x"), ("u", "x")]
+    T = (np.array([1.0, 2.0, 5.0, 3.0, 4.0, 9.0]), np.array([2.0]))
+    python, compiled = _kernels(columns, items, tables=tables)
+    xs = [0.0, 1.0, 1.5, 2.0, 3.5, 4.5, 5.0, 6.0, 9.0, 1e9, -math.inf, NAN]
+    PM = np.array([[x, x, 0.0] for x in xs])
+    results = []
+    for fn in (python, compiled):
+        S, status = np.empty((len(PM), len(items))), np.zeros(len(PM), dtype=np.int64)
+        fn(PM, np.ones(len(PM), dtype=np.int64), T, S, status)
+        results.append(S)
+    assert results[0].tobytes() == results[1].tobytes()
+    # 3.5 and 4.5 stop at 2 (5 > x), though the keys 3 and 4 after it are below x
+    assert results[1][:, 0].tolist() == [1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 5.0, 5.0, 5.0, 5.0, 1.0, 1.0]
+    assert results[1][:, 1].tolist() == [0.0] * len(xs)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..expr import to_llvm, to_llvm_lanes
+from ..expr import finite, to_llvm, to_llvm_lanes
 from ..expr.to_llvm import LIBM, libm_symbol
 from ..expr.to_python import cache_dir
 
@@ -51,7 +51,8 @@ def _machine():
         return target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
                                             codemodel="jitdefault", jit=True)
 
-    code = b"".join(Path(f).read_bytes() for f in (to_llvm.__file__, to_llvm_lanes.__file__, __file__))
+    sources = (to_llvm.__file__, to_llvm_lanes.__file__, finite.__file__, __file__)
+    code = b"".join(Path(f).read_bytes() for f in sources)
     stamp = (f"llvmlite {llvmlite.__version__}, {llvm.get_host_cpu_name()} {features}, "
              f"back end {hashlib.sha256(code).hexdigest()}")
     return llvm, machine, stamp

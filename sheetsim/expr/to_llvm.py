@@ -73,11 +73,6 @@ def _module(name, arg_types):
     return module, fn
 
 
-def _finite(b, x):
-    """math.isfinite: |x| < inf, false for NaN (ordered); lane by lane on a vector."""
-    return b.fcmp_ordered("<", _intrinsic(b, "llvm.fabs", x), constant(x.type, math.inf))
-
-
 def constant(ty, x):
     """x as a constant of ``ty``: a double, or the same double in every lane of a vector."""
     return ir.Constant(ty, [x] * ty.count if isinstance(ty, ir.VectorType) else x)
@@ -190,13 +185,21 @@ class _Emitter:
     def row(self, first: bool, after=None) -> dict:
         """One row's values by column name, in evaluation order (then ``after(values)``)."""
         self.prev = {name: self.b.load(slot) for name, slot in self.lagged.items()}
+        self.begin_row(first)
         v = {}
         for k in self.order:
             c = self.columns[k]
             v[c.name] = self.expr(c.init if (first and c.init is not None) else c.expr, v)
+            self.computed(c.name, v[c.name])
         if after is not None:
             after(v)
         return v
+
+    def begin_row(self, first: bool):
+        """Called before a row's columns (the lanes' kernel starts its finiteness test)."""
+
+    def computed(self, name: str, value):
+        """Called with each column's value as the row computes it."""
 
     def keep_lagged(self, v):
         for name, slot in self.lagged.items():

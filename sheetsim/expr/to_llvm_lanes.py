@@ -11,7 +11,11 @@ is how a lane leaves the others alone:
 - so a branch may be computed for a lane that does not take it: a table index is then
   saturated and clamped into the table (``llvm.fptosi.sat``: no poison from NaN), and the
   value read is thrown away;
-- SIN, COS, ATAN2, ``^`` and MATCH are the scalar calls, lane by lane;
+- SIN, COS, ATAN2 and ``^`` are the scalar calls, lane by lane; MATCH scans the key
+  column once for all lanes, each lane's count stopping where the scalar scan stops;
+- the finiteness test looks at the columns ``expr.finite`` says it must, each as the row
+  computes it (x * 0 added to a running total: 0 while every value is finite, NaN from the
+  first that is not), so no value is kept alive to the row's end for the test;
 - a lane whose run has ended (its rows done, a value not finite, the early stop) is no
   longer recorded and its previous row is kept, so it repeats a row it has computed; the
   group of ``width`` ends when every lane has.
@@ -20,18 +24,32 @@ A batch is padded to a whole number of groups by its caller (``engine.jit``).
 from __future__ import annotations
 
 import math
-import sys
 
 import llvmlite.ir as ir
 
+from .finite import checked_columns
 from .nodes import Func, Match, TableAt, TableRows, walk
-from .to_llvm import F64, I1, I64, LIBM, PF64, PI64, _Emitter, _finite, _intrinsic, _module, constant
+from .to_llvm import (
+    F64,
+    I1,
+    I64,
+    LIBM,
+    PF64,
+    PI64,
+    _Emitter,
+    _intrinsic,
+    _module,
+    constant,
+)
 
 I32 = ir.IntType(32)
 # a branch of at most this many nodes, with no call and no table read, is computed for
 # every lane without a test (the mask test and branch cost about as much)
 SMALL_BRANCH = 100000
 WIDTH = 4
+# running totals of the finiteness test (1 makes one long chain of dependent adds; 4 held
+# more registers than they saved: 2 was fastest, benchmarks/bench_engine.py)
+CHECK_CHAINS = 2
 
 
 def kernel_ir(columns, order, params, tables, items, stop: str | None = None, derived=(), record=(),
@@ -140,6 +158,7 @@ class Lanes(_Emitter):
         self.mask_ty = ir.VectorType(I1, width)
         self.live = constant(self.mask_ty, 1)      # the lanes whose values matter here
         super().__init__(module, fn, columns, order, tables)
+        self.checked = {first: checked_columns(columns, first) for first in (True, False)}
 
     def gather(self, scalars, ty=None):
         vec = ir.Constant(ty or self.ty, None)
@@ -157,29 +176,30 @@ class Lanes(_Emitter):
         return self.b.icmp_unsigned("!=", self.b.bitcast(mask, ir.IntType(self.width)),
                                     ir.Constant(ir.IntType(self.width), 0))
 
+    def begin_row(self, first: bool):
+        self.row_checked, self.totals, self.n_checked = self.checked[first], [self.const(0.0)] * CHECK_CHAINS, 0
+
+    def computed(self, name, value):
+        if name in self.row_checked:
+            k = self.n_checked % CHECK_CHAINS
+            # x * 0 is 0 for a finite x and NaN for inf or NaN: fused or not, the same
+            self.totals[k] = _intrinsic(self.b, "llvm.fmuladd", value, self.const(0.0), self.totals[k])
+            self.n_checked += 1
+
     def total_finite(self, v):
-        """Lane by lane what the scalar kernel's test answers (math.isfinite of the sum of
-        every column, left to right), with the sum taken only when some lane has a
-        |column| of DBL_MAX / (2 n) or more, or NaN."""
-        b, values = self.b, [v[c.name] for c in self.columns]
-        limit = self.const(sys.float_info.max / (2 * len(values)))
-        flags = [b.fcmp_unordered(">=", _intrinsic(b, "llvm.fabs", x), limit) for x in values]
-        while len(flags) > 1:
-            flags = [b.or_(x, y) for x, y in zip(flags[::2], flags[1::2])] + flags[len(flags) // 2 * 2:]
-        def exact():
-            total = values[0]
-            for x in values[1:]:
-                total = b.fadd(total, x)
-            return b.or_(b.not_(flags[0]), _finite(b, total))
-        return self.when(self.any(flags[0]), exact, constant(self.mask_ty, 1), self.mask_ty)
+        """Lane by lane whether every column of the row just computed is finite (the
+        scalar kernel's test): its running totals still 0."""
+        total = self.totals[0]
+        for x in self.totals[1:]:
+            total = self.b.fadd(total, x)
+        return self.b.fcmp_ordered("==", total, self.const(0.0))
 
     def expr(self, node, v):
         b = self.b
         if isinstance(node, TableRows):
             return self.splat(b.sitofp(self.table(node.table, node.field)[1], F64))
         if isinstance(node, Match):
-            key, n = self.table(node.table, node.key)
-            return self.gather([b.call(self.match_fn(), [key, n, x]) for x in self.lanes(self.expr(node.x, v))])
+            return self.match(node, v)
         if isinstance(node, TableAt):
             data, n = self.table(node.table, node.field)
             VI64 = ir.VectorType(I64, self.width)
@@ -195,6 +215,34 @@ class Lanes(_Emitter):
             index = b.select(b.icmp_signed("<", index, zero), zero, index)
             return self.gather([b.load(b.gep(data, [x])) for x in self.lanes(index)])
         return super().expr(node, v)
+
+    def match(self, node: Match, v: dict):
+        """The scalar ``match_fn`` in every lane: x raised to key[0]; then i from 1, each
+        lane counting while key[i] <= its x (its scan's step), until no lane counts or
+        the key ends; clamped to n - 1."""
+        b, VI64 = self.b, ir.VectorType(I64, self.width)
+        key, n = self.table(node.table, node.key)
+        x = self.expr(node.x, v)
+        k0 = self.splat(b.load(key))
+        x = b.select(b.fcmp_ordered("<", x, k0), k0, x)
+        before = b.block
+        head, body, done = (self.fn.append_basic_block(name) for name in ("match", "match_step", "matched"))
+        b.branch(head)
+        b.position_at_end(head)
+        i, at, scanning = b.phi(I64), b.phi(VI64), b.phi(self.mask_ty)
+        i.add_incoming(ir.Constant(I64, 1), before)
+        at.add_incoming(constant(VI64, 1), before)
+        scanning.add_incoming(constant(self.mask_ty, 1), before)
+        b.cbranch(b.and_(b.icmp_signed("<", i, n), self.any(scanning)), body, done)
+        b.position_at_end(body)
+        still = b.and_(scanning, b.fcmp_ordered("<=", self.splat(b.load(b.gep(key, [i]))), x))
+        i.add_incoming(b.add(i, ir.Constant(I64, 1)), body)
+        at.add_incoming(b.add(at, b.zext(still, VI64)), body)
+        scanning.add_incoming(still, body)
+        b.branch(head)
+        b.position_at_end(done)
+        last = self.splat(b.sub(n, ir.Constant(I64, 1)), VI64)
+        return b.sitofp(b.select(b.icmp_signed("<", last, at), last, at), self.ty)
 
     def func(self, node: Func, v: dict):
         if node.name != "IF":

@@ -103,6 +103,14 @@ def _match(key, x):
     while i < n and key[i] <= x:
         i += 1
     return float(min(i, n - 1))
+
+
+def _all_finite(values):
+    """Every value finite: a sum of finite values that overflowed is no breakdown."""
+    for x in values:
+        if not math.isfinite(x):
+            return False
+    return True
 '''
 
 
@@ -154,7 +162,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     items) receives each item: ``("first_time", flag, value)`` and ``("at_first", flag,
     value)`` value (for a time, t or an interpolated time) in the first row where flag == 1,
     ``("last", None, value)`` value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
-    where a value stopped being finite.  ``stop`` names a column whose falling to 0 ends a
+    where a column stopped being finite.  ``stop`` names a column whose falling to 0 ends a
     run early: the model guarantees no item changes after it (tests check it)."""
     names = _LoopNames(tables)
     lines = [_HELPERS, "def summaries(PM, R, T, S, status, O=None):"]
@@ -167,11 +175,13 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
     for k in firsts:
         lines += [f"{ind}s_{k} = math.nan", f"{ind}f_{k} = False"]
-    # every column computed summed: one finiteness test a row catches any inf or nan (as the
-    # row loop's caller checks the whole array; the kernel computes the columns its summary
-    # rests on)
-    check = ["total = " + " + ".join(f"v_{c.name}" for c in columns),
-             "if not math.isfinite(total):", "    status[j] = i + 1", "    break"]
+    # a run breaks down at the first row where a column is not finite, as the row loop's
+    # caller finds it in the whole array (the kernel computes the columns its summary rests
+    # on); the columns' sum tests them all at once, and only when it is not finite (an inf,
+    # a NaN, or finite values overflowing) is each looked at
+    values = ", ".join(f"v_{c.name}" for c in columns)
+    broke = f"if not math.isfinite(total) and not _all_finite(({values},)):"
+    check = ["total = " + " + ".join(f"v_{c.name}" for c in columns), broke, "    status[j] = i + 1", "    break"]
     rises = []
     for k in firsts:
         kind, flag_, value = items[k]
@@ -180,7 +190,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     ending = [f"if v_{stop} == 0.0:", "    break"] if stop else []
     keep = [f"O[j, i, {k}] = v_{name}" for k, name in enumerate(record)]
     lines.append(f"{ind}i = 0")
-    first_check = [check[0], "if not math.isfinite(total):", "    status[j] = 1"]
+    first_check = [check[0], broke, "    status[j] = 1"]
     lines += _row_body(columns, order, names, True, ind, keep + first_check + rises)
     lines.append(f"{ind}if status[j] == 0:")
     lines.append(f"{ind}    for i in range(1, R[j]):")
