@@ -122,8 +122,9 @@ def test_a_missing_event_is_an_error_not_a_dropped_sample():
 
 @pytest.mark.parametrize("method", ["sobol", "morris"])
 def test_outputs_analysed_in_two_processes_give_the_same_indices(method):
-    """Each output's bootstrap has its own seeded generator: analysing the outputs in two
-    local processes changes nothing, to the last digit."""
+    """Each output's bootstrap has its own seeded generator: analysing in two local
+    processes (Sobol': SALib's parallel mode, each output's indices shared among them;
+    Morris: an output a process) changes nothing, to the last digit."""
     entries = [_uniform(n, -math.pi, math.pi) for n in ("x1", "x2", "x3")]
 
     def two(rows):

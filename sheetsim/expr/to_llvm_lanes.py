@@ -44,8 +44,10 @@ from .to_llvm import (
 
 I32 = ir.IntType(32)
 # a branch of at most this many nodes, with no call and no table read, is computed for
-# every lane without a test (the mask test and branch cost about as much)
-SMALL_BRANCH = 100000
+# every lane without a test (the mask test and branch cost about as much); in the
+# convertible's kernel 7 of 186 IF sides are larger (the contact forces: skipped while no
+# lane touches), and testing those ran it 7-14 % faster (30-150 nodes gave 4-11 %)
+SMALL_BRANCH = 50
 WIDTH = 4
 # running totals of the finiteness test (1 makes one long chain of dependent adds; 4 held
 # more registers than they saved: 2 was fastest, benchmarks/bench_engine.py)
