@@ -8,7 +8,9 @@
 - ``uq --samples 4096`` as the library runs it (``run_uq``: sampling, the runs, the bands'
   256 series runs, the statistics; no CLI imports) against the kernel's own time for the
   same runs (goal: within 1.5x), and on 2 local workers against 1 in wall time, worker
-  start-up included (goal: at least 1.6x);
+  start-up included (goal: at least 1.6x; runs of 1, 2, 2 and 1 workers), beside this machine's own 2-core scaling: the
+  compiled kernel alone, the same runs in 2 processes at once against 1 (its two cores
+  are virtual: with both busy each runs slower);
 - a 100,000-run study (Sobol' indices over 10 parameters, N = 8192 base samples, so
   8192 x 12 = 98,304 runs) on 2 local workers (goal: at most 20 s), 3 times, each beside its
   physical limit measured just before it: the runs over the cores' rates, one compiled run's
@@ -61,6 +63,44 @@ class Timed:
             self.runs += len(PM)
 
 
+def _kernel_on(job, start, done):
+    """Wait for ``start``, run the kernel over ``job``'s variants, put the end time."""
+    S = np.empty((job.ran.size, len(job.model.summary)))
+    status = np.zeros(job.ran.size, dtype=np.int64)
+    fn = job.loops.kernel("numba")
+    while time.time() < start:
+        time.sleep(0.0005)
+    fn(job.PM, job.R, job.T, S, status, None)
+    done.put(time.time())
+
+
+def two_core_scaling(base, rows, rounds=5):
+    """The compiled kernel over ``rows`` in 1 process and in 2 at once (forked, started
+    together), in turn ``rounds`` times: the median of 2 x t(1) / t(2), the most 2 workers
+    can gain over 1 on this machine."""
+    import multiprocessing as mp
+
+    from sheetsim.engine.kernel import _Job
+
+    job = _Job(base, rows, "refuse", 0, ())
+    job.loops.kernel("numba")
+    ctx = mp.get_context("fork")
+    ratios = []
+    for _ in range(rounds):
+        times = {}
+        for n in (1, 2):
+            done, start = ctx.Queue(), time.time() + 0.2
+            procs = [ctx.Process(target=_kernel_on, args=(job, start, done)) for _ in range(n)]
+            for p in procs:
+                p.start()
+            ends = [done.get() for _ in procs]
+            for p in procs:
+                p.join()
+            times[n] = max(ends) - start
+        ratios.append(2 * times[1] / times[2])
+    return sorted(ratios)[len(ratios) // 2]
+
+
 def timed_kernel(base, varied):
     """A counting wrapper around the compiled kernel of ``base`` varying ``varied``, its
     counts at 0 (variants varying other non-switch inputs share the kernel)."""
@@ -108,20 +148,25 @@ def main():
     print(f"uq --samples 4096 (run_uq, 1 worker): {t_uq:5.2f} s; the kernel's own time for its {counter.runs} runs "
           f"{counter.seconds:5.2f} s: study / kernel {t_uq / counter.seconds:.2f} (goal <= 1.5); "
           f"{result.refused} refused")
-    # 1 and 2 workers in turn, 5 times each (the machine's speed drifts from minute to minute):
-    # the median of the 5 pairs' ratios
+    # 1, 2, 2 and 1 workers in turn, 5 times (the machine's speed drifts from minute to
+    # minute; the order cancels a steady drift): the median of the 5 ratios of sums
     pairs = []
     for _ in range(5):
-        pairs.append((timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0],
-                      timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))[0]))
+        one = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0]
+        two = [timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))[0] for _ in range(2)]
+        one += timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0]
+        pairs.append((one / 2, sum(two) / 2))
     ratios = sorted(a / b for a, b in pairs)
-    print(f"uq --samples 4096, 1 and 2 workers in turn, 5 times (workers started inside): 2 workers "
-          f"{ratios[2]:.2f}x one, the median of the pairs (goal >= 1.6x); the pairs "
+    rows_4096 = [dict(zip(PARAMS_10, x)) for x in zip(*(result.results[n] for n in PARAMS_10))]
+    scaling = two_core_scaling(base, rows_4096[:2048])
+    print(f"uq --samples 4096, 1, 2, 2 and 1 workers in turn, 5 times (workers started inside): 2 workers "
+          f"{ratios[2]:.2f}x one, the median (goal >= 1.6x); the means of each 1 and 2 "
           + ", ".join(f"{a:.2f}/{b:.2f} s" for a, b in pairs))
+    print(f"  this machine's 2-core scaling (the kernel alone, 2 processes at once against 1, median of 5): "
+          f"{scaling:.2f}x; uq reaches {ratios[2] / scaling:.0%} of it")
 
     # the study 3 times, each beside its physical limit measured just before it (one
     # compiled run's cost on 4096 of these samples, in this process, times the runs, over 2)
-    rows_4096 = [dict(zip(PARAMS_10, x)) for x in zip(*(result.results[n] for n in PARAMS_10))]
     figures = []
     for _ in range(3):
         # this machine's two cores differ (the kernel runs 0.35 ms a run on one, 0.44 on the

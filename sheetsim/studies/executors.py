@@ -77,7 +77,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
         raise Interrupted(f"interrupted{kept}") from None
     finally:
         if own is not None:
-            _end_pool(own)
+            _end_pool(own, all(i in done for i in range(len(chunks))))
         if bar is not None:
             bar.close()
     if not chunks:
@@ -117,11 +117,14 @@ def _stop_if_asked(stops):
         raise KeyboardInterrupt
 
 
-def _end_pool(pool: ProcessPoolExecutor):
+def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
     """Cancel what has not started and end the workers now (a chunk in hand is dropped; it
-    was not kept)."""
+    was not kept).  ``finished``: every chunk is back, the workers are idle and end by
+    themselves (the pool's own thread joins them, not the study)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
+    if finished:
+        return
     for p in processes:
         if p.is_alive():
             p.terminate()

@@ -52,12 +52,16 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress)."""
     rows = sample(entries, samples, method, seed)
     # the bands' runs while the workers run the study: the first samples, a few more than the
-    # bands take in case some are refused (those that are come back all NaN)
-    head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], []
+    # bands take in case some are refused (those that are come back all NaN), and the bands
+    # of those that ran (kept if the study refuses the same ones)
+    head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], {}
 
     def meanwhile():
         if head:
-            early.append(kernel_series(base, head, _band_record(), on_invalid="refuse"))
+            early["series"] = series = kernel_series(base, head, _band_record(), on_invalid="refuse")
+            early["chosen"] = chosen = np.flatnonzero(~np.isnan(series[:, 0, -1]))[:band_samples]
+            if chosen.size == band_samples or len(head) == len(rows):
+                early["bands"] = bands_table(base, [head[i] for i in chosen], series[chosen])
     table = run_variants(base, rows, meanwhile=meanwhile, **run)
     inputs = pd.DataFrame(rows, columns=columns_of(entries))
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
@@ -71,9 +75,13 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     bands = None
     if band_samples:
         chosen = np.flatnonzero(results.refused.to_numpy() == 0)[:band_samples]
-        later = [rows[i] for i in chosen if i >= len(head)]          # more refused than the margin
-        parts = [early[0][chosen[chosen < len(head)]]] + ([kernel_series(base, later, _band_record())] if later else [])
-        bands = bands_table(base, [rows[i] for i in chosen], _stacked(parts))
+        if "bands" in early and np.array_equal(chosen, early["chosen"]):
+            bands = early["bands"]
+        else:
+            later = [rows[i] for i in chosen if i >= len(head)]          # more refused than the margin
+            parts = [early["series"][chosen[chosen < len(head)]]] + (
+                [kernel_series(base, later, _band_record())] if later else [])
+            bands = bands_table(base, [rows[i] for i in chosen], _stacked(parts))
     meta = {"samples": len(rows), "refused": int(results.refused.sum()), "method": method, "seed": seed,
             "uncertain": {e.name: e.spec() for e in entries}, "vehicle": base.vehicle, "ramp": base.ramp,
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
