@@ -18,7 +18,7 @@ from ..errors import SheetsimError
 from ..params import ParamSet
 from .executors import run_variants
 from .stopping import die_with_parent
-from .uncertain import Uncertain, columns_of, transform
+from .uncertain import Uncertain, as_rows, columns_of, transform
 
 METHODS = ("sobol", "morris")
 DEFAULT_OUTPUTS = ("roll_at_contact_deg", "pitch_at_contact_deg", "ground_contact_time_s")
@@ -59,7 +59,7 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     # the unit values a hair inside
     u = np.clip(u, 1e-9, 1 - 1e-9)
     values = transform(entries, u)
-    rows = [{n: float(values[n][i]) for n in names} for i in range(len(u))]
+    rows = as_rows(values, names)
     outputs = evaluate(rows)
     for key, y in outputs.items():
         bad = int((~np.isfinite(np.asarray(y, dtype=float))).sum())

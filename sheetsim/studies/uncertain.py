@@ -210,6 +210,11 @@ def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | 
         u = qmc.LatinHypercube(d, seed=seed).random(n)
     else:
         u = np.random.default_rng(seed).random((n, d))
-    values = transform(entries, u)
-    names = columns_of(entries)
-    return [{name: float(values[name][i]) for name in names} for i in range(n)]
+    return as_rows(transform(entries, u), columns_of(entries))
+
+
+def as_rows(values: dict[str, np.ndarray], names) -> list[dict]:
+    """One dict of Python floats per sample (a study's overrides), from a column each."""
+    names = list(names)
+    columns = [np.asarray(values[name], dtype=float).tolist() for name in names]
+    return [dict(zip(names, row)) for row in zip(*columns)]
