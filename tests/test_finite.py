@@ -10,20 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sheetsim.engine.jit import jit_function
-from sheetsim.expr import (
-    Abs,
-    Atan2,
-    Col,
-    Const,
-    Cos,
-    If,
-    Max,
-    Min,
-    Param,
-    Sin,
-    Sqrt,
-    walk,
-)
+from sheetsim.expr import Abs, Atan2, Col, Const, Cos, If, Max, Min, Param, Sin, Sqrt, walk
 from sheetsim.expr.finite import carried, checked_columns
 from sheetsim.expr.to_llvm_lanes import kernel_ir
 from sheetsim.expr.to_python import kernel_source

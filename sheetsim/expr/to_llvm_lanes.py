@@ -29,28 +29,18 @@ import llvmlite.ir as ir
 
 from .finite import checked_columns
 from .nodes import Func, Match, TableAt, TableRows, walk
-from .to_llvm import (
-    F64,
-    I1,
-    I64,
-    LIBM,
-    PF64,
-    PI64,
-    _Emitter,
-    _intrinsic,
-    _module,
-    constant,
-)
+from .to_llvm import F64, I1, I64, LIBM, PF64, PI64, _Emitter, _intrinsic, _module, constant
 
 I32 = ir.IntType(32)
 # a branch of at most this many nodes, with no call and no table read, is computed for
 # every lane without a test (the mask test and branch cost about as much); in the
 # convertible's kernel 7 of 186 IF sides are larger (the contact forces: skipped while no
-# lane touches), and testing those ran it 7-14 % faster (30-150 nodes gave 4-11 %)
+# lane touches), and testing those ran it 7-14 % faster, timed against no test in one
+# process (30-150 nodes gave 4-11 %)
 SMALL_BRANCH = 50
 WIDTH = 4
 # running totals of the finiteness test (1 makes one long chain of dependent adds; 4 held
-# more registers than they saved: 2 was fastest, benchmarks/bench_engine.py)
+# more registers than they saved: 2 was fastest, timed against 1 and 4 in one process)
 CHECK_CHAINS = 2
 
 
