@@ -45,10 +45,11 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     if job.ran.size:
         S, _ = job.run(engine)
         out[job.ran] = S
-    table = pd.DataFrame(out, columns=keys)
-    table["refused"] = [1 if r else 0 for r in job.reasons]
-    table["refused_reason"] = job.reasons
-    return table
+    # one table at once (adding columns one by one took as long as a small chunk's runs)
+    columns = {key: out[:, k] for k, key in enumerate(keys)}
+    columns["refused"] = np.array([1 if r else 0 for r in job.reasons], dtype=np.int64)
+    columns["refused_reason"] = job.reasons
+    return pd.DataFrame(columns)
 
 
 def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto",
