@@ -150,20 +150,22 @@ def main():
           f"{result.refused} refused")
     # 1, 2, 2 and 1 workers in turn, 5 times (the machine's speed drifts from minute to
     # minute; the order cancels a steady drift): the median of the 5 ratios of sums
-    pairs = []
+    # each quad followed by this machine's own 2-core scaling, measured in the same minute
+    rows_4096 = [dict(zip(PARAMS_10, x)) for x in zip(*(result.results[n] for n in PARAMS_10))]
+    pairs, scalings = [], []
     for _ in range(5):
         one = timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0]
         two = [timed(lambda: run_uq(base, entries, 4096, workers=2, progress=False))[0] for _ in range(2)]
         one += timed(lambda: run_uq(base, entries, 4096, workers=1, progress=False))[0]
         pairs.append((one / 2, sum(two) / 2))
-    ratios = sorted(a / b for a, b in pairs)
-    rows_4096 = [dict(zip(PARAMS_10, x)) for x in zip(*(result.results[n] for n in PARAMS_10))]
-    scaling = two_core_scaling(base, rows_4096[:2048])
+        scalings.append(two_core_scaling(base, rows_4096[:2048], rounds=1))
+    ratios = [a / b for a, b in pairs]
+    median = sorted(ratios)[2]
     print(f"uq --samples 4096, 1, 2, 2 and 1 workers in turn, 5 times (workers started inside): 2 workers "
-          f"{ratios[2]:.2f}x one, the median (goal >= 1.6x); the means of each 1 and 2 "
-          + ", ".join(f"{a:.2f}/{b:.2f} s" for a, b in pairs))
-    print(f"  this machine's 2-core scaling (the kernel alone, 2 processes at once against 1, median of 5): "
-          f"{scaling:.2f}x; uq reaches {ratios[2] / scaling:.0%} of it")
+          f"{median:.2f}x one, the median (goal >= 1.6x); each quad's means of 1 and 2 workers, their ratio, "
+          "and beside it this machine's 2-core scaling then (the kernel alone, 2 processes at once against 1):")
+    for (a, b), r, sc in zip(pairs, ratios, scalings):
+        print(f"  {a:.2f}/{b:.2f} s = {r:.2f}x; the cores {sc:.2f}x; uq reaches {r / sc:.0%} of it")
 
     # the study 3 times, each beside its physical limit measured just before it (one
     # compiled run's cost on 4096 of these samples, in this process, times the runs, over 2)
