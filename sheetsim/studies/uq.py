@@ -53,17 +53,18 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     rows = sample(entries, samples, method, seed)
     # the bands' runs while the workers run the study: the first samples, a few more than the
     # bands take in case some are refused (those that are come back all NaN), and the bands
-    # of those that ran (kept if the study refuses the same ones)
+    # of those that ran (kept if the study refuses the same ones); and the inputs' table
     head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], {}
 
     def meanwhile():
+        early["inputs"] = pd.DataFrame(rows, columns=columns_of(entries))
         if head:
             early["series"] = series = kernel_series(base, head, _band_record(), on_invalid="refuse")
             early["chosen"] = chosen = np.flatnonzero(~np.isnan(series[:, 0, -1]))[:band_samples]
             if chosen.size == band_samples or len(head) == len(rows):
                 early["bands"] = bands_table(base, [head[i] for i in chosen], series[chosen])
     table = run_variants(base, rows, meanwhile=meanwhile, **run)
-    inputs = pd.DataFrame(rows, columns=columns_of(entries))
+    inputs = early["inputs"] if "inputs" in early else pd.DataFrame(rows, columns=columns_of(entries))
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
                          inputs, table[list(outputs)]], axis=1)
@@ -71,7 +72,8 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
         raise SheetsimError(f"every one of the {len(rows)} samples was refused, e.g. sample 0: "
                             f"{results.refused_reason.iloc[0]}; narrow the uncertain inputs so that the model "
                             "accepts them")
-    stats = {key: describe(results.loc[results.refused == 0, key]) for key in outputs}
+    ran = results.refused.to_numpy() == 0
+    stats = {key: describe(table[key].to_numpy()[ran]) for key in outputs}
     bands = None
     if band_samples:
         chosen = np.flatnonzero(results.refused.to_numpy() == 0)[:band_samples]
@@ -89,10 +91,10 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     return UQResult(results, stats, bands, meta)
 
 
-def describe(values: pd.Series) -> dict:
+def describe(values) -> dict:
     """Mean, sd and percentiles of the finite values; ``n`` of them (an event that did not
     happen in a run is NaN there and not counted)."""
-    v = pd.to_numeric(values, errors="coerce").to_numpy(dtype=float)
+    v = pd.to_numeric(pd.Series(values), errors="coerce").to_numpy(dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:
         return {"mean": None, "sd": None, "p5": None, "p50": None, "p95": None, "n": 0}
