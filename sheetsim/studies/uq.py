@@ -76,7 +76,7 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     stats = {key: describe(table[key].to_numpy()[ran]) for key in outputs}
     bands = None
     if band_samples:
-        chosen = np.flatnonzero(results.refused.to_numpy() == 0)[:band_samples]
+        chosen = np.flatnonzero(ran)[:band_samples]
         if "bands" in early and np.array_equal(chosen, early["chosen"]):
             bands = early["bands"]
         else:
