@@ -57,7 +57,7 @@ def _wait(what, seconds):
 
 
 def test_kill_9_of_a_study_leaves_no_worker(tmp_path):
-    proc = _study(tmp_path, 2)
+    proc = _study(tmp_path, 3)                    # this process and 2 workers
     workers = []
     try:
         assert _wait(lambda: len(_children(proc.pid)) >= 2 or proc.poll() is not None, 120)

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
+import time
 from pathlib import Path
 
 import numpy as np
@@ -286,6 +288,65 @@ def test_band_percentiles_are_numpys_to_the_bit():
             warnings.simplefilter("ignore", RuntimeWarning)
             want = np.nanpercentile(x, [5, 25, 50, 75, 95], axis=0)
         assert nan_percentiles(x, [5, 25, 50, 75, 95]).tobytes() == want.tobytes(), trial
+
+
+PARENT = os.getpid()
+_REAL_TASK = executors._chunk_task
+
+
+def _slow_in_workers(*args):
+    """A chunk task that takes a minute in a worker process and none in this one."""
+    if os.getpid() != PARENT:
+        time.sleep(60)
+    return _REAL_TASK(*args)
+
+
+def test_a_slow_worker_does_not_hold_the_study_up(short, monkeypatch):
+    """On 2 workers this process is one of them: it runs every chunk no worker has taken,
+    then those still in the worker's hands (one running, two queued); the study ends
+    without waiting for the worker, with the results of one process to the bit."""
+    rows = [{"I_pitch": 1800.0 + 20 * i, "speed_kmh": 70 + 0.3 * i} for i in range(24)]
+    one = run_variants(short, rows, workers=1, chunk=4, progress=False)
+    calls = []
+    # the pool pickles the task by name: the module's attribute must be a module-level function
+    monkeypatch.setattr(executors, "_chunk_task", _slow_in_workers)
+    counted = executors._help
+
+    def helping(futures, todo, run_here, *rest):
+        return counted(futures, todo, lambda i: calls.append(i) or run_here(i), *rest)
+
+    monkeypatch.setattr(executors, "_help", helping)
+    start = time.monotonic()
+    two = run_variants(short, rows, workers=2, chunk=4, progress=False)
+    assert time.monotonic() - start < 30
+    assert sorted(calls) == list(range(6))         # every chunk ran here, none came from the worker
+    pd.testing.assert_frame_equal(one, two, check_exact=True)
+
+
+def test_the_last_chunks_are_small_and_the_layout_depends_on_the_runs_alone():
+    """The default layout: chunk_size(runs) each, then the last 2 x chunk_size runs in
+    quarters of it (at least 16), whoever is free taking the next; an explicit chunk is
+    even, and keeps the fingerprint form studies were kept in before (one size)."""
+    from sheetsim.studies.executors import _fingerprint, chunk_size, chunk_sizes
+
+    assert chunk_sizes(4096) == [256] * 14 + [64] * 8
+    assert chunk_sizes(98_304) == [1000] * 96 + [304] + [250] * 8
+    assert chunk_sizes(100) == [16] * 6 + [4]
+    assert chunk_sizes(10, 4) == [4, 4, 2] and chunk_sizes(0) == [] and chunk_sizes(5) == [5]
+    for runs in (1, 15, 16, 17, 63, 64, 65, 129, 1023, 1025, 5000, 16_001, 200_000):
+        sizes, size = chunk_sizes(runs), chunk_size(runs)
+        assert sum(sizes) == runs and all(s > 0 for s in sizes)
+        assert max(sizes) <= size and len(sizes) >= min(16, -(-runs // 64))
+        tail, small = min(runs, 2 * size), max(16, size // 4)
+        assert all(s <= small for s, end in zip(sizes, np.cumsum(sizes)) if end > runs - tail)
+    short = sheetsim.load_params("convertible")
+    rows = [{"mass": 1300.0 + i} for i in range(10)]
+    assert _fingerprint(short, rows, [4, 4, 2]) != _fingerprint(short, rows, [4, 2, 4])
+    import hashlib
+
+    old = json.dumps({"values": short.values, "tables": short.tables, "rows": rows, "chunk": 4}, sort_keys=True,
+                     default=float)
+    assert _fingerprint(short, rows, [4, 4, 2]) == hashlib.sha256(old.encode()).hexdigest()
 
 
 def test_a_study_is_cut_into_enough_chunks_to_share():

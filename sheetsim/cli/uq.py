@@ -16,11 +16,13 @@ from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samp
 
 def add_executor_args(p):
     p.add_argument("--workers", type=Number(1, 1024, integer=True), default=None,
-                   help=f"local worker processes (default: all cores, {os.cpu_count()} here; 1 = this process)")
+                   help=f"processes running the study: this one and K-1 more (default: all cores, {os.cpu_count()} "
+                        "here; 1 = this process alone)")
     p.add_argument("--scheduler", metavar="ADDRESS", type=scheduler_address,
                    help="run on this Dask scheduler (or set DASK_SCHEDULER_ADDRESS); needs sheetsim[dask]")
     p.add_argument("--chunk", type=Number(1, 10 ** 7, integer=True), default=None,
-                   help="variants a task (default 1000, or fewer so that a study has 16 tasks, at least 64 each)")
+                   help="variants a task, every task (default 1000, or fewer so that a study has 16 tasks, at "
+                        "least 64 each, the last ones a quarter of that)")
 
 
 def register(sub):

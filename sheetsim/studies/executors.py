@@ -35,23 +35,26 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; else
     ``workers`` local processes (1: this process).  parts: a folder keeping each finished
     chunk (resume=True takes the ones already there).  chunk: variants a task; None takes
-    ``chunk_size(len(rows))``.  meanwhile: a function called once while the workers run
+    ``chunk_sizes(len(rows))`` (smaller chunks last, so the workers end together).  Local
+    workers: this process and ``workers - 1`` more, this one taking the next chunk no worker
+    has taken whenever it is free.  meanwhile: a function called once while the workers run
     (the caller's own work, on this process's core), or before the chunks in this process."""
-    chunk = chunk_size(len(rows)) if chunk is None else chunk
-    if chunk < 1:
+    if chunk is not None and chunk < 1:
         raise SheetsimError(f"chunk {chunk}: expected at least 1 variant a chunk")
-    chunks = [(start, rows[start:start + chunk]) for start in range(0, len(rows), chunk)]
-    store = _Parts(parts, _fingerprint(base, rows, chunk), resume) if parts is not None else None
+    sizes = chunk_sizes(len(rows), chunk)
+    starts = [sum(sizes[:k]) for k in range(len(sizes))]
+    chunks = [(start, rows[start:start + size]) for start, size in zip(starts, sizes)]
+    store = _Parts(parts, _fingerprint(base, rows, sizes), resume) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
     todo = [i for i in range(len(chunks)) if i not in done]
     varied = tuple(sorted({k for row in rows for k in row}))      # the kernel keeps these as parameters
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
-    own, stops = None, Stops()
+    own, stops, futures = None, Stops(), {}
     try:
         with stops:
             if todo and executor is None and (workers or 1) > 1:
-                own = executor = ProcessPoolExecutor(max_workers=workers, initializer=_warm,
+                own = executor = ProcessPoolExecutor(max_workers=workers - 1, initializer=_warm,
                                                       initargs=(base, engine, varied, os.getpid()))
             if todo and executor is not None and hasattr(executor, "scheduler_info"):
                 executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
@@ -66,9 +69,13 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                            for i in todo}
                 if meanwhile is not None:
                     meanwhile()
+                if own is not None:
+                    _help(futures, todo, lambda i: _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied),
+                          done, store, bar, stops)
                 for i in todo:                   # in order: results come back in sample order
                     _stop_if_asked(stops)
-                    done[i] = _finish(store, i, futures[i].result(), bar)
+                    if i not in done:
+                        done[i] = _finish(store, i, futures[i].result(), bar)
     except BaseException as exc:
         if not is_interrupt(exc):
             raise
@@ -77,7 +84,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
         raise Interrupted(f"interrupted{kept}") from None
     finally:
         if own is not None:
-            _end_pool(own, all(i in done for i in range(len(chunks))))
+            _end_pool(own, all(f.done() for f in futures.values()))
         if bar is not None:
             bar.close()
     if not chunks:
@@ -100,6 +107,20 @@ def dask_client(address: str | None):
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
 
 
+def chunk_sizes(runs: int, chunk: int | None = None) -> list[int]:
+    """The variants of each chunk, in order: ``chunk`` each when given; else
+    ``chunk_size(runs)`` each, the last ``2 * chunk_size`` runs in chunks of a quarter of it
+    (at least 16).  Whoever is free takes the next chunk, so the small ones at the end let
+    the workers finish within a small chunk of each other (with chunks of 256 one of 2 was
+    idle up to a whole chunk, ~45 ms of a 0.5 s study).  It depends on the runs alone, so a
+    study resumes with any number of workers."""
+    if chunk is not None:
+        return [min(chunk, runs - start) for start in range(0, runs, chunk)]
+    size = chunk_size(runs)
+    tail = min(runs, 2 * size)
+    return chunk_sizes(runs - tail, size) + chunk_sizes(tail, max(16, size // 4))
+
+
 def chunk_size(runs: int) -> int:
     """CHUNK variants a task, or fewer so that a study has at least 16 tasks to share among
     the workers (4096 runs in chunks of 1000 left one of 2 workers a chunk behind: 1.6x, not
@@ -112,15 +133,38 @@ def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varie
     return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
+def _help(futures: dict, todo: list[int], run_here, done: dict, store, bar, stops):
+    """This process as one more worker: it takes, in order, each chunk no worker has taken
+    yet (a future that can still be cancelled) and runs it here, keeping the workers'
+    finished chunks as it goes.  The chunks left are then in the workers' hands, each with
+    one running and two queued: it runs those too, the last first, rather than wait for
+    them (whichever copy ends first is kept; both are the same to the bit)."""
+    def keep_finished():
+        for j in todo:
+            if j not in done and futures[j].done() and not futures[j].cancelled():
+                done[j] = _finish(store, j, futures[j].result(), bar)
+
+    for i in todo:
+        _stop_if_asked(stops)
+        keep_finished()
+        if i not in done and futures[i].cancel():
+            done[i] = _finish(store, i, run_here(i), bar)
+    for i in reversed(todo):
+        _stop_if_asked(stops)
+        keep_finished()
+        if i not in done:
+            done[i] = _finish(store, i, run_here(i), bar)
+
+
 def _stop_if_asked(stops):
     if stops.asked:
         raise KeyboardInterrupt
 
 
 def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
-    """Cancel what has not started and end the workers now (a chunk in hand is dropped; it
-    was not kept).  ``finished``: every chunk is back, the workers are idle and end by
-    themselves (the pool's own thread joins them, not the study)."""
+    """Cancel what has not started and end the workers now (a chunk in hand is dropped: it
+    was not kept, or this process ran it too).  ``finished``: every chunk is back, the
+    workers are idle and end by themselves (the pool's own thread joins them, not the study)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     if finished:
@@ -165,8 +209,11 @@ def _bar(total, progress, initial=0):
     return tqdm(total=total, initial=initial, unit="run", file=sys.stderr, leave=False)
 
 
-def _fingerprint(base: ParamSet, rows: list[dict], chunk: int) -> str:
-    """What the kept chunks belong to: the base values and tables, the samples, the chunking."""
+def _fingerprint(base: ParamSet, rows: list[dict], sizes: list[int]) -> str:
+    """What the kept chunks belong to: the base values and tables, the samples, the chunking
+    (even chunks as their one size, the form studies were kept in before the small last ones)."""
+    even = len(set(sizes[:-1])) <= 1 and (not sizes or sizes[-1] <= sizes[0])
+    chunk = (sizes[0] if sizes else 0) if even else sizes
     text = json.dumps({"values": base.values, "tables": base.tables, "rows": rows, "chunk": chunk}, sort_keys=True,
                       default=float)
     return hashlib.sha256(text.encode()).hexdigest()
