@@ -323,6 +323,22 @@ def test_a_slow_worker_does_not_hold_the_study_up(short, monkeypatch):
     pd.testing.assert_frame_equal(one, two, check_exact=True)
 
 
+def test_no_more_worker_processes_than_chunks_to_share(short, monkeypatch):
+    """One chunk runs in this process alone; 3 chunks on 8 workers start 2 (this process is
+    the third), with the results of one process."""
+    rows = [{"I_pitch": 1800.0 + 20 * i} for i in range(12)]
+    one = run_variants(short, rows, workers=1, chunk=4, progress=False)
+    started, real = [], executors.ProcessPoolExecutor
+    monkeypatch.setattr(executors, "ProcessPoolExecutor",
+                        lambda max_workers, **kw: started.append(max_workers) or real(max_workers=max_workers, **kw))
+    alone = run_variants(short, rows[:4], workers=2, chunk=4, progress=False)
+    assert started == []
+    pd.testing.assert_frame_equal(one.iloc[:4], alone, check_exact=True)
+    shared = run_variants(short, rows, workers=8, chunk=4, progress=False)
+    assert started == [2]
+    pd.testing.assert_frame_equal(one, shared, check_exact=True)
+
+
 def test_the_last_chunks_are_small_and_the_layout_depends_on_the_runs_alone():
     """The default layout: chunk_size(runs) each, then the last 2 x chunk_size runs in
     quarters of it (at least 16), whoever is free taking the next; an explicit chunk is

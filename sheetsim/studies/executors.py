@@ -53,8 +53,8 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     own, stops, futures = None, Stops(), {}
     try:
         with stops:
-            if todo and executor is None and (workers or 1) > 1:
-                own = executor = ProcessPoolExecutor(max_workers=workers - 1, initializer=_warm,
+            if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
+                own = executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)) - 1, initializer=_warm,
                                                       initargs=(base, engine, varied, os.getpid()))
             if todo and executor is not None and hasattr(executor, "scheduler_info"):
                 executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
