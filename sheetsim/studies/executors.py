@@ -1,11 +1,13 @@
-"""Where a large study's runs happen: in this process, in local worker processes, or on a
-Dask cluster; all through the batch kernel, in chunks.
+"""Where a large study's runs happen: in this process, in it and local worker processes, or
+on a Dask cluster; all through the batch kernel, in chunks.
 
-The work is split into chunks (about 1000 variants each); every chunk is one call of
-``kernel_summaries`` wherever it runs, so results are the same bit for bit whichever
-executor ran them, and they come back in sample order.  Finished chunks can be kept in a
-folder, so an interrupted study resumes without redoing them.  No scheduler of our own:
-``concurrent.futures`` and ``dask.distributed`` do the scheduling.
+The work is split into chunks (about 1000 variants each, smaller at the end); every chunk is
+one call of ``kernel_summaries`` wherever it runs, so results are the same bit for bit
+whichever executor ran them, and they come back in sample order.  Finished chunks can be
+kept in a folder, so an interrupted study resumes without redoing them.  No scheduler of
+our own: ``concurrent.futures`` and ``dask.distributed`` do the scheduling; beside local
+workers this process only takes the chunks their pool has not yet handed out (a future it
+can still cancel), and at the end the few queued for a worker.
 """
 from __future__ import annotations
 
