@@ -9,6 +9,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import sheetsim
@@ -177,3 +178,27 @@ def test_the_paper_configuration_leaves_less_code_and_varied_switches_stay_param
     singles = [sheetsim.summarize(sheetsim.simulate(ps.with_values(t_end=1.2, tyre_limit=v)))["roll_at_contact_deg"]
                for v in (0, 1)]
     assert table["roll_at_contact_deg"].tolist() == singles
+
+
+def test_a_batch_takes_any_iterable_once_and_refuses_what_is_not_one():
+    """A generator of ParamSets is read once (it was read twice: the second time empty, "the
+    batch is empty"); None, a dict, a string or a number are refused naming what is expected."""
+    base = sheetsim.load_params("convertible", sets={"t_end": 0.3})
+    sets = [base.with_values(mass=m) for m in (1250.0, 1350.0)]
+    want = sheetsim.simulate_batch(sets, progress=False).summaries
+    got = sheetsim.simulate_batch((ps for ps in sets), progress=False).summaries
+    assert got.equals(want) and len(got) == 2
+    overrides = sheetsim.simulate_batch(({"mass": m} for m in (1250.0, 1350.0)), base, progress=False).summaries
+    assert overrides["roll_at_exit_deg"].tolist() == want["roll_at_exit_deg"].tolist()
+    for spec in (None, {"mass": 1300.0}, "mass=1300", 5, base):
+        with pytest.raises(SheetsimError, match="the batch: expected a list of ParamSets or dicts of overrides"):
+            sheetsim.simulate_batch(spec, base, progress=False)
+
+
+def test_summarize_names_what_it_expects():
+    run = sheetsim.simulate(sheetsim.load_params("convertible", sets={"t_end": 0.3}))
+    assert sheetsim.summarize(run.copy()) == sheetsim.summarize(run)
+    for frame, what in ((5, "int"), (run.to_numpy(), "ndarray"), (pd.DataFrame(run.to_dict("list")),
+                                                                  "a DataFrame without it")):
+        with pytest.raises(SheetsimError, match=f"summarize: expected the table sheetsim.simulate returns.*{what}"):
+            sheetsim.summarize(frame)

@@ -39,10 +39,7 @@ class BatchResult:
 def variants_from(spec, base: ParamSet | None = None) -> tuple[list[ParamSet], pd.DataFrame]:
     """ParamSets and a table of what each variant overrides."""
     base = base or load_params()
-    if isinstance(spec, pd.DataFrame):
-        rows = spec.to_dict("records")
-    else:
-        rows = list(spec)
+    rows = _variants(spec)
     sets, overrides = [], []
     for i, row in enumerate(rows):
         if isinstance(row, ParamSet):
@@ -66,6 +63,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     channels a fit compares, so that many variants fit in memory.
 
     progress: None shows a progress bar only on a terminal and for long batches; False never."""
+    spec = _variants(spec)                 # once: a generator is read once
     if not series and engine != "numpy":
         rows = _override_rows(spec)
         if rows is not None:             # scalar overrides on one base: the batch kernel
@@ -120,9 +118,18 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     return BatchResult(table, frames if series else None, sets)
 
 
-def _override_rows(spec) -> list[dict] | None:
+def _variants(spec) -> list:
+    """The batch's variants as a list: a DataFrame's rows as dicts, any other iterable's items."""
+    if isinstance(spec, pd.DataFrame):
+        return spec.to_dict("records")
+    if isinstance(spec, (str, bytes, dict, ParamSet)) or not hasattr(spec, "__iter__"):
+        raise SheetsimError(f"the batch: expected a list of ParamSets or dicts of overrides, or a DataFrame with "
+                            f"a column per parameter; got {type(spec).__name__}")
+    return list(spec)
+
+
+def _override_rows(rows: list) -> list[dict] | None:
     """The variants as dicts of overrides, or None when some are whole ParamSets."""
-    rows = spec.to_dict("records") if isinstance(spec, pd.DataFrame) else list(spec)
     return rows if all(isinstance(r, dict) for r in rows) else None
 
 
