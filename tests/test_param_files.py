@@ -111,3 +111,18 @@ def test_a_complete_file_still_works_on_its_own(tmp_path, capsys):
     path = _write(tmp_path, text)
     ps = load_toml_params(path)
     assert ps.vehicle == "my_suv" and ps.values == load_params("suv").values
+
+
+def test_load_params_reads_a_parameter_file_given_as_a_path(tmp_path, monkeypatch):
+    """``load_params`` takes a file as the command line's --params does: a Path or a name
+    ending in .toml, its sets applied on top; a missing file is named."""
+    path = _write(tmp_path, 'vehicle = "midsize"\nramp = "adac"\nmass = { value = 1400 }\n')
+    want = load_toml_params(path)
+    assert load_params(path).values == want.values and want["mass"] == 1400.0
+    monkeypatch.chdir(tmp_path)
+    assert load_params(path.name).values == want.values
+    assert load_params(path, sets={"speed_kmh": 75}).values == want.with_values(speed_kmh=75).values
+    assert load_params("midsize").values == load_params("midsize", "adac").values == load_params(
+        "midsize", ramp=None).values
+    with pytest.raises(ParamError, match="nosuch.toml: no such file"):
+        load_params("nosuch.toml")

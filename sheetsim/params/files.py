@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from ..errors import ParamError
@@ -13,7 +14,21 @@ from .schema import PARAMS, TABLES
 from .templates import DEFAULT_RAMP, DEFAULT_VEHICLE, available, is_template, template_params
 from .toml import apply_file, line_of, read_toml
 
-__all__ = ["apply_file", "line_of", "load_toml_params", "read_toml", "to_toml"]
+__all__ = ["apply_file", "line_of", "load_params", "load_toml_params", "read_toml", "to_toml"]
+
+
+def load_params(vehicle=DEFAULT_VEHICLE, ramp: str | None = None, sets=None) -> ParamSet:
+    """The parameter set of a bundled vehicle on a ramp (``ramp`` None: adac), or of a
+    parameter file when ``vehicle`` is a path or a name ending in .toml (``load_toml_params``:
+    a file ``sheetsim params --toml`` wrote, or one naming a base and what differs), with
+    ``sets`` (name -> value) applied."""
+    if isinstance(vehicle, os.PathLike) or (isinstance(vehicle, str) and vehicle.lower().endswith(".toml")):
+        ps = load_toml_params(vehicle, ramp=ramp)
+    else:
+        ps = template_params(vehicle, ramp or DEFAULT_RAMP)
+    for name, value in (sets.items() if isinstance(sets, dict) else (sets or [])):
+        ps.set(name, value, origin="--set")
+    return ps.validate()
 
 
 def load_toml_params(path, vehicle: str | None = None, ramp: str | None = None) -> ParamSet:

@@ -59,14 +59,6 @@ def available(kind: str) -> dict[str, str]:
     return out
 
 
-def load_params(vehicle: str = DEFAULT_VEHICLE, ramp: str = DEFAULT_RAMP, sets=None) -> ParamSet:
-    """The parameter set of a vehicle on a ramp, with ``sets`` (name -> value) applied."""
-    ps = template_params(vehicle, ramp)
-    for name, value in (sets.items() if isinstance(sets, dict) else (sets or [])):
-        ps.set(name, value, origin="--set")
-    return ps.validate()
-
-
 def template_params(vehicle: str, ramp: str, where: str = "") -> ParamSet:
     """The bundled templates' values for a vehicle on a ramp, not yet validated (a file
     may still complete or change them).  ``where`` names who asked, for an unknown name."""
