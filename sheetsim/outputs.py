@@ -25,7 +25,7 @@ def check_output(path, force: bool = False, suffixes: tuple[str, ...] | None = N
     if path.is_dir():
         raise SheetsimError(f"{path} is a folder; expected a file name")
     if path.exists() and not force:
-        raise SheetsimError(f"{path} exists; use --force to overwrite it")
+        raise SheetsimError(f"{path} exists; use --force to overwrite it (force=True from Python)")
     if suffixes and path.suffix.lower() not in suffixes:
         raise SheetsimError(f"{path}: expected a name ending in {' or '.join(suffixes)}")
     return path

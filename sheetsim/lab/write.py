@@ -38,7 +38,7 @@ def write_isomme(folder, test_name: str, channels: list[ChannelData], test_heade
     folder = Path(folder)
     mme = folder / f"{test_name}.mme"
     if mme.exists() and not force:
-        raise SheetsimError(f"{mme} exists; use --force to overwrite it")
+        raise SheetsimError(f"{mme} exists; use --force to overwrite it (force=True from Python)")
     (folder / "Channel").mkdir(parents=True, exist_ok=True)
     header = {"Data format": "ISO-MME", "Version": "1.6", "Test number": test_name,
               "Number of test objects": 1, **(test_header or {})}
