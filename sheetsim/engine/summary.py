@@ -12,7 +12,7 @@ from ..model import Model
 def summarize(frame: pd.DataFrame, model: Model | None = None) -> dict:
     """Headline results: plain numbers, None where an event did not happen."""
     if model is None:
-        model = getattr(frame, "attrs", {}).get("model") if isinstance(frame, pd.DataFrame) else None
+        model = frame.attrs.get("model") if isinstance(frame, pd.DataFrame) else None
         if model is None:
             raise SheetsimError(f"summarize: expected the table sheetsim.simulate returns (it names its model), got "
                                 f"{'a DataFrame without it' if isinstance(frame, pd.DataFrame) else type(frame).__name__}")

@@ -15,7 +15,9 @@ import hashlib
 import json
 import os
 import sys
+from collections import deque
 from concurrent.futures import ProcessPoolExecutor
+from itertools import accumulate
 from pathlib import Path
 
 import pandas as pd
@@ -44,7 +46,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     if chunk is not None and chunk < 1:
         raise SheetsimError(f"chunk {chunk}: expected at least 1 variant a chunk")
     sizes = chunk_sizes(len(rows), chunk)
-    starts = [sum(sizes[:k]) for k in range(len(sizes))]
+    starts = [0, *accumulate(sizes)][:-1]
     chunks = [(start, rows[start:start + size]) for start, size in zip(starts, sizes)]
     store = _Parts(parts, _fingerprint(base, rows, sizes), resume) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
@@ -141,9 +143,14 @@ def _help(futures: dict, todo: list[int], run_here, done: dict, store, bar, stop
     finished chunks as it goes.  The chunks left are then in the workers' hands, each with
     one running and two queued: it runs those too, the last first, rather than wait for
     them (whichever copy ends first is kept; both are the same to the bit)."""
+    finished = deque()                    # appended to by the pool's thread as each future ends
+    for j in todo:
+        futures[j].add_done_callback(lambda _, j=j: finished.append(j))
+
     def keep_finished():
-        for j in todo:
-            if j not in done and futures[j].done() and not futures[j].cancelled():
+        while finished:
+            j = finished.popleft()
+            if j not in done and not futures[j].cancelled():
                 done[j] = _finish(store, j, futures[j].result(), bar)
 
     for i in todo:
