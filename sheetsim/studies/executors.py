@@ -55,6 +55,10 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
     own, stops, futures = None, Stops(), {}
+
+    def run_here(i):
+        return _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied)
+
     try:
         with stops:
             if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
@@ -67,15 +71,14 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                     meanwhile()
                 for i in todo:
                     _stop_if_asked(stops)
-                    done[i] = _finish(store, i, _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied), bar)
+                    done[i] = _finish(store, i, run_here(i), bar)
             else:
                 futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied)
                            for i in todo}
                 if meanwhile is not None:
                     meanwhile()
                 if own is not None:
-                    _help(futures, todo, lambda i: _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied),
-                          done, store, bar, stops)
+                    _help(futures, todo, run_here, done, store, bar, stops)
                 for i in todo:                   # in order: results come back in sample order
                     _stop_if_asked(stops)
                     if i not in done:
