@@ -155,12 +155,18 @@ def test_summary_items_are_explained_with_their_row(convertible):
     from sheetsim.explain.describe import _layout
 
     assert e["kind"] == "summary" and e["reads"] == ["ground_contact", "contact_roll_deg"]
-    assert e["excel"] == summary_formula(item, _layout(model_of(convertible), convertible))
+    assert e["excel"] == summary_formula(item, _layout(model_of(convertible), convertible), model)
     summary = sheetsim.summarize(sheetsim.simulate(convertible))
     assert e["at"]["value"] == summary["roll_at_contact_deg"]
     assert e["at"]["t"] == summary["ground_contact_time_s"]
     assert explain("ground_contact_time_s", convertible)["reads"] == ["ground_contact", "contact_t"]
     assert explain("rear_exit_time_s", convertible)["reads"] == ["rear_exited", "t"]
+    # a last item reads its column at the last row where the model applies
+    last = explain("max_wheel_speed_m_s", convertible)
+    assert last["reads"] == ["max_wheel_speed", "model_valid"]
+    frame = sheetsim.simulate(convertible)
+    final = int(frame.index[frame["model_valid"] == 1][-1])
+    assert last["at"]["index"] == final and last["at"]["value"] == frame["max_wheel_speed"].iloc[final]
 
 
 def test_the_chain_from_roll_at_contact_reaches_the_roll_inertia():

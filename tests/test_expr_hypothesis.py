@@ -26,7 +26,7 @@ from hypothesis import HealthCheck, assume, given, note, settings
 from sheetsim.expr import (Abs, And, Atan2, Const, If, Max, Min, Not, Or, Param, Sqrt, flag,
                           to_excel, to_python)
 from sheetsim.expr.to_excel import number_text
-from sheetsim.expr.to_python import loop_source, python_rows
+from sheetsim.expr.to_python import loop_source, python_function
 from sheetsim.recalc import is_error, recalculate
 from strategies import (CONSTANTS, DEFINED, PARAMS, PY_NAMES, XL_NAMES, InlineExcelNames,
                         Outcome, close, evaluate, expressions, formulas_value, param_values,
@@ -316,7 +316,7 @@ def test_row_loop_matches_python_text(batch):
         init: object = None
 
     columns = [Column(f"k{i}", t) for i, t in enumerate(trees)]
-    rows = python_rows(loop_source(columns, list(range(len(columns))), list(PARAMS), []))
+    rows = python_function(loop_source(columns, list(range(len(columns))), list(PARAMS), []))
     for env in (ENV, ENV2):
         with np.errstate(all="ignore"):     # P is a float64 array: numpy scalars overflow to inf
             out = rows(np.array([env[p] for p in PARAMS]), (), np.zeros((2, len(columns))))

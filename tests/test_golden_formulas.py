@@ -86,9 +86,13 @@ def test_first_row_holds_the_initial_state(printed):
 def test_summary_and_derived_formulas(printed):
     model, lay, names, _ = printed
     items = {i.key: i for i in model.summary}
-    assert summary_formula(items["ramp_exit_time_s"], lay) == \
+    assert summary_formula(items["ramp_exit_time_s"], lay, model) == \
         '=IFERROR(INDEX(Simulation!$OL$3:$OL$1503,MATCH(1,Simulation!$NM$3:$NM$1503,0)),"not reached")'
-    assert summary_formula(items["max_wheel_speed_m_s"], lay).startswith("=Simulation!$")
+    # a last item: at the last row where the model applies (docs/model.md §5.9)
+    valid = lay.sim_range("model_valid")
+    assert summary_formula(items["max_wheel_speed_m_s"], lay, model) == \
+        f"=INDEX({lay.sim_range('max_wheel_speed')},COUNTIF({valid},1))"
+    assert valid.startswith("Simulation!$") and valid.endswith("$3:$" + valid.split("$")[-2] + "$1503")
     derived = {d.name: to_excel(d.expr, names) for d in model.derived}
     assert derived["preload_f"] == "m_body*g*b_cg/wheelbase/2"
     assert derived["I_roll_body"] == "I_roll-2*m_wheel_f*(track_f/2)^2-2*m_wheel_r*(track_r/2)^2"

@@ -10,7 +10,7 @@ import pytest
 
 import sheetsim
 from sheetsim.engine.batch import _row
-from sheetsim.errors import SheetsimError
+from sheetsim.errors import SheetsimError, SimulationError
 from sheetsim.engine import as_summary, kernel_summaries
 
 
@@ -76,7 +76,11 @@ def test_a_run_that_breaks_down_is_refused_naming_the_row(convertible):
     # an enormous initial roll rate: the values overflow within a few rows
     table = kernel_summaries(convertible, [{"initial_roll_rate": 1e306}, {}], on_invalid="refuse")
     assert table["refused"].tolist() == [1, 0]
-    assert "the run broke down (a non-finite value at row" in table.loc[0, "refused_reason"]
+    # the run alone's words (docs/model.md §5.9): the column, the time and the row
+    assert table.loc[0, "refused_reason"] == ("variant 0: column tyre_fz_fl is not finite at t = 0.002 s (row 2), "
+                                             "while the model applies; check the parameters (dt, stiffnesses)")
+    with pytest.raises(SimulationError, match="column tyre_fz_fl is not finite at t = 0.002 s"):
+        sheetsim.simulate(convertible.with_values(initial_roll_rate=1e306), engine="python")
 
 
 def test_the_batch_refuses_exactly_the_variants_a_single_run_refuses(convertible):

@@ -16,7 +16,7 @@ from sheetsim.expr import And, Atan2, Col, Const, Cos, If, Max, Min, Not, Or, Pa
 from sheetsim.expr.nodes import Match, TableAt, TableRows
 from sheetsim.expr.to_llvm import loop_ir
 from sheetsim.expr.to_llvm_lanes import kernel_ir
-from sheetsim.expr.to_python import kernel_source, loop_source, python_rows
+from sheetsim.expr.to_python import kernel_source, loop_source, python_function
 
 from strategies import PARAMS, random_trees
 
@@ -35,7 +35,7 @@ def _compiled(columns, tables=()):
     order, params = list(range(len(columns))), list(PARAMS)
     source = loop_source(columns, order, params, list(tables))
     fn, compiled_now = jit_function("rows", source, lambda: loop_ir(columns, order, params, list(tables)))
-    return python_rows(source), fn, compiled_now, source
+    return python_function(source), fn, compiled_now, source
 
 
 def _run(rows, env, n_rows, n_cols, T=()):
@@ -65,7 +65,7 @@ def test_random_trees_compute_what_the_python_loop_computes_to_the_bit(tmp_path,
     columns = [Column(f"k{i}", t) for i, t in enumerate(trees)]
     _, compiled, compiled_now, source = _compiled(columns)
     assert compiled_now and jit_cached("rows", source)                  # compiled, and now on disk
-    singles = [python_rows(loop_source([Column("x", t)], [0], list(PARAMS), [])) for t in trees]
+    singles = [python_function(loop_source([Column("x", t)], [0], list(PARAMS), [])) for t in trees]
     checked = 0
     for env in ENVS:
         got = _run(compiled, env, 2, len(columns))

@@ -96,9 +96,15 @@ def cmd_run(args) -> int:
         out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
         if budget is not None:
             out["budget"] = budget[0]
+        broke = frame.attrs["breakdown"]
+        if broke is not None:
+            out["breakdown"] = {"row": broke.row, "t_s": broke.t, "column": broke.column,
+                                "window_closed_s": broke.window_closed_s, "message": broke.message()}
         print(json_text(out, indent=2))
     else:
         print(format_summary(summary, ps))
+        if frame.attrs["breakdown"] is not None:
+            print(f"  note: {frame.attrs['breakdown'].message()}")
         if budget is not None:
             print("\n".join(budget_lines(*budget)))
         for key in (k for k in summary if k.startswith("test_rms_")):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..errors import SheetsimError
+from ..errors import SheetsimError, SimulationError
 from ..expr.to_numpy import compile_vector_loop, vector_loop_source
 from ..model import model_of
 from ..params import ParamSet, load_params
@@ -21,12 +21,10 @@ from ..params.paramset import unknown_message
 from .derived import derived_values
 from .kernel import kernel_summaries
 from .loops import loops_for, loops_of
-from .run import loop_inputs, n_rows
+from .run import as_frame, n_rows, run_rows
 from .summary import summarize_array, summary_columns
 
-SUMMARY_SCALARS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s",
-                   "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "contact_point", "roll_at_contact_deg",
-                   "pitch_at_contact_deg", "max_wheel_speed_m_s")
+INT_ITEMS = ("contact_point", "first_body_contact_point")      # a point's number
 
 
 @dataclass
@@ -62,6 +60,12 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     or a list of column names (``t`` is always first) to keep only those, e.g. the
     channels a fit compares, so that many variants fit in memory.
 
+    The summaries are every item ``summarize`` gives a run alone (``stops_reached`` as text,
+    "fl@0.31,rr@0.42"), then ``refused`` (0/1) and ``refused_reason``: a run that breaks
+    down while the model applies is refused, with the words its run alone gives, and its
+    series is None; every path (the kernel, the full rows, numpy) gives the same.  A
+    variant whose parameters are wrong is an error naming it.
+
     progress: None shows a progress bar only on a terminal and for long batches; False never."""
     spec = _variants(spec)                 # once: a generator is read once
     if not series and engine != "numpy":
@@ -74,8 +78,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     if engine == "numpy":
         if series:
             raise SheetsimError("the numpy batch engine keeps summaries only; use engine='numba' for series")
-        return BatchResult(pd.concat([overrides, _typed(pd.DataFrame(_numpy_summaries(sets), index=overrides.index))],
-                                     axis=1), None, sets)
+        return BatchResult(pd.concat([overrides, _table(_numpy_summaries(sets, engine), sets)], axis=1), None, sets)
     # the whole batch is announced to the engine once per model: the loop is compiled (with
     # a notice) when the batch's Python time would exceed the compile time
     work: dict = {}                   # the loops (a model and its switches) -> (runs, longest run's rows)
@@ -86,35 +89,27 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     chosen = {lp: lp.rows(engine, runs, rows) for lp, (runs, rows) in work.items()}
     bar = _progress(len(sets), progress)
     summaries, frames = [], []
-    buffers: dict = {}
-    for ps, lp in zip(sets, loops):
+    for i, (ps, lp) in enumerate(zip(sets, loops)):
         model = model_of(ps)
-        rows = n_rows(ps)
-        key = (id(model), rows)
-        out = buffers.get(key)
-        if out is None:
-            out = buffers[key] = np.empty((rows, len(model.columns)))
-        p_vec, t_arrays = loop_inputs(ps, model)
-        lp.run(chosen[lp], p_vec, t_arrays, out)
-        if not np.isfinite(out).all():
-            raise SheetsimError(f"variant {len(summaries)}: the run broke down (a non-finite value); "
-                                "check its parameters")
-        summaries.append(_row(summarize_array(out, model)))
-        if series is True:
-            frame = pd.DataFrame(out.copy(), columns=model.column_names())
-            frame.attrs["model"] = model
-            frames.append(frame)
-        elif series:
-            names = _series_columns(model, series)
-            index = [model.column_names().index(n) for n in names]
-            frame = pd.DataFrame(out[:, index], columns=names)
-            frame.attrs["model"] = model
-            frames.append(frame)
+        try:
+            values, broke = run_rows(ps, model, engine, chosen[lp])
+        except SimulationError as exc:
+            summaries.append(_refused_row(model, f"variant {i}: {exc}"))
+            frames.append(None)
+        else:
+            summaries.append(_row(summarize_array(values, model)))
+            if series is True:                  # each run's rows are its own array: no copy
+                frames.append(as_frame(values, model, broke))
+            elif series:
+                names = _series_columns(model, series)
+                frame = pd.DataFrame(values[:, [model.column_names().index(n) for n in names]], columns=names)
+                frame.attrs["model"], frame.attrs["breakdown"] = model, broke
+                frames.append(frame)
         if bar is not None:
             bar.update(1)
     if bar is not None:
         bar.close()
-    table = pd.concat([overrides, _typed(pd.DataFrame(summaries, index=overrides.index))], axis=1)
+    table = pd.concat([overrides, _table(summaries, sets)], axis=1)
     return BatchResult(table, frames if series else None, sets)
 
 
@@ -136,28 +131,36 @@ def _override_rows(rows: list) -> list[dict] | None:
 def _kernel_batch(rows: list[dict], base: ParamSet, engine: str) -> BatchResult:
     if not rows:
         raise SheetsimError("the batch is empty")
-    table = kernel_summaries(base, rows, engine=engine)
+    table = kernel_summaries(base, rows, engine=engine, on_breakdown="refuse")
     overrides = pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="variant"))
-    out = pd.concat([overrides, _summary_rows(table, overrides.index)], axis=1)
+    out = pd.concat([overrides, _summary_rows(table, overrides.index, model_of(base))], axis=1)
     return BatchResult(out, None, _LazyVariants(base, rows))
 
 
-def _typed(summaries: pd.DataFrame) -> pd.DataFrame:
+def _keys(model) -> list[str]:
+    return [item.key for item in model.summary]
+
+
+def _typed(summaries: pd.DataFrame, model) -> pd.DataFrame:
     """A batch's summary columns as every path gives them: floats, NaN where an event did
-    not happen (also when no variant reached it), the contact point an int where every
-    variant has one."""
-    for k in SUMMARY_SCALARS:
+    not happen (also when no variant reached it), a point's number an int where every
+    variant has one; then stops_reached, refused and refused_reason."""
+    for k in _keys(model):
         summaries[k] = summaries[k].astype(float)
-    if summaries["contact_point"].notna().all():
-        summaries["contact_point"] = summaries["contact_point"].astype(np.int64)
-    return summaries
+        if k in INT_ITEMS and summaries[k].notna().all():
+            summaries[k] = summaries[k].astype(np.int64)
+    summaries["refused"] = summaries["refused"].astype(np.int64)
+    return summaries[_keys(model) + ["stops_reached", "refused", "refused_reason"]]
 
 
-def _summary_rows(table: pd.DataFrame, index) -> pd.DataFrame:
-    """``_row`` of every variant at once, from the kernel's table: the scalars (NaN where
-    an event did not happen; the contact point an int where every variant has one), and
-    the stops reached in time order (as ``finish_summary`` orders them)."""
-    out = _typed(pd.DataFrame({k: table[k].to_numpy(dtype=float) for k in SUMMARY_SCALARS}, index=index))
+def _table(rows: list[dict], sets: list[ParamSet]) -> pd.DataFrame:
+    return _typed(pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="variant")), model_of(sets[0]))
+
+
+def _summary_rows(table: pd.DataFrame, index, model) -> pd.DataFrame:
+    """``_row`` of every variant at once, from the kernel's table: the items (NaN where an
+    event did not happen), and the stops reached in time order (as ``finish_summary``)."""
+    out = pd.DataFrame({k: table[k].to_numpy(dtype=float) for k in _keys(model)}, index=index)
     corners = [c for c in ("fl", "fr", "rl", "rr") if f"stop_time_{c}_s" in table]
     times = table[[f"stop_time_{c}_s" for c in corners]].to_numpy(dtype=float)
     stops = [""] * len(table)
@@ -165,7 +168,9 @@ def _summary_rows(table: pd.DataFrame, index) -> pd.DataFrame:
         reached = [(t, c) for t, c in zip(times[i], corners) if t == t]
         stops[i] = ",".join(f"{c}@{t:g}" for t, c in sorted(reached, key=lambda x: x[0]))
     out["stops_reached"] = stops
-    return out
+    out["refused"] = table["refused"].to_numpy()
+    out["refused_reason"] = table["refused_reason"].to_numpy()
+    return _typed(out, model)
 
 
 class _LazyVariants(list):
@@ -202,16 +207,23 @@ def _series_columns(model, wanted) -> list[str]:
 
 
 def _row(summary: dict) -> dict:
-    return ({k: summary[k] for k in SUMMARY_SCALARS}
-            | {"stops_reached": ",".join(f"{x['corner']}@{x['time_s']:g}" for x in summary["stops_reached"])})
+    """A run's summary as a batch's row: None as NaN, the stops as text, not refused."""
+    out = {k: (math.nan if v is None else v) for k, v in summary.items() if k != "stops_reached"}
+    out["stops_reached"] = ",".join(f"{x['corner']}@{x['time_s']:g}" for x in summary["stops_reached"])
+    return out | {"refused": 0, "refused_reason": ""}
+
+
+def _refused_row(model, reason: str) -> dict:
+    return {k: math.nan for k in _keys(model)} | {"stops_reached": "", "refused": 1, "refused_reason": reason}
 
 
 _VECTOR_LOOPS: dict = {}
 
 
-def _numpy_summaries(sets: list[ParamSet], chunk: int = 2000) -> list[dict]:
+def _numpy_summaries(sets: list[ParamSet], engine: str, chunk: int = 2000) -> list[dict]:
     """All variants advanced together, one numpy operation per column per timestep
-    (vectorised over the batch); only the columns the summary reads are kept."""
+    (vectorised over the batch); only the columns the summary reads are kept, and the first
+    row where a core column is not finite (engine.breakdown)."""
     rows_out: list[dict | None] = [None] * len(sets)
     groups: dict = {}
     for i, ps in enumerate(sets):
@@ -220,13 +232,13 @@ def _numpy_summaries(sets: list[ParamSet], chunk: int = 2000) -> list[dict]:
         groups.setdefault((id(model_of(ps)), n_rows(ps), lengths), []).append(i)
     for (_, rows, _), members in groups.items():
         model = model_of(sets[members[0]])
-        keep_names = summary_columns(model)
-        keep = [model.column_names().index(n) for n in keep_names]
         compiled = loops_for(model)
+        keep_names = list(dict.fromkeys(summary_columns(model) + [model.summary_final_when_zero]))
+        keep = [model.column_names().index(n) for n in keep_names]
         loop = _VECTOR_LOOPS.get(id(model))
         if loop is None:
             source = vector_loop_source(model.columns, model.order, list(compiled.param_names),
-                                        list(compiled.tables), keep)
+                                        list(compiled.tables), keep, check=list(compiled.core))
             loop = _VECTOR_LOOPS[id(model)] = compile_vector_loop(source)
         for start in range(0, len(members), chunk):
             part = members[start:start + chunk]
@@ -234,13 +246,25 @@ def _numpy_summaries(sets: list[ParamSet], chunk: int = 2000) -> list[dict]:
             P = np.array([[d[n] for d in derived] for n in compiled.param_names], dtype=float)
             T = tuple(np.array([sets[i].tables[t][f] for i in part], dtype=float) for t, f in compiled.tables)
             out = np.empty((rows, len(keep), len(part)))
-            loop(P, T, out)
+            bad = np.full(len(part), -1, dtype=np.int64)
+            loop(P, T, out, bad)
+            valid = keep_names.index(model.summary_final_when_zero)
             for j, i in enumerate(part):
                 values = out[:, :, j]
-                if not np.isfinite(values).all():
-                    raise SheetsimError(f"variant {i}: the run broke down (a non-finite value); check its parameters")
-                rows_out[i] = _row(summarize_array(values, model, keep_names))
+                if bad[j] >= 0 and values[bad[j], valid] != 0.0:
+                    rows_out[i] = _refused_row(model, _alone(sets[i], model, i, engine))
+                    continue
+                rows_out[i] = _row(summarize_array(values if bad[j] < 0 else values[:bad[j]], model, keep_names))
     return rows_out
+
+
+def _alone(ps: ParamSet, model, i: int, engine: str) -> str:
+    """A variant's breakdown in its run alone's words (a batch knows the row, not the column)."""
+    try:
+        run_rows(ps, model, engine if engine != "numpy" else "auto")
+    except SimulationError as exc:
+        return f"variant {i}: {exc}"
+    return f"variant {i}: the numpy batch found a value not finite while the model applies, but its run alone did not"
 
 
 def _progress(n, progress):

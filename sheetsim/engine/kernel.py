@@ -19,27 +19,28 @@ from numbers import Real
 import numpy as np
 import pandas as pd
 
-from ..errors import ParamError, SheetsimError
+from ..errors import ParamError, SheetsimError, SimulationError
 from ..model import model_of
 from ..params import ParamSet
 from ..params.checks import physics_ok, rule_ok
 from ..params.paramset import parse_value, unknown_message
 from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
 from .loops import loops_of
-from .run import rows_of
+from .run import n_rows, rows_of, run_rows
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
-                     first_index: int = 0, varied=()) -> pd.DataFrame:
+                     first_index: int = 0, varied=(), on_breakdown: str | None = None) -> pd.DataFrame:
     """One row per variant: every summary item of the model (NaN where an event did not
     happen), then ``refused`` (0/1) and ``refused_reason`` ("" when it ran).
 
-    on_invalid: "raise" (the first bad variant is an error naming it) or "refuse".
+    on_invalid: "raise" (the first bad variant is an error naming it) or "refuse";
+    on_breakdown: the same for a run that breaks down while the model applies (by default
+    as on_invalid).  A breakdown after the model's window is no refusal: its summary stands.
     first_index numbers the variants in messages (a chunk of a larger study); varied names
     parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
-    if on_invalid not in ("raise", "refuse"):
-        raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
-    job = _Job(base, overrides, on_invalid, first_index, varied)
+    _check_choice(on_invalid, on_breakdown)
+    job = _Job(base, overrides, on_invalid, first_index, varied, on_breakdown)
     keys = [item.key for item in job.model.summary]
     out = np.full((len(overrides), len(keys)), math.nan)
     if job.ran.size:
@@ -59,8 +60,7 @@ def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str 
     NaN after it: the rows a band over the runs while the model applies needs, at the batch
     kernel's speed.  A bad variant is an error naming it, or with on_invalid="refuse" all
     NaN."""
-    if on_invalid not in ("raise", "refuse"):
-        raise SheetsimError(f"on_invalid {on_invalid!r}: expected raise or refuse")
+    _check_choice(on_invalid, None)
     job = _Job(base, overrides, on_invalid, 0, ())
     record = tuple(record)
     unknown = [n for n in record if n not in job.model.column_names()]
@@ -72,18 +72,26 @@ def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str 
     return O
 
 
+def _check_choice(on_invalid, on_breakdown):
+    for name, value in (("on_invalid", on_invalid), ("on_breakdown", on_breakdown or on_invalid)):
+        if value not in ("raise", "refuse"):
+            raise SheetsimError(f"{name} {value!r}: expected raise or refuse")
+
+
 class _Job:
     """A batch made ready for the kernel: the variants checked (``reasons``: "" for each one
     that runs), the inputs of those that run (``ran``) one row each, their rows, the tables."""
 
-    def __init__(self, base, overrides, on_invalid, first_index, varied):
+    def __init__(self, base, overrides, on_invalid, first_index, varied, on_breakdown=None):
         for i, row in enumerate(overrides):
             if not isinstance(row, dict):
                 raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got "
                                     f"{type(row).__name__}")
         base.validate()                  # once: each variant then checks only what it changes
+        self.base, self.overrides = base, overrides
         self.model = model_of(base)
         self.on_invalid, self.first_index = on_invalid, first_index
+        self.on_breakdown = on_breakdown or on_invalid
         names = list(dict.fromkeys(k for row in overrides for k in row))
         # the kernel is specialised on the base's switches, less any a variant sets
         self.loops = loops = loops_of(base, self.model, varied=set(varied) | set(names))
@@ -120,17 +128,31 @@ class _Job:
         kernel(self.PM, self.R, self.T, S, status, mine)
         if O is not None:
             O[self.ran] = mine
-        for j in np.flatnonzero(status):
+        broken = np.flatnonzero(status)
+        for j in broken:
             i = self.ran[j]
-            message = (f"variant {self.first_index + i}: the run broke down (a non-finite value at row "
-                       f"{status[j] - 1}); check its parameters")
-            if self.on_invalid == "raise":
-                raise SheetsimError(message)
+            message = self._breakdown(i, int(status[j]) - 1, engine, broken.size)
+            if self.on_breakdown == "raise":
+                raise SimulationError(message)
             self.reasons[i] = message
             S[j] = math.nan
             if O is not None:
                 O[i] = math.nan
         return S, status
+
+    def _breakdown(self, i: int, row: int, engine: str, runs: int) -> str:
+        """The variant's breakdown in the words its run alone gives (the kernel knows the
+        row, not the column): it is run alone, the loop compiled when the batch's broken
+        runs make it pay."""
+        origin = f"variant {self.first_index + i}"
+        ps = _variant(self.base, self.overrides[i], origin)
+        loops = loops_of(ps, self.model)
+        try:
+            run_rows(ps, self.model, engine, loops.rows(engine, runs=runs, rows=n_rows(ps)))
+        except SimulationError as exc:
+            return f"{origin}: {exc}"
+        return (f"{origin}: the batch kernel found a value not finite at row {row}, while the model applies, "
+                f"but its run alone did not; please report it")
 
 
 def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[dict, np.ndarray]:

@@ -32,13 +32,15 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
+
+import numpy as np
 
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
 from ..expr.to_llvm import loop_ir
 from ..expr.to_llvm_lanes import WIDTH, kernel_ir
-from ..expr.to_python import cache_dir, kernel_source, loop_source, python_rows
+from ..expr.to_python import cache_dir, kernel_source, loop_source, python_function
 from ..model import Model, model_of
 from ..params import PARAMS
 from ..params.schema import PARAM_BY_NAME
@@ -91,9 +93,7 @@ class Loops:
             stop, record = m.summary_final_when_zero, list(record)
             k["source"] = kernel_source(*args, stop=stop, derived=derived, record=record)
             k["ir"] = lambda: kernel_ir(*args, stop=stop, derived=derived, record=record)
-            namespace = {"math": math}
-            exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
-            k["python"], k["compiled"] = namespace["summaries"], None
+            k["python"], k["compiled"] = _python_kernel(k["source"]), None
         engine = resolve(engine)
         if engine == "python":
             return k["python"]
@@ -118,15 +118,32 @@ class Loops:
         return self.python
 
     def run(self, rows_fn, p_vec, t_arrays, out):
-        """Call a rows function; time the Python engine, whose cost decides when to compile."""
+        """Call a rows function; time the Python engine, whose cost decides when to compile.
+        Should the Python loop raise (a square root of a negative number, say), the run is
+        made again over IEEE_MATH, which gives NaN and inf there as the compiled loop does."""
         if rows_fn is not self.python:
             return rows_fn(p_vec, t_arrays, out)
         start = time.perf_counter()
         try:
-            return rows_fn(p_vec, t_arrays, out)
+            with np.errstate(all="ignore"):        # a division by zero is inf, found by the caller
+                try:
+                    return rows_fn(p_vec, t_arrays, out)
+                except ARITHMETIC_ERRORS:
+                    return self.python_ieee(p_vec, t_arrays, out)
         finally:
             self.python_seconds += time.perf_counter() - start
             self.python_rows_run += out.shape[0]
+
+    @cached_property
+    def python_ieee(self):
+        return python_function(self.source, ieee=True)
+
+    @cached_property
+    def core(self) -> np.ndarray:
+        """The indices (ascending) of the columns the state, the events and the summary rest
+        on: where a run breaks down (engine.breakdown), and all the batch kernel computes."""
+        names = {c.name for c in _summary_closure(self.columns, self.model)[0]}
+        return np.array([k for k, c in enumerate(self.columns) if c.name in names], dtype=np.int64)
 
     def _worth_compiling(self, runs: int, rows: int) -> bool:
         if jit_cached("rows", self.source):
@@ -168,7 +185,7 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
                    for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
     return Loops(model, switches, columns, source, param_names, tables, model_derived_code(model),
-                 python_rows(source))
+                 python_function(source))
 
 
 def loops_of(params, model: Model | None = None, varied=()) -> Loops:
@@ -227,6 +244,26 @@ def _summary_closure(columns, model: Model, record=()):
     keep = [i for i, c in enumerate(columns) if c.name in need]
     position = {i: k for k, i in enumerate(keep)}
     return [columns[i] for i in keep], [position[i] for i in model.order if i in position]
+
+
+# what Python's math and float operations raise where the C library gives NaN or inf
+ARITHMETIC_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
+
+
+def _python_kernel(source: str):
+    """The Python batch kernel; should it raise, it is run again over IEEE_MATH (as
+    ``Loops.run``), so its statuses are the compiled kernel's."""
+    plain, ieee = python_function(source, "summaries"), None
+
+    def summaries(PM, R, T, S, status, O=None):
+        nonlocal ieee
+        with np.errstate(all="ignore"):
+            try:
+                return plain(PM, R, T, S, status, O)
+            except ARITHMETIC_ERRORS:
+                ieee = ieee or python_function(source, "summaries", ieee=True)
+                return ieee(PM, R, T, S, status, O)
+    return summaries
 
 
 def prepare(params, runs: int, rows: int, engine: str = "auto"):

@@ -12,6 +12,7 @@ import pandas as pd
 from ..errors import SimulationError
 from ..model import Model, model_of
 from ..params import ParamSet, load_params
+from .breakdown import Breakdown, find_breakdown
 from .derived import derived_values
 from .loops import loops_for, loops_of
 
@@ -33,33 +34,50 @@ def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", veh
     ``params`` is a ParamSet, or a dict of overrides on the template (vehicle, ramp).
     ``engine``: "auto" (the compiled loop when cached, else the Python loop, which gives
     the same numbers; see sheetsim.engine.loops), "numba" (the compiled engine; also
-    "compiled") or "python"."""
+    "compiled") or "python".
+
+    A run that breaks down (a value not finite) inside the model's window is refused
+    (SimulationError); one that breaks down after it returns its rows up to the breakdown,
+    with ``attrs["breakdown"]`` saying where and why the answer stands."""
     params = _as_params(params, vehicle, ramp)
     model = model_of(params)
-    values = run_array(params, model, engine)
+    values, broke = run_rows(params, model, engine)
+    return as_frame(values, model, broke)
+
+
+def as_frame(values: np.ndarray, model: Model, broke: Breakdown | None = None) -> pd.DataFrame:
+    """A run's rows as ``simulate`` gives them: the Simulation sheet's columns, the model in
+    ``attrs["model"]``, and ``attrs["breakdown"]`` (None, or a breakdown after the model's
+    window: the rows stop before it, and the answer stands)."""
     frame = pd.DataFrame(values, columns=model.column_names(), copy=False)   # a fresh array: no copy
     frame.attrs["model"] = model
+    frame.attrs["breakdown"] = broke
     return frame
 
 
 def run_array(params: ParamSet, model: Model, engine: str = "auto") -> np.ndarray:
+    """The run's rows; a run that breaks down inside the model's window is refused, one
+    that breaks down after it keeps its rows up to the breakdown (``run_rows``)."""
+    return run_rows(params, model, engine)[0]
+
+
+def run_rows(params: ParamSet, model: Model, engine: str = "auto", rows_fn=None
+             ) -> tuple[np.ndarray, Breakdown | None]:
+    """(the rows, the breakdown after the model's window or None).  Raises SimulationError
+    for a breakdown inside the window, with the message every path gives (engine.breakdown).
+    rows_fn: the loop chosen for a batch (``Loops.rows``), else chosen here."""
     loops = loops_of(params, model)
     rows = n_rows(params)
-    rows_fn = loops.rows(engine, runs=1, rows=rows)
+    rows_fn = rows_fn or loops.rows(engine, runs=1, rows=rows)
     p_vec, t_arrays = loop_inputs(params, model)
     out = np.empty((rows, len(model.columns)), dtype=float)
-    try:
-        loops.run(rows_fn, p_vec, t_arrays, out)
-    except (ZeroDivisionError, ValueError, OverflowError) as exc:
-        raise SimulationError(f"the run broke down ({exc}); check the parameters") from None
-    bad = ~np.isfinite(out)
-    if bad.any():
-        row, col = np.argwhere(bad)[0]
-        raise SimulationError(f"column {model.columns[col].name} is not finite at t = {row * params['dt']:.4g} s "
-                              f"(row {row}); check the parameters (dt, stiffnesses)")
-    return out
-
-
+    loops.run(rows_fn, p_vec, t_arrays, out)
+    broke = find_breakdown(out, model, loops.core, params["dt"])
+    if broke is None:
+        return out, None
+    if broke.refuses:
+        raise SimulationError(broke.message())
+    return out[:broke.row], broke
 def loop_inputs(params: ParamSet, model: Model) -> tuple[np.ndarray, tuple]:
     """The row loop's P vector (inputs then derived values) and T tuple (table columns)."""
     loops = loops_for(model)

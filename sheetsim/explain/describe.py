@@ -189,13 +189,13 @@ def _explain_scalar(out, name, kind, index, lay, params, values):
 def _explain_summary(out, item, lay):
     index = _index(lay.model)
     if item.kind == "last":
-        py = f"{item.value}[-1]"
+        py = f"{item.value}[np.flatnonzero({lay.model.summary_final_when_zero} == 1.0)[-1]]  # the last row where the model applies"
     else:
         target = item.value
         py = f"{target}[np.flatnonzero({item.flag} == 1.0)[0]]  # None when {item.flag} never becomes 1"
     refs = index.reads[item.key]
     out.update(unit=item.unit, description=item.description, summary_kind=item.kind,
-               cell=f"{SUMMARY_SHEET}!$B${lay.summary_rows[item.key] + 1}", excel=summary_formula(item, lay),
+               cell=f"{SUMMARY_SHEET}!$B${lay.summary_rows[item.key] + 1}", excel=summary_formula(item, lay, lay.model),
                python=py, reads=_names(refs), reads_detail=_detail(refs, index, lay))
 
 
@@ -233,15 +233,15 @@ def _summary_at(item, params, model) -> dict:
     frame = simulate(params)
     value = summarize(frame)[item.key]
     frame = _plain(frame)
-    if item.kind == "last":
-        i = len(frame) - 1
+    if item.kind == "last":             # the last row where the model applies, as the sheet reads it
+        i = int(np.flatnonzero(frame[model.summary_final_when_zero].to_numpy() == 1.0)[-1])
     else:
         hits = np.flatnonzero(frame[item.flag].to_numpy() == 1.0)
         if hits.size == 0:
             return {"t": None, "index": None, "value": None,
                     "note": f"{item.flag} never becomes 1 by t_end = {params['t_end']:g} s"}
         i = int(hits[0])
-    reads = [{"name": n, "kind": "column", "offset": 0, "value": float(frame[n].iloc[i])} for n in summary_reads(item)]
+    reads = [{"name": n, "kind": "column", "offset": 0, "value": float(frame[n].iloc[i])} for n in summary_reads(item, model)]
     return {"t": float(frame["t"].iloc[i]), "index": i, "value": value, "reads": reads}
 
 

@@ -80,7 +80,7 @@ class Index:
         elif kind == "derived":
             refs = references(self.derived[name].expr)
         elif kind == "summary":
-            refs = [{"name": n, "kind": "column", "offset": 0} for n in summary_reads(self.summary[name])]
+            refs = [{"name": n, "kind": "column", "offset": 0} for n in summary_reads(self.summary[name], self.model)]
         else:
             return []
         return _typed(refs, self.derived)
@@ -91,10 +91,11 @@ class Index:
         return self.kind[name]
 
 
-def summary_reads(item) -> list[str]:
-    """The Simulation columns a summary item reads (its Summary-sheet formula's ranges)."""
+def summary_reads(item, model) -> list[str]:
+    """The Simulation columns a summary item reads (its Summary-sheet formula's ranges): a
+    ``last`` item at the last row where the model applies (model_valid)."""
     if item.kind == "last":
-        return [item.value]
+        return [item.value, model.summary_final_when_zero]
     return [item.flag, item.value]
 
 

@@ -119,12 +119,13 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
             keep_rows(v, i, active)
             finite = e.total_finite(v)
             next_i = e.splat(b.add(i, ir.Constant(I64, 1)), VI64)
-            broke = b.and_(active, b.not_(finite))
+            # a row past the window (stop falls to 0) ends the run before it is looked at: its
+            # values count neither as a breakdown nor as an event (engine.breakdown)
+            inside = b.and_(active, b.not_(b.fcmp_ordered("==", v[stop], e.const(0.0)))) if stop else active
+            broke = b.and_(inside, b.not_(finite))
             b.store(b.select(broke, next_i, b.load(status_slot)), status_slot)
-            ok = b.and_(active, finite)
+            ok = b.and_(inside, finite)
             rises(v, ok)
-            if stop:
-                ok = b.and_(ok, b.not_(b.fcmp_ordered("==", v[stop], e.const(0.0))))
             b.store(b.and_(ok, b.icmp_signed("<", next_i, rows_of)), active_slot)
             # a lane that has ended keeps its previous row: it repeats a row it computed
             for name, slot in e.lagged.items():

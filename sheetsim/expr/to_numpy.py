@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from .finite import checked_columns
 from .functions import FUNCTIONS
 from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
 
@@ -75,11 +76,15 @@ def _at(table, index):
     return table[rows, index]
 
 
-def vector_loop_source(columns, order, params, tables, keep) -> str:
-    """Source of ``rows(P, T, out)``: P (n_params, N), T tuple of (N, n) tables, out
-    (n_rows, len(keep), N) receives the kept columns (indices into ``columns``)."""
+def vector_loop_source(columns, order, params, tables, keep, check=()) -> str:
+    """Source of ``rows(P, T, out, bad=None)``: P (n_params, N), T tuple of (N, n) tables,
+    out (n_rows, len(keep), N) receives the kept columns (indices into ``columns``); bad
+    (N, filled with -1) the first row where a column of ``check`` is not finite (only the
+    columns expr.finite says cover them all are looked at)."""
     names = _Names()
-    lines = ["def rows(P, T, out):", "    with np.errstate(all='ignore'):"]
+    chosen = [columns[k] for k in check]
+    tested = {first: [c.name for c in chosen if c.name in checked_columns(chosen, first)] for first in (True, False)}
+    lines = ["def rows(P, T, out, bad=None):", "    with np.errstate(all='ignore'):"]
     ind = "        "
     for i, p in enumerate(params):
         lines.append(f"{ind}p_{p} = P[{i}]")
@@ -96,6 +101,10 @@ def vector_loop_source(columns, order, params, tables, keep) -> str:
             out.append(f"{indent}v_{c.name} = zero + {to_numpy(expr, names)}")   # always a full array
         for j, k in enumerate(keep):
             out.append(f"{indent}out[i, {j}] = v_{columns[k].name}")
+        if tested[first]:
+            finite = " & ".join(f"np.isfinite(v_{n})" for n in tested[first])
+            out.append(f"{indent}if bad is not None:")
+            out.append(f"{indent}    bad[(bad < 0) & ~({finite})] = i")
         for name in lagged:
             out.append(f"{indent}o_{name} = v_{name}")
         return out

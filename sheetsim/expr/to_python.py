@@ -13,6 +13,8 @@ import os
 from pathlib import Path
 from typing import Protocol
 
+import numpy as np
+
 from .functions import FUNCTIONS
 from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
 
@@ -163,7 +165,8 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     value)`` value (for a time, t or an interpolated time) in the first row where flag == 1,
     ``("last", None, value)`` value in the last row run (NaN where the flag never rose); ``status`` 0, or 1 + the row
     where a column stopped being finite.  ``stop`` names a column whose falling to 0 ends a
-    run early: the model guarantees no item changes after it (tests check it)."""
+    run before that row is looked at (neither a breakdown nor an event there): the model
+    guarantees no item changes after it (tests check it)."""
     names = _LoopNames(tables)
     lines = [_HELPERS, "def summaries(PM, R, T, S, status, O=None):"]
     lines += [f"    t_{t}_{f} = T[{i}]" for i, (t, f) in enumerate(tables)]
@@ -187,6 +190,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
         kind, flag_, value = items[k]
         rises += [f"if (not f_{k}) and v_{flag_} == 1.0:", f"    f_{k} = True",
                   f"    s_{k} = v_{value}"]
+    # a row past the window ends the run before it is looked at (as the compiled kernel)
     ending = [f"if v_{stop} == 0.0:", "    break"] if stop else []
     keep = [f"O[j, i, {k}] = v_{name}" for k, name in enumerate(record)]
     lines.append(f"{ind}i = 0")
@@ -194,7 +198,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     lines += _row_body(columns, order, names, True, ind, keep + first_check + rises)
     lines.append(f"{ind}if status[j] == 0:")
     lines.append(f"{ind}    for i in range(1, R[j]):")
-    lines += _row_body(columns, order, names, False, ind + "        ", keep + check + rises + ending)
+    lines += _row_body(columns, order, names, False, ind + "        ", keep + ending + check + rises)
     for k, (kind, _, value) in enumerate(items):
         lines.append(f"{ind}S[j, {k}] = {'v_' + value if kind == 'last' else f's_{k}'}")
     lines.append("    return S")
@@ -219,11 +223,48 @@ def _cols(expr):
     return [n for n in walk(expr) if isinstance(n, Col)]
 
 
-def python_rows(source: str):
-    """The ``rows`` function of the generated source, as plain Python (built at once)."""
-    namespace = {"math": math}
-    exec(compile(source, "<sheetsim rows>", "exec"), namespace)
-    return namespace["rows"]
+def python_function(source: str, name: str = "rows", ieee: bool = False):
+    """The function ``name`` of the generated source, as plain Python (built at once).
+
+    ieee: over ``IEEE_MATH`` instead of ``math``, so that a run which breaks down gives NaN
+    and inf where ``math`` raises, as the compiled engine does (slower: it is the second
+    go of a run whose plain go raised, so both engines find the same breakdown)."""
+    namespace = {"math": IEEE_MATH if ieee else math}
+    exec(compile(source, f"<sheetsim {name}>", "exec"), namespace)
+    return namespace[name]
+
+
+class _IEEEMath:
+    """``math`` as the C library and LLVM mean it: NaN or inf where Python's raises.  Every
+    result is a numpy double, so a division by zero further on is inf (numpy's rule), not
+    a ZeroDivisionError; the values are the C library's either way."""
+
+    pi = math.pi
+    isfinite = staticmethod(math.isfinite)
+
+    @staticmethod
+    def sqrt(x):
+        return np.float64(math.sqrt(x)) if x >= 0.0 else np.float64(math.nan)   # NaN fails x >= 0
+
+    @staticmethod
+    def sin(x):
+        return np.float64(math.sin(x)) if math.isfinite(x) else np.float64(math.nan)
+
+    @staticmethod
+    def cos(x):
+        return np.float64(math.cos(x)) if math.isfinite(x) else np.float64(math.nan)
+
+    @staticmethod
+    def atan2(y, x):
+        return np.float64(math.atan2(y, x))
+
+    @staticmethod
+    def pow(x, y):
+        with np.errstate(all="ignore"):
+            return np.power(np.float64(x), np.float64(y))     # the C library's pow
+
+
+IEEE_MATH = _IEEEMath()
 
 
 def cache_dir() -> Path:

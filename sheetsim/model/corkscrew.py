@@ -303,9 +303,12 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     sideways = And(front_x >= 0, front_x <= P("ramp_length"), Abs(front_y - P("ramp_y")) > P("ramp_half_width"))
     m.state("off_ramp_sideways", 0, Max(m_prev("off_ramp_sideways"), flag(And(exited <= 0, seen > 0, sideways))), "-",
             "1 once the front ramp-side wheel, having been on the ramp strip, has left it sideways (before the lip)")
+    # an event of the paper's phases: it rises only while the model applies (model_valid), so
+    # a rear wheel still on the ramp at first ground contact has not left it, on every path
     m.state("rear_exited", flag(rear_x > P("ramp_length")),
-            Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))), "-",
-            "1 once the rear ramp-side wheel has passed the launch lip")
+            If(Col("model_valid") > 0, Max(m_prev("rear_exited"), flag(rear_x > P("ramp_length"))),
+               m_prev("rear_exited")), "-",
+            "1 once the rear ramp-side wheel has passed the launch lip, while the model applies (model_valid)")
     # airborne (the paper's stage 2): the front ramp-side wheel has left the ramp and no
     # tyre touches anything; a rear corner grazing the floor while a wheel is still down
     # (at launch) is part of the ramp phase, not the first ground contact
@@ -331,9 +334,14 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                       Max(m_prev("sliding"), flag(Or(m_prev("ground_contact") > 0, body_on_ground))), "-",
                       "1 from first ground contact, or from the first row the body bears on the ground with no "
                       "tyre in contact (slide extension)")
-    m.state("at_rest", 0, Max(m_prev("at_rest"), flag(And(m_prev("sliding") > 0, speed < P("rest_speed"),
-                                                          rates < P("rest_speed")))), "-",
-            "1 once the car is at rest on the ground (speed and |roll rate|+|pitch rate| below rest_speed)")
+    # with slide_on off nothing brings the car to rest after contact (model_valid is 0 there):
+    # rest is an event of the sliding phase, so it rises only while the model applies
+    m.state("at_rest", 0, If(Col("model_valid") > 0,
+                             Max(m_prev("at_rest"), flag(And(m_prev("sliding") > 0, speed < P("rest_speed"),
+                                                             rates < P("rest_speed")))),
+                             m_prev("at_rest")), "-",
+            "1 once the car is at rest on the ground (speed and |roll rate|+|pitch rate| below rest_speed), "
+            "while the model applies (model_valid)")
     x_c = m.state("x_slide_start", x, If(m_prev("sliding") > 0, m_prev("x_slide_start"), x), "m",
                   "c.g. X where the sliding phase began (held after it)")
     y_c = m.state("y_slide_start", y, If(m_prev("sliding") > 0, m_prev("y_slide_start"), y), "m",

@@ -235,7 +235,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
                 out.append(Edit(L.SUMMARY_SHEET, "A?", item.key, "formula", "row missing"))
                 continue
             r, found = rows[item.key]
-            if not (isinstance(found, str) and found.startswith("=") and same_formula(found, summary_formula(item, lay))):
+            if not (isinstance(found, str) and found.startswith("=") and same_formula(found, summary_formula(item, lay, model))):
                 out.append(Edit(L.SUMMARY_SHEET, f"B{r}", item.key, "value" if not isinstance(found, str) else "formula",
                                 found))
     return out

@@ -8,6 +8,7 @@ LibreOffice and Excel recalculate every dependent cell when a parameter is edite
 from __future__ import annotations
 
 import datetime as _dt
+import math
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +46,10 @@ def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool 
     the headline values' units, a note on how it was made) adds the Budget sheet of values."""
     path = check_output(path, force, (".xlsx",))
     model = model_of(params)
-    values = run_array(params, model) if cached else np.zeros((n_rows(params), len(model.columns)))
+    values = np.full((n_rows(params), len(model.columns)), 0.0 if not cached else math.nan)
+    if cached:                  # a run that broke down after the model's window: #N/A past it
+        run = run_array(params, model)
+        values[:len(run)] = run
     atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor, bands, budget))
     return path
 
@@ -217,10 +221,12 @@ def _simulation_sheet(wb, model, lay, names, fmt):
     page_setup(ws, landscape=True, wide=1, titles=(L.SIM_HEADER_ROW, L.SIM_UNITS_ROW))
 
 
-def summary_formula(item, lay) -> str:
+def summary_formula(item, lay, model) -> str:
     if item.kind == "last":
-        letter = lay.col_letter(item.value)
-        return f"={L.SIM_SHEET}!${letter}${lay.last_row + 1}"
+        # the last row where the model applies (model_valid = 1: the first rows); past it a
+        # run that broke down holds errors, and every such item is settled
+        valid = lay.sim_range(model.summary_final_when_zero)
+        return f"=INDEX({lay.sim_range(item.value)},COUNTIF({valid},1))"
     flag = lay.sim_range(item.flag)
     target = lay.sim_range(item.value)
     # in words when the event does not happen within t_end (the evaluator's None)
@@ -240,7 +246,7 @@ def _summary_sheet(wb, model, lay, results, fmt, sentinel):
         cached = results[item.key]
         cached = NOT_REACHED if cached is None else cached
         ws.write_string(r, 0, item.key)
-        ws.write_formula(r, 1, summary_formula(item, lay), fmt["number"](excel_format(item.unit), "value"),
+        ws.write_formula(r, 1, summary_formula(item, lay, model), fmt["number"](excel_format(item.unit), "value"),
                          cached if sentinel is None else sentinel)
         ws.write_string(r, 2, item.unit, fmt["unit"])
         ws.write_string(r, 3, item.description)
