@@ -1,11 +1,14 @@
 """The architecture written down (pyproject's import-linter contracts, docs/architecture.md)
-and kept: every arrow points down, no module circle, local imports only in the face, the old
-import paths still answer for one release, and the start-up loads no heavy library."""
+and kept: every arrow points down, no module circle, local imports only in the face, each name
+imported from the one module that defines it (the removed re-export paths stay gone), and the
+start-up loads no heavy library."""
 import ast
+import importlib
+import json
+import re
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import grimp
@@ -113,41 +116,84 @@ def test_rooms_stay_small():
     assert long == {}
 
 
-def test_old_import_paths_answer_for_one_release():
-    import sheetsim
-    import sheetsim.batch
-    import sheetsim.compare
-    import sheetsim.engine
-    import sheetsim.evaluator
-    import sheetsim.lab
-    import sheetsim.model
-    import sheetsim.plots
-    import sheetsim.report.plots
-    import sheetsim.studies.tune
-    import sheetsim.studies.tune_output
-    import sheetsim.studies.tune_problem
-    import sheetsim.summaries
-    import sheetsim.testdata
-    import sheetsim.verify
-    import sheetsim.workbook.verify
+# modules that only re-exported another, and the lab's moved names: each name has one home
+REMOVED = ("sheetsim.batch", "sheetsim.evaluator", "sheetsim.plots", "sheetsim.plots_uq", "sheetsim.summaries",
+           "sheetsim.testdata", "sheetsim.verify", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_output",
+           "sheetsim.studies.tune_problem", "sheetsim.studies.tune_stats")
+REMOVED_NAMES = {"sheetsim.lab": {"load_test", "prepare"}}         # now in sheetsim.compare
+# where code that imports sheetsim lives (lint-imports sees sheetsim/ alone, and it refuses a
+# forbidden contract on a module that does not exist, so this test looks itself)
+SOURCES = ("sheetsim", "tests", "notebooks", "benchmarks", "examples", "docs")
 
-    assert sheetsim.batch.simulate_batch is sheetsim.engine.simulate_batch is sheetsim.simulate_batch
-    assert sheetsim.evaluator.simulate is sheetsim.engine.simulate is sheetsim.simulate
-    assert sheetsim.evaluator.model_of is sheetsim.model.model_of
-    assert sheetsim.summaries.kernel_summaries is sheetsim.engine.kernel_summaries
-    assert sheetsim.testdata.errors is sheetsim.compare.errors
-    assert sheetsim.verify.agrees is sheetsim.workbook.verify.agrees
-    assert sheetsim.plots.plot_run is sheetsim.report.plots.plot_run
-    # (sheetsim.studies.tune is the function, as before; the subpackage is in sys.modules)
-    tune = sys.modules["sheetsim.studies.tune"]
-    assert sheetsim.studies.tune_output.tuned_toml is sys.modules["sheetsim.studies.tune.output"].tuned_toml
-    assert sheetsim.studies.tune_problem.Problem is sys.modules["sheetsim.studies.tune.problem"].Problem
-    assert tune.tune is sheetsim.studies.tune
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        old = sheetsim.lab.load_test
-    assert old is sheetsim.compare.load_test
-    assert any(issubclass(w.category, DeprecationWarning) and "sheetsim.compare" in str(w.message) for w in caught)
+
+def test_removed_import_paths_do_not_import():
+    for name in REMOVED:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            assert exc.name == name, exc
+        else:
+            raise AssertionError(f"{name} still imports")
+    for module, names in REMOVED_NAMES.items():
+        assert not any(hasattr(importlib.import_module(module), n) for n in names)
+
+
+def _module_of(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _code(path: Path):
+    """(where, Python source) of a file: a module, a notebook's code cells, a text's import lines."""
+    if path.suffix == ".py":
+        yield str(path.relative_to(ROOT)), path.read_text()
+    elif path.suffix == ".ipynb":
+        for i, cell in enumerate(json.loads(path.read_text())["cells"]):
+            if cell["cell_type"] == "code":
+                lines = "".join(cell["source"]).splitlines()
+                yield f"{path.relative_to(ROOT)} cell {i}", "\n".join(x for x in lines if not x.lstrip().startswith(("%", "!")))
+    else:
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            if re.match(r"\s*(from|import)\s+sheetsim\b", line):
+                yield f"{path.relative_to(ROOT)}:{i}", line.strip()
+
+
+def _removed_imports(path: Path, sources) -> list[str]:
+    """The imports of removed paths in ``sources`` ((where, code), ...) of ``path``, whose
+    place in the package resolves the relative ones."""
+    package = _module_of(path) if path.is_relative_to(PACKAGE) else ""
+    if package and path.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    found = []
+    for where, source in sources:
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = package.rsplit(".", node.level - 1)[0] if node.level else ""
+                module = ".".join(filter(None, (base, node.module)))
+                names = [module] + [f"{module}.{a.name}" for a in node.names]
+                if any(a.name in REMOVED_NAMES.get(module, ()) for a in node.names):
+                    found.append(f"{where}: {module} {[a.name for a in node.names]}")
+            else:
+                continue
+            found += [f"{where}: {n}" for n in names if any(n == r or n.startswith(r + ".") for r in REMOVED)]
+    return found
+
+
+def test_nothing_imports_the_removed_paths():
+    files = [p for folder in SOURCES for p in sorted((ROOT / folder).rglob("*"))
+             if p.suffix in (".py", ".ipynb", ".md") and ".ipynb_checkpoints" not in p.parts]
+    files.append(ROOT / "README.md")
+    assert len(files) > 100
+    assert [hit for p in files for hit in _removed_imports(p, _code(p))] == []
+    # and the check finds them, absolute and relative
+    probe = PACKAGE / "report" / "_probe.py"      # never written: only its name places the imports
+    code = ("from .. import batch\nfrom ..studies.tune_fit import fit\nimport sheetsim.plots\n"
+            "from sheetsim.lab import load_test\nfrom .plots import plot_run\n")
+    found = [hit.split(": ", 1)[1] for hit in _removed_imports(probe, [("probe", code)])]
+    assert found == ["sheetsim.batch", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_fit.fit",
+                     "sheetsim.plots", "sheetsim.lab ['load_test']"]
 
 
 def test_start_up_loads_no_heavy_library():

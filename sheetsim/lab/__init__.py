@@ -24,19 +24,3 @@ __all__ = ["Channel", "ChannelCode", "ChannelData", "DEFAULT_MAPPING", "FilterCl
            "load_mapping", "pad_length", "parse_t0_from", "process", "ProcessedTest", "read_isomme", "read_test",
            "source_kind", "write_isomme"]
 
-
-# sheetsim.lab.load_test and .prepare moved to sheetsim.compare (they put a test onto a run,
-# which needs the model; this room does not know it).  The old names stay for one release as
-# a deprecated lookup by name: no import statement, so the layers hold.
-_MOVED = {"load_test": "sheetsim.compare", "prepare": "sheetsim.compare"}
-
-
-def __getattr__(name):
-    if name in _MOVED:
-        import importlib
-        import warnings
-
-        warnings.warn(f"sheetsim.lab.{name} moved to {_MOVED[name]}.{name}; the old name goes in the next release",
-                      DeprecationWarning, stacklevel=2)
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f"module 'sheetsim.lab' has no attribute {name!r}")
