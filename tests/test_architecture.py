@@ -1,7 +1,7 @@
 """The architecture written down (pyproject's import-linter contracts, docs/architecture.md)
 and kept: every arrow points down, no module circle, local imports only in the face, each name
-imported from the one module that defines it (the removed re-export paths stay gone), and the
-start-up loads no heavy library."""
+imported from the one module that defines it (no module only re-exports another, and the
+removed re-export paths stay gone), and the start-up loads no heavy library."""
 import ast
 import importlib
 import json
@@ -194,6 +194,51 @@ def test_nothing_imports_the_removed_paths():
     found = [hit.split(": ", 1)[1] for hit in _removed_imports(probe, [("probe", code)])]
     assert found == ["sheetsim.batch", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_fit.fit",
                      "sheetsim.plots", "sheetsim.lab ['load_test']"]
+
+
+def _only_re_exports(source: str) -> bool:
+    """Whether a module's body (past its docstring) is imports and ``__all__`` alone, at least
+    one import: its names live in another module and it only hands them on."""
+    body = ast.parse(source).body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        body = body[1:]
+
+    def trivial(node) -> bool:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            return True
+        if isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            return all(isinstance(t, ast.Name) and t.id == "__all__" for t in targets)
+        if isinstance(node, ast.Try):           # try: from .a import x / except ImportError: ...
+            return all(map(trivial, node.body + node.orelse + node.finalbody +
+                           [n for h in node.handlers for n in h.body]))
+        return isinstance(node, ast.Pass)
+
+    return any(isinstance(n, (ast.Import, ast.ImportFrom, ast.Try)) for n in body) and all(map(trivial, body))
+
+
+def test_no_module_only_re_exports_another():
+    # a package's __init__ may hand on its modules' names, as the package's public API (its
+    # __all__); any other module that only imports is a second path to names with a home
+    found, lookups = [], []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel, source = path.relative_to(ROOT).as_posix(), path.read_text()
+        tree = ast.parse(source)
+        if path.name == "__init__.py":
+            assert any(isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in n.targets)
+                       for n in tree.body), f"{rel}: a package's names are its __all__"
+        elif _only_re_exports(source):
+            found.append(rel)
+        # nor a name looked up at run time (a module __getattr__): the old lab lookup
+        lookups += [f"{rel}:{n.lineno}" for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "__getattr__"]
+    assert found == [] and lookups == []
+    # and the check finds one: the old re-export modules, as they were
+    assert _only_re_exports('"""Old path."""\nfrom .report.plots import *  # noqa: F401,F403\n')
+    assert _only_re_exports('"""Old path."""\nfrom .engine import simulate\nfrom .model import model_of\n'
+                            '__all__ = ["simulate", "model_of"]\n')
+    assert not _only_re_exports('"""A module."""\nfrom .engine import simulate\n\n\ndef run(ps):\n'
+                                '    return simulate(ps)\n')
+    assert not _only_re_exports('"""Nothing yet."""\n')
 
 
 def test_start_up_loads_no_heavy_library():

@@ -23,4 +23,3 @@ __all__ = ["Channel", "ChannelCode", "ChannelData", "DEFAULT_MAPPING", "FilterCl
            "cfc_filter", "coefficients", "describe", "design_frequency", "filter_class", "first_crossing", "gain",
            "load_mapping", "pad_length", "parse_t0_from", "process", "ProcessedTest", "read_isomme", "read_test",
            "source_kind", "write_isomme"]
-
