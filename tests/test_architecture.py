@@ -196,6 +196,33 @@ def test_nothing_imports_the_removed_paths():
                      "sheetsim.plots", "sheetsim.lab ['load_test']"]
 
 
+def test_the_imports_outside_the_package_and_tests_import():
+    # every import of sheetsim in the notebooks' code cells, the benchmarks, the examples and the
+    # docs' code (README too) names a module that imports and names that it holds
+    files = [p for folder in ("notebooks", "benchmarks", "examples", "docs") for p in sorted((ROOT / folder).rglob("*"))
+             if p.suffix in (".py", ".ipynb", ".md") and ".ipynb_checkpoints" not in p.parts] + [ROOT / "README.md"]
+    missing, seen = [], 0
+    for path in files:
+        for where, source in _code(path):
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.Import):
+                    wanted = [(a.name, None) for a in node.names if a.name.split(".")[0] == "sheetsim"]
+                elif isinstance(node, ast.ImportFrom) and not node.level and (node.module or "").split(".")[0] == "sheetsim":
+                    wanted = [(node.module, a.name) for a in node.names]
+                else:
+                    continue
+                for module, name in wanted:
+                    seen += 1
+                    try:
+                        held = importlib.import_module(module)
+                        if name not in (None, "*") and not hasattr(held, name):
+                            importlib.import_module(f"{module}.{name}")
+                    except ImportError as exc:
+                        missing.append(f"{where}: {module} {name or ''}: {exc}")
+    assert seen > 50
+    assert missing == []
+
+
 def _only_re_exports(source: str) -> bool:
     """Whether a module's body (past its docstring) is imports and ``__all__`` alone, at least
     one import: its names live in another module and it only hands them on."""
