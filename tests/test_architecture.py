@@ -1,11 +1,14 @@
 """The architecture written down (pyproject's import-linter contracts, docs/architecture.md)
-and kept: every arrow points down, no module circle, local imports only in the face, the old
-import paths still answer for one release, and the start-up loads no heavy library."""
+and kept: every arrow points down, no module circle, local imports only in the face, each name
+imported from the one module that defines it (no module only re-exports another, and the
+removed re-export paths stay gone), and the start-up loads no heavy library."""
 import ast
+import importlib
+import json
+import re
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import grimp
@@ -113,41 +116,156 @@ def test_rooms_stay_small():
     assert long == {}
 
 
-def test_old_import_paths_answer_for_one_release():
-    import sheetsim
-    import sheetsim.batch
-    import sheetsim.compare
-    import sheetsim.engine
-    import sheetsim.evaluator
-    import sheetsim.lab
-    import sheetsim.model
-    import sheetsim.plots
-    import sheetsim.report.plots
-    import sheetsim.studies.tune
-    import sheetsim.studies.tune_output
-    import sheetsim.studies.tune_problem
-    import sheetsim.summaries
-    import sheetsim.testdata
-    import sheetsim.verify
-    import sheetsim.workbook.verify
+# modules that only re-exported another, and the lab's moved names: each name has one home
+REMOVED = ("sheetsim.batch", "sheetsim.evaluator", "sheetsim.plots", "sheetsim.plots_uq", "sheetsim.summaries",
+           "sheetsim.testdata", "sheetsim.verify", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_output",
+           "sheetsim.studies.tune_problem", "sheetsim.studies.tune_stats")
+REMOVED_NAMES = {"sheetsim.lab": {"load_test", "prepare"}}         # now in sheetsim.compare
+# where code that imports sheetsim lives (lint-imports sees sheetsim/ alone, and it refuses a
+# forbidden contract on a module that does not exist, so this test looks itself)
+SOURCES = ("sheetsim", "tests", "notebooks", "benchmarks", "examples", "docs")
 
-    assert sheetsim.batch.simulate_batch is sheetsim.engine.simulate_batch is sheetsim.simulate_batch
-    assert sheetsim.evaluator.simulate is sheetsim.engine.simulate is sheetsim.simulate
-    assert sheetsim.evaluator.model_of is sheetsim.model.model_of
-    assert sheetsim.summaries.kernel_summaries is sheetsim.engine.kernel_summaries
-    assert sheetsim.testdata.errors is sheetsim.compare.errors
-    assert sheetsim.verify.agrees is sheetsim.workbook.verify.agrees
-    assert sheetsim.plots.plot_run is sheetsim.report.plots.plot_run
-    # (sheetsim.studies.tune is the function, as before; the subpackage is in sys.modules)
-    tune = sys.modules["sheetsim.studies.tune"]
-    assert sheetsim.studies.tune_output.tuned_toml is sys.modules["sheetsim.studies.tune.output"].tuned_toml
-    assert sheetsim.studies.tune_problem.Problem is sys.modules["sheetsim.studies.tune.problem"].Problem
-    assert tune.tune is sheetsim.studies.tune
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        old = sheetsim.lab.load_test
-    assert old is sheetsim.compare.load_test
-    assert any(issubclass(w.category, DeprecationWarning) and "sheetsim.compare" in str(w.message) for w in caught)
+
+def test_removed_import_paths_do_not_import():
+    for name in REMOVED:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            assert exc.name == name, exc
+        else:
+            raise AssertionError(f"{name} still imports")
+    for module, names in REMOVED_NAMES.items():
+        assert not any(hasattr(importlib.import_module(module), n) for n in names)
+
+
+def _module_of(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _code(path: Path):
+    """(where, Python source) of a file: a module, a notebook's code cells, a text's import lines."""
+    if path.suffix == ".py":
+        yield str(path.relative_to(ROOT)), path.read_text()
+    elif path.suffix == ".ipynb":
+        for i, cell in enumerate(json.loads(path.read_text())["cells"]):
+            if cell["cell_type"] == "code":
+                lines = "".join(cell["source"]).splitlines()
+                yield f"{path.relative_to(ROOT)} cell {i}", "\n".join(x for x in lines if not x.lstrip().startswith(("%", "!")))
+    else:
+        for i, line in enumerate(path.read_text().splitlines(), 1):
+            if re.match(r"\s*(from|import)\s+sheetsim\b", line):
+                yield f"{path.relative_to(ROOT)}:{i}", line.strip()
+
+
+def _removed_imports(path: Path, sources) -> list[str]:
+    """The imports of removed paths in ``sources`` ((where, code), ...) of ``path``, whose
+    place in the package resolves the relative ones."""
+    package = _module_of(path) if path.is_relative_to(PACKAGE) else ""
+    if package and path.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    found = []
+    for where, source in sources:
+        for node in ast.walk(ast.parse(source)):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = package.rsplit(".", node.level - 1)[0] if node.level else ""
+                module = ".".join(filter(None, (base, node.module)))
+                names = [module] + [f"{module}.{a.name}" for a in node.names]
+                if any(a.name in REMOVED_NAMES.get(module, ()) for a in node.names):
+                    found.append(f"{where}: {module} {[a.name for a in node.names]}")
+            else:
+                continue
+            found += [f"{where}: {n}" for n in names if any(n == r or n.startswith(r + ".") for r in REMOVED)]
+    return found
+
+
+def test_nothing_imports_the_removed_paths():
+    files = [p for folder in SOURCES for p in sorted((ROOT / folder).rglob("*"))
+             if p.suffix in (".py", ".ipynb", ".md") and ".ipynb_checkpoints" not in p.parts]
+    files.append(ROOT / "README.md")
+    assert len(files) > 100
+    assert [hit for p in files for hit in _removed_imports(p, _code(p))] == []
+    # and the check finds them, absolute and relative
+    probe = PACKAGE / "report" / "_probe.py"      # never written: only its name places the imports
+    code = ("from .. import batch\nfrom ..studies.tune_fit import fit\nimport sheetsim.plots\n"
+            "from sheetsim.lab import load_test\nfrom .plots import plot_run\n")
+    found = [hit.split(": ", 1)[1] for hit in _removed_imports(probe, [("probe", code)])]
+    assert found == ["sheetsim.batch", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_fit.fit",
+                     "sheetsim.plots", "sheetsim.lab ['load_test']"]
+
+
+def test_the_imports_outside_the_package_and_tests_import():
+    # every import of sheetsim in the notebooks' code cells, the benchmarks, the examples and the
+    # docs' code (README too) names a module that imports and names that it holds
+    files = [p for folder in ("notebooks", "benchmarks", "examples", "docs") for p in sorted((ROOT / folder).rglob("*"))
+             if p.suffix in (".py", ".ipynb", ".md") and ".ipynb_checkpoints" not in p.parts] + [ROOT / "README.md"]
+    missing, seen = [], 0
+    for path in files:
+        for where, source in _code(path):
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.Import):
+                    wanted = [(a.name, None) for a in node.names if a.name.split(".")[0] == "sheetsim"]
+                elif isinstance(node, ast.ImportFrom) and not node.level and (node.module or "").split(".")[0] == "sheetsim":
+                    wanted = [(node.module, a.name) for a in node.names]
+                else:
+                    continue
+                for module, name in wanted:
+                    seen += 1
+                    try:
+                        held = importlib.import_module(module)
+                        if name not in (None, "*") and not hasattr(held, name):
+                            importlib.import_module(f"{module}.{name}")
+                    except ImportError as exc:
+                        missing.append(f"{where}: {module} {name or ''}: {exc}")
+    assert seen > 50
+    assert missing == []
+
+
+def _only_re_exports(source: str) -> bool:
+    """Whether a module's body (past its docstring) is imports and ``__all__`` alone, at least
+    one import: its names live in another module and it only hands them on."""
+    body = ast.parse(source).body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        body = body[1:]
+
+    def trivial(node) -> bool:
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            return True
+        if isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            return all(isinstance(t, ast.Name) and t.id == "__all__" for t in targets)
+        if isinstance(node, ast.Try):           # try: from .a import x / except ImportError: ...
+            return all(map(trivial, node.body + node.orelse + node.finalbody +
+                           [n for h in node.handlers for n in h.body]))
+        return isinstance(node, ast.Pass)
+
+    return any(isinstance(n, (ast.Import, ast.ImportFrom, ast.Try)) for n in body) and all(map(trivial, body))
+
+
+def test_no_module_only_re_exports_another():
+    # a package's __init__ may hand on its modules' names, as the package's public API (its
+    # __all__); any other module that only imports is a second path to names with a home
+    found, lookups = [], []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel, source = path.relative_to(ROOT).as_posix(), path.read_text()
+        tree = ast.parse(source)
+        if path.name == "__init__.py":
+            assert any(isinstance(n, ast.Assign) and any(getattr(t, "id", "") == "__all__" for t in n.targets)
+                       for n in tree.body), f"{rel}: a package's names are its __all__"
+        elif _only_re_exports(source):
+            found.append(rel)
+        # nor a name looked up at run time (a module __getattr__): the old lab lookup
+        lookups += [f"{rel}:{n.lineno}" for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "__getattr__"]
+    assert found == [] and lookups == []
+    # and the check finds one: the old re-export modules, as they were
+    assert _only_re_exports('"""Old path."""\nfrom .report.plots import *  # noqa: F401,F403\n')
+    assert _only_re_exports('"""Old path."""\nfrom .engine import simulate\nfrom .model import model_of\n'
+                            '__all__ = ["simulate", "model_of"]\n')
+    assert not _only_re_exports('"""A module."""\nfrom .engine import simulate\n\n\ndef run(ps):\n'
+                                '    return simulate(ps)\n')
+    assert not _only_re_exports('"""Nothing yet."""\n')
 
 
 def test_start_up_loads_no_heavy_library():
