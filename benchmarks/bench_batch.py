@@ -33,7 +33,7 @@ def variants(base, n, seed=0):
 
 def main():
     base = load_params("convertible")
-    simulate_batch(variants(base, 4), base, engine="numba", progress=False)    # compile/load once
+    simulate_batch(variants(base, 4), base, engine="compiled", progress=False)    # compile/load once
     simulate_batch(variants(base, 4), base, engine="numpy", progress=False)
     v1000 = variants(base, 1000)
     t_batch, _ = timed(lambda: simulate_batch(v1000, base, progress=False))

@@ -41,9 +41,9 @@ def singles(ps):
 
 def main():
     ps = load_params("convertible")
-    for engine in ("python", "numba"):
+    for engine in ("python", "compiled"):
         os.environ["SHEETSIM_ENGINE"] = engine
-        if engine == "numba":                      # compile (or load) both loops first
+        if engine == "compiled":                      # compile (or load) both loops first
             singles(ps)
             dt_study(ps)
         base = timed(lambda: singles(ps))

@@ -67,7 +67,7 @@ def _kernel_on(job, start, done):
     """Wait for ``start``, run the kernel over ``job``'s variants, put the end time."""
     S = np.empty((job.ran.size, len(job.model.summary)))
     status = np.zeros(job.ran.size, dtype=np.int64)
-    fn = job.loops.kernel("numba")
+    fn = job.loops.kernel("compiled")
     while time.time() < start:
         time.sleep(0.0005)
     fn(job.PM, job.R, job.T, S, status, None)
@@ -83,7 +83,7 @@ def two_core_scaling(base, rows, rounds=5):
     from sheetsim.engine.kernel import _Job
 
     job = _Job(base, rows, "refuse", 0, ())
-    job.loops.kernel("numba")
+    job.loops.kernel("compiled")
     ctx = mp.get_context("fork")
     ratios = []
     for _ in range(rounds):
@@ -105,7 +105,7 @@ def timed_kernel(base, varied):
     """A counting wrapper around the compiled kernel of ``base`` varying ``varied``, its
     counts at 0 (variants varying other non-switch inputs share the kernel)."""
     loops = loops_of(base, varied=varied)
-    fn = loops.kernel("numba")
+    fn = loops.kernel("compiled")
     counter = loops._kernel["compiled"] = fn if isinstance(fn, Timed) else Timed(fn)
     counter.seconds, counter.runs = 0.0, 0
     return counter
@@ -114,8 +114,8 @@ def timed_kernel(base, varied):
 def main():
     base = sheetsim.load_params("convertible")
     loops = loops_of(base, varied=PARAMS_10 + ("speed_kmh",))
-    loops.kernel("numba")
-    loops.rows("numba")
+    loops.kernel("compiled")
+    loops.rows("compiled")
     rng = np.random.default_rng(0)
     rows = [{"I_pitch": float(base["I_pitch"] * f), "speed_kmh": float(s)}
             for f, s in zip(rng.uniform(0.85, 1.15, 4000), rng.uniform(70, 90, 4000))]

@@ -34,7 +34,7 @@ def best(fn, n=5):
 def main():
     ps = sheetsim.load_params("convertible")
     model = model_of(ps)
-    sheetsim.simulate(ps, engine="numba")                    # the compiled row loop, loaded
+    sheetsim.simulate(ps, engine="compiled")                    # the compiled row loop, loaded
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "w.xlsx"
         shipped = best(lambda: write_workbook(ps, out, force=True))

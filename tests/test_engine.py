@@ -1,4 +1,4 @@
-"""The engine choice: single runs answer at once, the compiled engine ("numba", LLVM IR
+"""The engine choice: single runs answer at once, the compiled engine (LLVM IR
 since issue 18) is compiled only where it pays, and both engines give the same numbers."""
 from __future__ import annotations
 
@@ -35,14 +35,14 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
     assert proc.stderr == ""                                   # no compile, no notice
     assert not list(cache.glob("*.o"))                         # and nothing compiled behind the user's back
     ps = sheetsim.load_params("suv")
-    want = sheetsim.summarize(sheetsim.simulate(ps, engine="numba"))
+    want = sheetsim.summarize(sheetsim.simulate(ps, engine="compiled"))
     # the CLI prints event times read at a row to dt's decimals (issue 21): the same rounding here
     row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
     want = event_times(want, model_of(ps), ps["dt"], row_events)
     got = json.loads(proc.stdout)
     assert got == json.loads(json.dumps({k: v for k, v in want.items() if not k.startswith("stop_time_")}))
     frame_py = sheetsim.simulate(ps, engine="python").to_numpy()
-    assert np.array_equal(frame_py, sheetsim.simulate(ps, engine="numba").to_numpy())
+    assert np.array_equal(frame_py, sheetsim.simulate(ps, engine="compiled").to_numpy())
 
 
 def _fresh_loops(ps):
@@ -79,16 +79,27 @@ def test_python_time_spent_in_a_process_makes_compiling_pay(convertible, tmp_pat
 
 
 def test_engine_names_are_checked(convertible, monkeypatch):
-    with pytest.raises(SheetsimError, match="engine 'fast': expected one of auto, numba, compiled, python"):
+    with pytest.raises(SheetsimError, match="engine 'fast': expected one of auto, compiled, python"):
         sheetsim.simulate(convertible, engine="fast")
     monkeypatch.setenv("SHEETSIM_ENGINE", "python")
-    assert engine.resolve("auto") == "python" and engine.resolve("numba") == "numba"
-    assert engine.resolve("compiled") == "numba"                       # the compiled engine's other name
+    assert engine.resolve("auto") == "python" and engine.resolve("compiled") == "compiled"
     monkeypatch.setenv("SHEETSIM_ENGINE", "compiled")
-    assert engine.resolve("auto") == "numba" and engine.resolve("python") == "python"
+    assert engine.resolve("auto") == "compiled" and engine.resolve("python") == "python"
     monkeypatch.setenv("SHEETSIM_ENGINE", "turbo")
     with pytest.raises(SheetsimError, match="SHEETSIM_ENGINE='turbo'"):
         engine.resolve("auto")
+
+
+def test_numba_is_the_compiled_engine_for_one_release_with_a_notice(convertible):
+    """The old name works, says so, and gives the compiled engine's numbers."""
+    with pytest.warns(DeprecationWarning, match="engine='numba' is the old name of engine='compiled'"):
+        old = sheetsim.simulate(convertible, engine="numba")
+    assert np.array_equal(old.to_numpy(), sheetsim.simulate(convertible, engine="compiled").to_numpy())
+    run = subprocess.run([sys.executable, "-c", "import sheetsim.engine.choice as c; print(c.resolve('auto')); "
+                          "print(c.resolve('auto'))"], capture_output=True, text=True,
+                         env={**os.environ, "SHEETSIM_ENGINE": "numba"})
+    assert run.returncode == 0 and run.stdout.split() == ["compiled", "compiled"]
+    assert run.stderr.count("SHEETSIM_ENGINE=numba is the old name of SHEETSIM_ENGINE=compiled") == 1
 
 
 BATCH_THEN_CHECK = """

@@ -54,7 +54,7 @@ def test_every_summary_item_of_an_early_ended_run_equals_the_full_run(convertibl
 def test_python_and_numba_kernels_are_bit_identical(convertible):
     rows = _variants(convertible, 3, seed=5)
     a = kernel_summaries(convertible, rows, engine="python")
-    b = kernel_summaries(convertible, rows, engine="numba")
+    b = kernel_summaries(convertible, rows, engine="compiled")
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
@@ -125,7 +125,7 @@ def test_the_batch_refuses_exactly_the_variants_a_single_run_refuses(convertible
     assert worded
 
 
-@pytest.mark.parametrize("engine", ["numba", "python"])
+@pytest.mark.parametrize("engine", ["compiled", "python"])
 def test_kernel_series_are_the_single_runs_rows_until_the_summary_is_settled(convertible, engine):
     """The batch kernel keeping columns row by row: each variant's rows equal its single
     run's to the bit up to the row where model_valid falls to 0 (included), NaN after."""
@@ -143,9 +143,9 @@ def test_kernel_series_are_the_single_runs_rows_until_the_summary_is_settled(con
         assert np.isnan(got[last + 1:]).all() and last + 1 < len(frame)
     with pytest.raises(SheetsimError, match="unknown Simulation column 'rol_deg'"):
         kernel_series(convertible, rows, ["rol_deg"])
-    if engine == "numba":               # the compiled code writes O blind: its shape is checked first
+    if engine == "compiled":               # the compiled code writes O blind: its shape is checked first
         loops = sheetsim.engine.loops_of(convertible)
-        kernel = loops.kernel("numba", record=tuple(record))
+        kernel = loops.kernel("compiled", record=tuple(record))
         PM = np.array([[convertible[n] for n in loops.input_names]])
         R, S, status = np.array([10]), np.empty((1, len(loops.model.summary))), np.zeros(1, dtype=np.int64)
         T = tuple(np.asarray(convertible.tables[t][f], dtype=float) for t, f in loops.tables)

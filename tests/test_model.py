@@ -61,9 +61,9 @@ def test_model_uses_only_declared_parameters(convertible):
     assert model.params_used() <= known
 
 
-def test_python_and_numba_engines_are_bit_identical(convertible):
+def test_python_and_compiled_engines_are_bit_identical(convertible):
     a = sheetsim.simulate(convertible, engine="python")
-    b = sheetsim.simulate(convertible, engine="numba")
+    b = sheetsim.simulate(convertible, engine="compiled")
     assert np.array_equal(a.to_numpy(), b.to_numpy())
 
 
@@ -77,7 +77,7 @@ def test_simulate_accepts_overrides_dict_and_template_names():
 def test_rear_point_table_size_sets_the_columns(convertible):
     ps = convertible.copy()
     ps.tables["rear_points"] = {"x": [-2.3, -2.3], "y": [0.8, -0.8], "z": [0.4, 0.4]}
-    df = sheetsim.simulate(ps.validate(), engine="python")     # a new structure: skip the numba compile
+    df = sheetsim.simulate(ps.validate(), engine="python")     # a new structure: skip the compile
     assert "rear_z_2" in df.columns and "rear_z_3" not in df.columns
 
 

@@ -42,7 +42,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("sheetsim: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except SystemError as exc:            # numba's wrapper around a Ctrl-C inside a compiled loop
+    except SystemError as exc:            # a C extension's wrapper around a Ctrl-C (is_interrupt)
         if not _interrupted(exc):
             raise
         print("sheetsim: interrupted", file=sys.stderr)

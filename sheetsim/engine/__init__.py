@@ -1,7 +1,7 @@
 """The engine: the model's columns run as a loop, one run or many.
 
 From the bottom up, each module with one job:
-- ``choice``: which engine (compiled, "numba" by its old name, or plain Python) and what a
+- ``choice``: which engine (compiled or plain Python) and what a
   compile costs here;
 - ``derived``: the derived values (the Parameters sheet's formula cells) in plain Python;
 - ``summary``: a run's headline results from its rows;

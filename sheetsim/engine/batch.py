@@ -77,7 +77,7 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
         raise SheetsimError("the batch is empty")
     if engine == "numpy":
         if series:
-            raise SheetsimError("the numpy batch engine keeps summaries only; use engine='numba' for series")
+            raise SheetsimError("the numpy batch engine keeps summaries only; use engine='compiled' for series")
         return BatchResult(pd.concat([overrides, _table(_numpy_summaries(sets, engine), sets)], axis=1), None, sets)
     # the whole batch is announced to the engine once per model: the loop is compiled (with
     # a notice) when the batch's Python time would exceed the compile time

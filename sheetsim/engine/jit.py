@@ -23,7 +23,7 @@ from ..expr import finite, to_llvm, to_llvm_lanes
 from ..expr.to_llvm import LIBM, libm_symbol
 from ..expr.to_python import cache_dir
 
-# O3: the loops run as fast as numba's (O2 ran the row loop 30 % slower) for a compile of
+# O3: the loops run as fast as at the fastest (O2 ran the row loop 30 % slower) for a compile of
 # a few seconds (benchmarks/bench_engine.py)
 OPT_LEVEL = 3
 _P, _I = ctypes.c_void_p, ctypes.c_int64

@@ -5,9 +5,7 @@ numbers bit for bit (a test checks it).  The plain-Python loop (``expr.to_python
 at once and takes about a quarter of a second for a 1.5 s run; the compiled loop (LLVM IR
 from ``expr.to_llvm``, compiled by ``engine.jit``) takes ~1 ms but costs a few seconds to
 compile the first time on a machine (its on-disk cache makes later processes load it in a
-moment).  The compiled engine is called "numba", the name it had when numba compiled the
-generated Python (35-100 s a loop, most of it numba's type inference), kept so that
-``SHEETSIM_ENGINE=numba`` and ``engine="numba"`` still work; "compiled" is the same.
+moment).
 
 ``engine="auto"`` (the default everywhere) therefore takes:
 - the compiled loop when it is compiled in this process or cached on disk;
@@ -16,7 +14,7 @@ generated Python (35-100 s a loop, most of it numba's type inference), kept so t
   process has already spent on the model, at the Python engine's speed, exceed the
   compile time;
 - else the Python loop.
-``engine="numba"`` (or "compiled") or ``"python"`` forces one; so does the environment
+``engine="compiled"`` or ``"python"`` forces one; so does the environment
 variable ``SHEETSIM_ENGINE``, which wins over ``auto``.
 
 A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
@@ -100,7 +98,7 @@ class Loops:
         if k["compiled"] is not None:
             return k["compiled"]
         cached = jit_cached("summaries", k["source"], lanes=WIDTH)
-        if not (engine == "numba" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
+        if not (engine == "compiled" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
             return k["python"]
         k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel", lanes=WIDTH)
         k["compiled"].recorded = len(record)      # its O is checked: the compiled code writes blind
@@ -113,7 +111,7 @@ class Loops:
             return self.python
         if self.compiled is not None:
             return self.compiled
-        if engine == "numba" or self._worth_compiling(runs, rows):
+        if engine == "compiled" or self._worth_compiling(runs, rows):
             return self._load_compiled()
         return self.python
 

@@ -33,8 +33,7 @@ def simulate(params: ParamSet | dict | None = None, *, engine: str = "auto", veh
 
     ``params`` is a ParamSet, or a dict of overrides on the template (vehicle, ramp).
     ``engine``: "auto" (the compiled loop when cached, else the Python loop, which gives
-    the same numbers; see sheetsim.engine.loops), "numba" (the compiled engine; also
-    "compiled") or "python".
+    the same numbers; see sheetsim.engine.loops), "compiled" or "python".
 
     A run that breaks down (a value not finite) inside the model's window is refused
     (SimulationError); one that breaks down after it returns its rows up to the breakdown,

@@ -2,7 +2,7 @@
 
 Model code builds these with ordinary operators (``k_s * defl + preload``); the two
 back ends (``to_excel``, ``to_python``) turn the same tree into Excel formula text and
-into Python/numba source.  Nodes know nothing of either back end.
+into Python source and LLVM IR.  Nodes know nothing of either back end.
 
 Every node has a *kind*: ``"num"`` (a number) or ``"bool"`` (a condition).  Conditions
 exist only inside IF/AND/OR/NOT; mixing the kinds is an error at build time, so both

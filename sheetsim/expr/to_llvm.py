@@ -3,7 +3,7 @@ builds the text; ``engine.jit`` compiles it); ``to_llvm_lanes`` emits the batch 
 with this module's emitter, several variants in a vector's lanes.
 
 Every value is a double, so there is nothing to infer: the IR is emitted in one pass and
-LLVM compiles it in seconds, where numba spent a minute typing the generated Python.  The
+LLVM compiles it in seconds (compiling the generated Python took a minute).  The
 functions mean exactly what ``to_python.loop_source`` and ``kernel_source`` generate,
 operation for operation, so the numbers are the Python engine's to the bit:
 - comparisons are ordered (NaN compares false) but ``<>``, which is unordered (NaN <> x);
@@ -13,7 +13,7 @@ operation for operation, so the numbers are the Python engine's to the bit:
   smaller / larger); ABS and SQRT are exact in IEEE arithmetic; SIN, COS, ATAN2 and ``^``
   call the C library's sin, cos, atan2 and pow, as Python's math module does, under names
   LLVM does not know (``LIBM``), so it neither folds nor rewrites them;
-- a division by zero gives inf or NaN (as numba's numpy error model; the Python engine
+- a division by zero gives inf or NaN (numpy's error model; the Python engine
   raises, and a run's caller refuses a non-finite value either way);
 - no fast-math flags and no contraction: every operation is rounded as Python rounds it.
 """
@@ -241,7 +241,7 @@ class _Emitter:
         if isinstance(node, TableAt):
             data, n = self.table(node.table, node.field)
             index = b.sub(b.fptosi(self.expr(node.index, v), I64), ir.Constant(I64, 1))
-            # a negative index counts from the end, as in Python and numba
+            # a negative index counts from the end, as in Python
             index = b.select(b.icmp_signed("<", index, ir.Constant(I64, 0)), b.add(index, n), index)
             return b.load(b.gep(data, [index]))
         if isinstance(node, TableRows):

@@ -1,5 +1,5 @@
 """What every study shares: parameter-name checks, headline outputs, and telling the
-engine how many runs are ahead (so it compiles numba when that pays)."""
+engine how many runs are ahead (so it compiles the loop when that pays)."""
 from __future__ import annotations
 
 from ..engine import n_rows, prepare
@@ -18,5 +18,5 @@ def check_name(name: str):
 
 
 def announce(base: ParamSet, runs: int):
-    """Tell the engine how many runs a study will make (it compiles numba if that pays)."""
+    """Tell the engine how many runs a study will make (it compiles the loop if that pays)."""
     prepare(base, runs, n_rows(base))

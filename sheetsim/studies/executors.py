@@ -197,12 +197,12 @@ def _warm(base: ParamSet, engine: str, varied=(), parent: int | None = None):
 
 
 def _engine_for(base: ParamSet, runs: int, engine: str, varied=()) -> str:
-    """Decide once, here, whether the whole study pays for numba; compiling it here first
+    """Decide once, here, whether the whole study pays for compiling; compiling it here first
     puts it in the cache, so local workers load it instead of each compiling it."""
     loops = loops_of(base, varied=varied)
     chosen = resolve(engine)
     kernel = loops.kernel(chosen, runs=runs, rows=n_rows(base))
-    return "python" if kernel is loops._kernel["python"] else "numba"
+    return "python" if kernel is loops._kernel["python"] else "compiled"
 
 
 def _finish(store, i, table, bar):

@@ -38,8 +38,8 @@ def die_with_parent(parent: int):
 
 
 def is_interrupt(exc: BaseException) -> bool:
-    """Ctrl-C, also when it surfaced as numba's ``SystemError: CPUDispatcher(...) returned
-    a result with an exception set`` (the KeyboardInterrupt is its cause)."""
+    """Ctrl-C, also when a C extension wrapped it in another exception (a SystemError
+    "returned a result with an exception set": the KeyboardInterrupt is its cause)."""
     while exc is not None:
         if isinstance(exc, KeyboardInterrupt):
             return True

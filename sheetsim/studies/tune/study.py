@@ -106,7 +106,7 @@ def tune(base: ParamSet, test: pd.DataFrame, free, bounds: dict | None = None, m
     spec = free_parameters(base, free, bounds, t_offset)
     problem = Problem(base, test, spec, window=window, weights=weights, loss=loss, f_scale=f_scale,
                       t_offset=t_offset)
-    # tell the engine what lies ahead so it compiles numba when that pays (a typical fit)
+    # tell the engine what lies ahead so it compiles the loop when that pays (a typical fit)
     announce(problem.base, starts + 1 + local * 25 * (len(spec) + 1))
     clock = time.perf_counter()
     seconds = {}
