@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import itertools
+import warnings
 
 import numpy as np
 import pandas as pd
 
 from ..errors import SheetsimError
-from ..engine import simulate, simulate_batch
+from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import CORRIDOR_CHANNELS, check_name
 
@@ -53,14 +54,30 @@ def corridor(base: ParamSet, varies, samples: int = 3, channels=CORRIDOR_CHANNEL
     summaries).  model_valid is 1 while every run (nominal and variants) is within the
     paper's model (its model_valid column)."""
     combos = corridor_variants(base, varies, samples)
-    result = simulate_batch(combos, base, series=True, progress=progress)
-    nominal = simulate(base)
+    # the nominal run is the batch's first variant: one path for every line of the figure
+    result = simulate_batch([{}] + combos, base, series=True, progress=progress)
+    nominal, series = result.series[0], result.series[1:]
+    if nominal is None:
+        raise SheetsimError(f"the nominal run is refused: {result.summaries['refused_reason'].iloc[0]}")
+    rows = len(nominal)
+    # a variant refused (None) is left out (its summary row says why); one that broke down
+    # after the model's window ends early: NaN past its last row, outside the band
+    frames = [f for f in series if f is not None]
     envelope = {"t": nominal["t"].to_numpy()}
-    stack = {ch: np.stack([f[ch].to_numpy() for f in result.series]) for ch in channels}
     for ch in channels:
+        stack = np.stack([_padded(f[ch].to_numpy(), rows) for f in frames]) if frames else np.full((1, rows), np.nan)
         envelope[ch] = nominal[ch].to_numpy()
-        envelope[f"{ch}_min"] = stack[ch].min(axis=0)
-        envelope[f"{ch}_max"] = stack[ch].max(axis=0)
-    envelope["model_valid"] = np.stack([nominal["model_valid"].to_numpy()]
-                                       + [f["model_valid"].to_numpy() for f in result.series]).min(axis=0)
-    return pd.DataFrame(envelope), result.summaries
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)       # an all-NaN row past every run
+            envelope[f"{ch}_min"] = np.nanmin(stack, axis=0)
+            envelope[f"{ch}_max"] = np.nanmax(stack, axis=0)
+    valid = np.stack([nominal["model_valid"].to_numpy()] + [_padded(f["model_valid"].to_numpy(), rows, 0.0)
+                                                             for f in frames])
+    envelope["model_valid"] = valid.min(axis=0)
+    return pd.DataFrame(envelope), result.summaries.iloc[1:].reset_index(drop=True).rename_axis("variant")
+
+
+def _padded(values: np.ndarray, rows: int, fill: float = np.nan) -> np.ndarray:
+    """A run's channel over the nominal run's rows (a run cut short by a breakdown: fill)."""
+    values = values[:rows]
+    return values if len(values) == rows else np.concatenate([values, np.full(rows - len(values), fill)])

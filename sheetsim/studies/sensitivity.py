@@ -6,7 +6,7 @@ import math
 import pandas as pd
 
 from ..errors import SheetsimError
-from ..engine import simulate, simulate_batch, summarize
+from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import HEADLINE, check_name
 
@@ -20,8 +20,11 @@ def sensitivity(base: ParamSet, names, pct: float = 10.0, outputs=HEADLINE) -> p
     variants = []
     for n in names:
         variants += [{n: base[n] * (1 - pct / 100)}, {n: base[n] * (1 + pct / 100)}]
-    table = simulate_batch(variants, base, progress=False).summaries
-    nominal = summarize(simulate(base))
+    # the nominal run is the batch's first variant: every number from one path
+    table = simulate_batch([{}] + variants, base, progress=False).summaries
+    nominal, table = table.iloc[0], table.iloc[1:]
+    if nominal["refused"]:
+        raise SheetsimError(f"the nominal run is refused: {nominal['refused_reason']}")
     rows = []
     for i, n in enumerate(names):
         lo, hi = table.iloc[2 * i], table.iloc[2 * i + 1]

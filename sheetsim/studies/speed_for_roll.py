@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SheetsimError
-from ..engine import simulate, summarize
+from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import announce
 from .sweep import sweep
@@ -36,9 +36,12 @@ def speed_for_roll(base: ParamSet, target_deg: float, lo: float = 50.0, hi: floa
     count = [samples]
 
     def f(v):
+        # through the batch, as the scan: one definition of the roll (docs/model.md §5.9)
         count[0] += 1
-        roll = summarize(simulate(base.with_values(speed_kmh=v)))["roll_at_contact_deg"]
-        return (math.nan if roll is None else roll) - target_deg
+        row = simulate_batch([{"speed_kmh": float(v)}], base, progress=False).summaries.iloc[0]
+        if row["refused"]:
+            raise SheetsimError(f"at {v:.3f} km/h the run is refused: {row['refused_reason']}")
+        return float(row["roll_at_contact_deg"]) - target_deg
 
     g = rolls - target_deg
     for i in range(samples - 1):
