@@ -5,8 +5,10 @@ The cache key is a hash of the loop's Python source (``expr.to_python``: the sam
 so the same source means the same IR, and it is at hand without building the IR), the
 code of the LLVM back end and of this module, llvmlite's version and the CPU's name and
 features: an entry is only ever loaded by the code and the machine it was compiled for,
-and loading it takes milliseconds.  Entries are written atomically (``<name>_<digest>.o``
-in ``expr.to_python.cache_dir()``), so processes sharing a cache never see half a file.
+and loading it takes milliseconds.  Entries (``<name>_<digest>.o`` in
+``expr.to_python.cache_dir()``) are checked and written by ``engine.objcache``: an entry
+LLVM would choke on is never loaded, and a cache that cannot be written costs only the
+cache.
 """
 from __future__ import annotations
 
@@ -22,6 +24,7 @@ import numpy as np
 from ..expr import finite, to_llvm, to_llvm_lanes
 from ..expr.to_llvm import LIBM, libm_symbol
 from ..expr.to_python import cache_dir
+from . import objcache
 
 # O3: the loops run as fast as numba's (O2 ran the row loop 30 % slower) for a compile of
 # a few seconds (benchmarks/bench_engine.py)
@@ -66,14 +69,23 @@ def _libm():
     return ctypes.CDLL("ucrtbase" if os.name == "nt" else None)
 
 
-def _path(name: str, source: str) -> Path:
-    digest = hashlib.sha256((_machine()[2] + "\n" + source).encode()).hexdigest()[:20]
-    return cache_dir() / f"{name}_{digest}.o"
+def _key(name: str, source: str) -> str:
+    """What an entry is compiled from: the function, the machine and back end, the loop."""
+    return f"{name}\n{_machine()[2]}\n{source}"
+
+
+def _path(name: str, key: str) -> Path:
+    return cache_dir() / f"{name}_{hashlib.sha256(key.encode()).hexdigest()[:20]}.o"
 
 
 def jit_cached(name: str, source: str, lanes: int = 1) -> bool:
-    """True when this machine's object code for the loop of ``source`` is on disk."""
-    return _path(name if lanes == 1 else f"{name}_lanes{lanes}", source).exists()
+    """True when this machine's object code for the loop of ``source`` is on disk (not yet
+    checked: a damaged entry is found, and rebuilt, when it is loaded)."""
+    name = name if lanes == 1 else f"{name}_lanes{lanes}"
+    try:
+        return _path(name, _key(name, source)).is_file()
+    except OSError:                     # a folder that cannot be looked into holds nothing
+        return False
 
 
 def jit_function(name: str, source: str, make_ir, lanes: int = 1):
@@ -83,18 +95,13 @@ def jit_function(name: str, source: str, make_ir, lanes: int = 1):
     key = name if lanes == 1 else f"{name}_lanes{lanes}"
     llvm, machine, _ = _machine()
     tm = machine()
-    path = _path(key, source)
-    try:
-        obj = path.read_bytes()
-        compiled = False
-    except OSError:
-        obj, compiled = _compile(llvm, tm, make_ir()), True
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        try:
-            tmp.write_bytes(obj)
-            os.replace(tmp, path)
-        except OSError:
-            pass                        # a read-only cache: compiled again next time
+    cache_key = _key(key, source)
+    path = _path(key, cache_key)
+    obj, damaged = objcache.read(path, cache_key)
+    compiled = obj is None
+    if compiled:
+        obj = _compile(llvm, tm, make_ir())
+        objcache.notice(path, damaged, objcache.write(path, cache_key, obj))
     engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), tm)
     engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
     engine.finalize_object()

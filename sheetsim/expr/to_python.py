@@ -231,5 +231,8 @@ def cache_dir() -> Path:
     base = os.environ.get("SHEETSIM_CACHE") or os.path.join(
         os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sheetsim")
     path = Path(base)
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        pass        # unwritable, or under a file: reads and writes then fail, and each caller does without
     return path
