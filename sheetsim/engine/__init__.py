@@ -6,7 +6,7 @@ From the bottom up, each module with one job:
 - ``derived``: the derived values (the Parameters sheet's formula cells) in plain Python;
 - ``summary``: a run's headline results from its rows;
 - ``jit``: the compiled engine's runtime (LLVM IR from ``expr.to_llvm``, compiled and
-  cached on disk);
+  cached on disk, each entry checked by ``objcache`` before it is loaded);
 - ``loops``: the generated loops, specialised on a run's switches, each engine built
   when it pays;
 - ``run``: a single run (``simulate``);
