@@ -195,3 +195,37 @@ def test_a_read_only_cache_loads_its_sound_entries_and_compiles_past_a_damaged_o
     assert proc.stderr.splitlines() == [
         f"sheetsim: the compiled-loop cache entry {entry} was damaged (no checksum header: garbage, or written "
         f"before entries carried one); it cannot be rewritten (Permission denied): compiled in memory for this run"]
+
+
+BATCH = """
+import sys
+import numpy as np
+import sheetsim
+base = sheetsim.load_params().with_values(t_end=0.05)
+result = sheetsim.simulate_batch([{"speed_kmh": 60.0 + i} for i in range(5)], base)
+np.save(sys.argv[1], result.summaries.select_dtypes("number").to_numpy(dtype=float))
+"""
+
+
+def test_a_damaged_batch_kernel_entry_is_rebuilt_too(tmp_path):
+    cache, outs = tmp_path / "cache", [tmp_path / f"{i}.npy" for i in range(4)]
+    env = {k: v for k, v in os.environ.items() if k not in ("SHEETSIM_ENGINE", "SHEETSIM_CACHE")}
+
+    def run(out, engine="compiled"):
+        return subprocess.run([sys.executable, "-c", BATCH, str(out)], capture_output=True, text=True, timeout=600,
+                              env=dict(env, SHEETSIM_CACHE=str(cache), SHEETSIM_ENGINE=engine))
+
+    want = _numbers(run(outs[0], "python"), outs[0])
+    assert want.shape[0] == 5 and want.shape[1] > 3
+    first = run(outs[1])
+    _same(_numbers(first, outs[1]), want)
+    assert "compiling the batch kernel" in first.stderr
+    (entry,) = cache.glob("summaries_*.o")
+    _half(entry, None)
+    second = run(outs[2])
+    _same(_numbers(second, outs[2]), want)
+    assert second.stderr.startswith(f"sheetsim: the compiled-loop cache entry {entry} was damaged (")
+    assert second.stderr.strip().endswith("; rebuilt it") and len(second.stderr.splitlines()) == 1
+    third = run(outs[3])
+    _same(_numbers(third, outs[3]), want)
+    assert third.stderr == ""
