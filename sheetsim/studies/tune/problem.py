@@ -279,6 +279,8 @@ class Problem:
         where = {c: k for k, c in enumerate(series.columns)}
         t = self.sample_t + offset
         rows = self.t_model.size
+        if len(values) < rows:       # broke down after the model's window: its last row held
+            values = np.concatenate([values, np.repeat(values[-1:], rows - len(values), axis=0)])
         return np.concatenate([self.weights[c] * (np.interp(t, self.t_model, self._model(values[:rows, where[c]]))
                                                   - self.meas[c]) / self.scale[c] for c in self.channels])
 
