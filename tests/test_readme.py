@@ -5,6 +5,7 @@ the README marks "(needs ...)": a Dask scheduler or an optional extra.  The exam
 the README's first step makes are then checked against what they were made from."""
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import shutil
@@ -115,3 +116,58 @@ def test_every_readme_line_runs_in_order_from_a_fresh_copy(tmp_path):
     for key, unit in (("roll_at_contact_deg", "deg"), ("pitch_at_contact_deg", "deg"), ("roll_at_exit_deg", "deg")):
         assert f">{fmt(summary[key], unit, with_unit=False)}<" in html, key
     assert "midsize" in html and 'data-key="uq_samples" data-value="64"' in html
+
+
+def _block_after(text: str, heading: str) -> list[str]:
+    """The lines of the first code block under a heading, comments and continuations kept out."""
+    section = text.split(heading, 1)[1]
+    block = re.search(r"^```[a-z]*\n(.*?)^```", section, re.S | re.M).group(1)
+    return [line.split(" #")[0].strip() for line in block.splitlines()
+            if line.strip() and not line.strip().startswith("#")]
+
+
+def _fresh_shell_env(home: Path) -> dict:
+    """A new login's environment: no virtual environment active, none of this one's bin
+    folders on PATH (the registries' pip settings kept: this machine's, not the project's)."""
+    keep = {k: v for k, v in os.environ.items() if k.startswith(("PIP_", "LANG", "LC_", "TZ", "SHEETSIM_CACHE"))}
+    path = [p for p in os.environ["PATH"].split(os.pathsep)
+            if p and not (Path(p) / "activate").exists() and Path(p) != Path(sys.executable).parent]
+    return keep | {"HOME": str(home), "PATH": os.pathsep.join(path), "SHELL": "/bin/bash"}
+
+
+def test_quick_start_then_the_worked_path_in_a_fresh_shell(tmp_path):
+    """As a newcomer does it: a copy of the repository, a new shell with no sheetsim on PATH,
+    the Quick start's lines and then the worked path's, exactly as the README gives them, in
+    one shell; then the README's numbers against what the commands printed."""
+    text = README.read_text(encoding="utf-8")
+    repo, home = tmp_path / "sheetsim", tmp_path / "home"
+    home.mkdir()
+    for name in subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split():
+        if (ROOT / name).is_file():
+            (repo / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, repo / name)
+    quick, worked = _block_after(text, "## Quick start"), _block_after(text, "## A worked path")
+    assert quick[0] == "bash scripts/quickstart.sh" and any("activate" in line for line in quick)
+    env = _fresh_shell_env(home)
+    none = subprocess.run(["bash", "-c", "command -v sheetsim || echo none"], env=env, capture_output=True, text=True)
+    assert none.stdout.strip() == "none", none.stdout          # the shell starts without it
+    logs = tmp_path / "logs"
+    logs.mkdir()
+    script = ["set -euo pipefail"] + quick + ['test "$(command -v sheetsim)" = "$PWD/.venv/bin/sheetsim"']
+    script += [f"{line} > {logs}/{k}.out 2> {logs}/{k}.err" for k, line in enumerate(worked)]
+    proc = subprocess.run(["bash", "-c", "\n".join(script)], cwd=repo, env=env, capture_output=True, text=True,
+                          timeout=3000)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    outputs = [(logs / f"{k}.out").read_text() + (logs / f"{k}.err").read_text() for k in range(len(worked))]
+    # the prose keeps the numbers the commands print: step 2's roll rate RMS error
+    compare = next(k for k, line in enumerate(worked) if line.startswith("sheetsim run --test-data"))
+    said = re.search(r"roll rate is (?:about )?([\d.]+) deg/s RMS", text).group(1)
+    printed = re.search(r"test roll_rate_deg\s+RMS error ([\d.]+) deg/s", outputs[compare]).group(1)
+    assert abs(float(said) - float(printed)) <= 0.5 * 10 ** -(len(said.split(".")[1]) if "." in said else 0) + 1e-12, \
+        (said, printed)
+    # step 3: each unknown's 95 % interval holds the truth the README names
+    truth = re.search(r"\(the truth: ([^)]*)\)", text).group(1)
+    tuned = (repo / "tuned.toml").read_text(encoding="utf-8")
+    for name, value in re.findall(r"(\w+) ([\d.e+]+)", truth):
+        low, high = map(float, re.search(rf"{name} = .*?95 % interval \[([-\d.e+]+), ([-\d.e+]+)\]", tuned).groups())
+        assert low <= float(value) <= high, (name, low, high)
