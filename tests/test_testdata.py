@@ -83,3 +83,38 @@ def test_interpolated_test_data_agrees_with_libreoffice(tmp_path, convertible):
     blank = [r[measured_col] for r in sheets["TestData"][3:3 + len(frame)]]
     assert blank[0] == "" and blank[-1] == ""                 # before 3.5 ms and after 0.33 s
     assert sum(isinstance(v, float) for v in blank) == int(np.sum((frame.t >= t[0]) & (frame.t <= t[-1])))
+
+
+def test_errors_are_over_the_rows_where_the_model_applies_in_evaluator_and_libreoffice(tmp_path, convertible):
+    """Past first ground contact the test is 40 deg/s off, before it 2.5: the errors are 2.5
+    (model_valid = 1 rows only) from the evaluator and from LibreOffice, and follow a
+    parameter edited in the workbook (the mask is a formula of model_valid)."""
+    ps = convertible.with_values(t_end=1.3)
+    frame = sheetsim.simulate(ps)
+    valid = frame.model_valid.to_numpy() == 1
+    assert 0 < (~valid).sum() < len(frame)                  # the run goes past first ground contact
+    off = np.where(valid, 2.5, 40.0)
+    rows = [[repr(float(t)), repr(float(r - o))] for t, r, o in zip(frame.t, frame.roll_rate_deg, off)]
+    test = load_test_data(write_csv(tmp_path / "meas.csv", ["t", "roll_rate_deg"], rows), frame.columns)
+    got = errors(frame, test)["roll_rate_deg"]
+    assert got["rms"] == pytest.approx(2.5, rel=1e-12) and got["peak"] == pytest.approx(2.5, rel=1e-12)
+    whole = errors(frame, test, "all")["roll_rate_deg"]
+    n_in, n_out = valid.sum(), (~valid).sum()
+    assert whole["rms"] == pytest.approx(math.sqrt((n_in * 2.5 ** 2 + n_out * 40.0 ** 2) / len(frame)), rel=1e-12)
+    assert whole["peak"] == pytest.approx(40.0, rel=1e-12)
+    book = write_workbook(ps, tmp_path / "valid.xlsx", test_data=test, sentinel=-7777.25)
+    sheets = recalculate(book, sheets=("Summary", "TestData"))
+    summary = {row[0]: row[1] for row in sheets["Summary"] if row and row[0]}
+    assert summary["test_rms_roll_rate_deg"] == pytest.approx(2.5, rel=1e-9)
+    assert summary["test_peak_roll_rate_deg"] == pytest.approx(2.5, rel=1e-9)
+    col = sheets["TestData"][2].index("compared")
+    assert [r[col] for r in sheets["TestData"][3:3 + len(frame)]] == [float(v) for v in valid]
+    # an edit in the workbook moves first ground contact; the errors' rows move with it
+    faster = ps.with_values(speed_kmh=85.0)
+    frame2 = sheetsim.simulate(faster)
+    assert (frame2.model_valid == 1).sum() != valid.sum()
+    want = errors(frame2, test)["roll_rate_deg"]
+    summary = {row[0]: row[1] for row in recalculate(book, {"speed_kmh": 85.0}, sheets=("Summary",))["Summary"]
+               if row and row[0]}
+    assert summary["test_rms_roll_rate_deg"] == pytest.approx(want["rms"], rel=1e-9)
+    assert summary["test_peak_roll_rate_deg"] == pytest.approx(want["peak"], rel=1e-9)

@@ -1,7 +1,8 @@
 """A test against a run: a lab test (or a CSV of Simulation columns) put onto the run's time
 base with the provenance of every column (``onrun``), the TestData CSV reader (``testcsv``),
 and the interpolation and RMS/peak errors the workbook's TestData sheet computes too
-(``metrics``).  Above the engine and the lab room, below the workbook.
+(``metrics``), over the window compared (``window``: by default while the model applies).
+Above the engine and the lab room, below the workbook.
 
     from sheetsim.compare import load_test, errors
     test = load_test("examples/corkscrew_test", ps, cfc=60, t0_from="10ZERO000000EV00:2.5")
@@ -9,5 +10,7 @@ and the interpolation and RMS/peak errors the workbook's TestData sheet computes
 from .metrics import errors, interpolate, model_values
 from .onrun import load_test, prepare
 from .testcsv import load_test_data, parse_frame
+from .window import ALL, Window, compared, parse_window
 
-__all__ = ["errors", "interpolate", "load_test", "load_test_data", "model_values", "parse_frame", "prepare"]
+__all__ = ["ALL", "Window", "compared", "errors", "interpolate", "load_test", "load_test_data", "model_values",
+           "parse_frame", "parse_window", "prepare"]

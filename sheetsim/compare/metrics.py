@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..lab.cfc import cfc_filter
+from .window import compared
 
 
 def interpolate(test_t: np.ndarray, test_y: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -26,17 +27,18 @@ def interpolate(test_t: np.ndarray, test_y: np.ndarray, t: np.ndarray) -> np.nda
     return out
 
 
-def errors(frame: pd.DataFrame, test: pd.DataFrame) -> dict[str, dict[str, float | None]]:
+def errors(frame: pd.DataFrame, test: pd.DataFrame, window=None) -> dict[str, dict[str, float | None]]:
     """Per channel: RMS and peak of (model - measured) over the model rows inside the
-    measured time range; None when no model row falls inside it. With
+    measured time range and the window (``compare.window``: by default the rows where the
+    model applies, ``"all"`` or (t0, t1)); None when no model row is left. With
     ``test.attrs["cfc_model"]`` (--cfc-model) the model is CFC filtered first."""
     t = frame["t"].to_numpy()
     test_t = test["t"].to_numpy()
+    rows, _ = compared(frame, test, window)
     out = {}
     for ch in test.columns[1:]:
         measured = interpolate(test_t, test[ch].to_numpy(), t)
-        err = model_values(frame, test, ch) - measured
-        err = err[~np.isnan(measured)]
+        err = (model_values(frame, test, ch) - measured)[rows]
         if err.size == 0:
             out[ch] = {"rms": None, "peak": None}
         else:

@@ -1,9 +1,11 @@
 """The TestData sheet: the measurements as pasted (numbers only; text from a file is never
 a formula), the same channels interpolated onto the model's time base as formulas, and the
-error of the model against each, summarised on the Summary sheet. A lab test (sheetsim.compare)
-adds its provenance (file, channel, unit converted from, filter, t0) to the right; with
---cfc-model the model columns are CFC filtered by formulas (cfc_formulas.py) before the
-errors."""
+error of the model against each, summarised on the Summary sheet over the rows a "compared"
+column marks: those where the Simulation sheet's model_valid is 1 (past first ground contact
+the paper's model has no ground forces), as sheetsim.compare's default window. A lab test
+(sheetsim.compare) adds its provenance (file, channel, unit converted from, filter, t0) to the
+right; with --cfc-model the model columns are CFC filtered by formulas (cfc_formulas.py) before
+the errors."""
 from __future__ import annotations
 
 import numpy as np
@@ -12,6 +14,7 @@ from xlsxwriter.utility import xl_col_to_name
 
 from ..compare.metrics import interpolate
 from ..compare.testcsv import parse_frame
+from ..compare.window import compared
 from ..errors import SheetsimError
 from . import layout as L
 from .cfc_formulas import write_cfc_block
@@ -19,6 +22,7 @@ from .cfc_formulas import write_cfc_block
 SHEET = "TestData"
 FIRST_ROW = 3           # 0-based row of the first measurement (header in row 2)
 PROVENANCE = "provenance: column"
+COMPARED = "compared"
 PROVENANCE_FIELDS = (("column", PROVENANCE), ("unit", "unit"), ("file", "test file"), ("code", "channel code"),
                      ("name", "channel name"), ("unit_from", "unit in the test"), ("factor", "unit factor"),
                      ("sign", "sign"), ("sign_reason", "sign because"), ("filter", "filter"), ("t0", "t0 (s)"),
@@ -56,7 +60,10 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
     for j, ch in enumerate(channels):
         ws.write_string(FIRST_ROW - 1, c0 + 2 + 2 * j, f"{ch} measured", fmt["header"])
         ws.write_string(FIRST_ROW - 1, c0 + 3 + 2 * j, f"{ch} error ({model_label} - measured)", fmt["header"])
-    cp = c0 + 2 + 2 * len(channels) + 1           # provenance block, then the CFC filter block
+    cm = c0 + 2 + 2 * len(channels)               # the mask of the rows the errors are over
+    ws.write_string(FIRST_ROW - 2, cm, "1: in the errors (measured, and model_valid = 1)", fmt["section"])
+    ws.write_string(FIRST_ROW - 1, cm, COMPARED, fmt["header"])
+    cp = cm + 2                                   # provenance block, then the CFC filter block
     _write_provenance(ws, test, cp, fmt)
     filtered = {}
     if cfc:
@@ -68,7 +75,8 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
     inside = (t_model >= test_t[0]) & (t_model <= test_t[-1])
     segments = np.clip(np.searchsorted(test_t, t_model, side="right"), 1, n - 1)
     measured = {ch: interpolate(test_t, test[ch].to_numpy(), t_model) for ch in channels}
-    t_letter = lay.col_letter("t")
+    rows, _ = compared(frame, test)
+    t_letter, valid_letter = lay.col_letter("t"), lay.col_letter("model_valid")
     tc, sc = xl_col_to_name(c0), xl_col_to_name(c0 + 1)
     err_ranges = {}
     for i in range(lay.n_rows):
@@ -80,6 +88,8 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
                                     f"MIN(MATCH({t},test_t,1),ROWS(test_t)-1))", None,
                          float(segments[i]) if inside[i] else "")
         seg = f"{sc}{r + 1}"
+        ws.write_formula(r, cm, f'=IF({seg}="",0,IF({L.SIM_SHEET}!{valid_letter}{sim_row}=1,1,0))', None,
+                         1 if rows[i] else 0)
         for j, ch in enumerate(channels):
             y = f"test_{ch}"
             ws.write_formula(r, c0 + 2 + 2 * j,
@@ -98,11 +108,17 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
         col = xl_col_to_name(c0 + 3 + 2 * j)
         err_ranges[ch] = f"{SHEET}!${col}${FIRST_ROW + 1}:${col}${FIRST_ROW + lay.n_rows}"
     ws.freeze_panes(FIRST_ROW, 1)
+    mc = xl_col_to_name(cm)
+    mask = f"{SHEET}!${mc}${FIRST_ROW + 1}:${mc}${FIRST_ROW + lay.n_rows}"
     items = {}
     for ch in channels:
+        # SUMPRODUCT takes the blank ("") errors outside the measured range as 0, and MAXIFS
+        # and MINIFS skip them: no array formula, the same in Excel and LibreOffice
         e = err_ranges[ch]
-        items[f"test_rms_{ch}"] = (f'=IF(COUNT({e})=0,"",SQRT(SUMSQ({e})/COUNT({e})))', errors[ch]["rms"])
-        items[f"test_peak_{ch}"] = (f'=IF(COUNT({e})=0,"",MAX(MAX({e}),-MIN({e})))', errors[ch]["peak"])
+        n = f"SUMPRODUCT({mask},--ISNUMBER({e}))"
+        items[f"test_rms_{ch}"] = (f'=IF({n}=0,"",SQRT(SUMPRODUCT({mask},{e},{e})/{n}))', errors[ch]["rms"])
+        items[f"test_peak_{ch}"] = (f'=IF({n}=0,"",MAX(_xlfn.MAXIFS({e},{mask},1),-_xlfn.MINIFS({e},{mask},1)))',
+                                    errors[ch]["peak"])
     overlays = {ch: ("=" + raw["t"], "=" + raw[ch]) for ch in channels}
     return overlays, items
 

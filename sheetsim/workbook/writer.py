@@ -83,7 +83,8 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             summary_ws.write_formula(row, 1, formula, fmt["number"](excel_format(model.column(ch).unit), "value"),
                                      ("" if cached is None else cached) if sentinel is None else sentinel)
             summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
-            summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base")
+            summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base while the "
+                                            "model applies (the rows TestData marks compared: model_valid = 1)")
             row += 1
     charted = charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame, results)
     if corridor is not None:
