@@ -189,6 +189,8 @@ def test_default_window_ends_at_the_fitted_runs_first_ground_contact(base):
     assert r.window == (0.0, pytest.approx(contact)) and "first ground contact" in r.window_note
     given = tune(base, synthetic(truth), FREE, starts=0, window=(0.05, 0.6))
     assert given.window == (0.05, 0.6) and given.window_note == "given"
+    whole = tune(base, synthetic(truth), FREE, starts=0, window="all")      # past contact too, as asked
+    assert whole.window == (0.0, pytest.approx(1.3)) and whole.window_note == "the whole test (--window all)"
 
 
 def test_default_bounds_and_a_value_on_a_bound(base):

@@ -10,6 +10,9 @@ import math
 import os
 import re
 
+from ..compare.window import parse_window
+from ..errors import SheetsimError
+
 # A type's message starts with this mark; Parser.error then prints it as it is, named by the
 # option ("--cfc 1e-09: expected ..."), not as argparse's "argument --cfc: ...".
 MARK = "\x00"
@@ -140,6 +143,22 @@ def address_problem(address: str) -> str | None:
     if not 1 <= int(m.group(2)) <= 65535:
         return f"port {m.group(2)} is not from 1 to 65535"
     return None
+
+
+def window_type(text):
+    """argparse ``type`` of --window (compare.window: T0:T1 or all), refused while parsing."""
+    try:
+        return parse_window(text)
+    except SheetsimError as exc:
+        raise argparse.ArgumentTypeError(f"{MARK}{exc}") from None
+
+
+WINDOW_HELP = ("the model times the errors are over: T0:T1 (s), or all for the whole test; default while the "
+               "model applies (the run's model_valid = 1, up to first ground contact)")
+
+
+def add_window_arg(p, default_help: str = WINDOW_HELP):
+    p.add_argument("--window", type=window_type, metavar="T0:T1|all", help=default_help)
 
 
 def scheduler_address(text):

@@ -6,13 +6,15 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import EXIT_OK, add_params_args, fit_from, params_from, progress, test_data_from
-from .options import Number
+from .compared import check_window
+from .options import Number, add_window_arg
 
 
 def register(sub):
     p = sub.add_parser("report", help="the run as one self-contained HTML report (figures, parameters, provenance)")
     _run_args(p)
     p.add_test_data_args()                        # --test-data TEST and the lab options (cli/common.py)
+    add_window_arg(p)
     p.add_argument("--uq", type=Path, metavar="RESULTS",
                    help="uncertainty results (.csv or .parquet from sheetsim uq; RESULTS.bands.csv and "
                         "RESULTS.meta.json beside it are read too)")
@@ -92,10 +94,11 @@ def cmd_report(args) -> int:
         uq = read_uq(args.uq, [s.key for s in model_of(ps).summary])
         files += [(role, p) for role, p in zip(("uncertainty results", "uncertainty bands", "uncertainty meta"),
                                                (uq.path, uq.bands_path, uq.meta_path)) if p is not None]
+    check_window(args, test)
     progress("running the model and drawing the report's figures")
     written = write_report(ps, args.output, force=args.force, pdf=args.pdf, test=test, uq=uq, date=date,
                            files=files, options=_options(args), animation=not args.no_animation,
-                           fit=fit_from(args) if args.workbook is None else None)
+                           fit=fit_from(args) if args.workbook is None else None, window=args.window)
     for path in written:
         print(f"wrote {path} ({path.stat().st_size} bytes)")
     return EXIT_OK

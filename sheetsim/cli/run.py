@@ -5,12 +5,15 @@ import math
 import sys
 from pathlib import Path
 
+from ..compare import errors
 from ..errors import SheetsimError
 from ..model.labels import error_text, event_times, value_text
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLES, available
 from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
 from .common import EXIT_OK, add_params_args, json_text, params_from, progress, test_data_from
+from .compared import compared_window, window_text
+from .options import add_window_arg
 
 
 def register(sub):
@@ -24,6 +27,7 @@ def register(sub):
     p.add_argument("workbook", nargs="?", type=Path, help="an (edited) sheetsim workbook to run instead of a template")
     add_params_args(p)
     p.add_test_data_args()                        # --test-data TEST and the lab options (cli/common.py)
+    add_window_arg(p)
     p.add_argument("--csv", type=Path, help="write every column of every row to this CSV file")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--force", action="store_true", help="overwrite an existing --csv file")
@@ -84,10 +88,9 @@ def cmd_run(args) -> int:
         check_output(args.csv, args.force)
     frame = simulate(ps)
     summary = summarize(frame)
+    window = compared_window(args, frame, test)
     if test is not None:
-        from ..compare import errors
-
-        for ch, e in errors(frame, test).items():
+        for ch, e in errors(frame, test, args.window).items():
             summary[f"test_rms_{ch}"], summary[f"test_peak_{ch}"] = e["rms"], e["peak"]
     if args.csv is not None:
         atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
@@ -96,11 +99,15 @@ def cmd_run(args) -> int:
         out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
         if budget is not None:
             out["budget"] = budget[0]
+        if window is not None:
+            out["window"] = window.to_json()
         print(json_text(out, indent=2))
     else:
         print(format_summary(summary, ps))
         if budget is not None:
             print("\n".join(budget_lines(*budget)))
+        if window is not None:
+            print(f"  test errors {window_text(window)}")
         for key in (k for k in summary if k.startswith("test_rms_")):
             ch = key[len("test_rms_"):]
             rms, peak = summary[key], summary[f"test_peak_{ch}"]

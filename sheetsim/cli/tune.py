@@ -1,13 +1,12 @@
 """The tune command: fit free parameters to a test, globally then locally, with intervals."""
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
 from .common import add_params_args, json_text, outputs_free, params_from, progress, test_data_from
-from .options import SEED_MAX, Number
+from .options import SEED_MAX, Number, add_window_arg
 
 
 def register(sub):
@@ -23,8 +22,8 @@ def register(sub):
     p.add_argument("--starts", type=Number(0, 2 ** 16, integer=True), default=256, metavar="N",
                    help="Sobol points of the global stage, a power of 2 (default 256; 0 = one local fit from the start)")
     p.add_argument("--local", type=Number(1, 2 ** 16 + 1, integer=True), default=4, metavar="K", help="local fits from the best K distinct points (default 4)")
-    p.add_argument("--window", metavar="T0:T1",
-                   help="model times compared (s); default the measured range, cut at first ground contact")
+    add_window_arg(p, "model times compared: T0:T1 (s), or all for the whole test; default the measured range, "
+                      "cut at first ground contact (while the model applies)")
     p.add_argument("--weight", action="append", default=[], metavar="CHANNEL=W",
                    help="weight of a channel (default 1 each, after scaling by its own spread; 0 leaves it out)")
     p.add_argument("--loss", default="linear", choices=("linear", "soft_l1", "huber", "cauchy"),
@@ -43,18 +42,6 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--force", action="store_true")
     p.set_defaults(func=cmd_tune)
-
-
-def parse_window(text: str | None):
-    if text is None:
-        return None
-    try:
-        t0, t1 = (float(x) for x in text.split(":"))
-    except ValueError:
-        raise SheetsimError(f"--window {text}: expected T0:T1 in seconds, e.g. 0:1.05") from None
-    if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
-        raise SheetsimError(f"--window {text}: expected T0:T1 with T0 < T1, e.g. 0:1.05")
-    return t0, t1
 
 
 def parse_weights(specs) -> dict[str, float]:
@@ -98,7 +85,7 @@ def cmd_tune(args):
     from ..studies.tune.output import report, to_json, tuned_toml
 
     check_starts(args.starts, args.local)              # option errors before any work
-    window = parse_window(args.window)
+    window = args.window                               # None, "all" or (t0, t1): compare.window
     weights = parse_weights(args.weight)
     free = [n.strip() for n in args.free.split(",") if n.strip()]
     ps = params_from(args)

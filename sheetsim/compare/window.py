@@ -16,7 +16,8 @@ from ..errors import SheetsimError
 ALL = "all"
 MODEL_APPLIES = "while the model applies"
 WHOLE_TEST = "the whole test"
-EXPECTED = "expected T0:T1 in model seconds with T0 < T1 (e.g. 0:1.05), or all (the whole test)"
+GIVEN = "as --window asked"
+EXPECTED = "expected T0:T1 with T0 < T1, in model seconds (e.g. 0:1.05), or all (the whole test)"
 # a given bound takes the model time within this of it (the workbook's t is a sum of steps)
 EDGE = 1e-9
 
@@ -82,8 +83,7 @@ def compared(frame, test, window=None) -> tuple[np.ndarray, Window]:
     test_t = test["t"].to_numpy()
     inside = (t >= test_t[0]) & (t <= test_t[-1])
     mask = inside & window_mask(frame, spec)
-    why = (MODEL_APPLIES if spec is None else WHOLE_TEST if spec == ALL
-           else f"as given (--window {spec[0]:g}:{spec[1]:g})")
+    why = MODEL_APPLIES if spec is None else WHOLE_TEST if spec == ALL else GIVEN
     rows = int(mask.sum())
     if rows == 0:
         return mask, Window(None, None, why, 0, int(inside.sum()))

@@ -3,26 +3,30 @@ in words (a row per column: the lab channel, its file, the unit and sign taken, 
 the resampling), the test's own settings, and the overlay and residual figure.
 
 The residuals are the comparison's own: the model filtered as --cfc-model asks
-(``compare.model_values``), so the RMS over a residual panel is the RMS in the table.
+(``compare.model_values``), over the window compared (``compare.window``: by default the
+rows where the model applies), so the RMS over a residual panel's unshaded part is the RMS
+in the table.
 """
 from __future__ import annotations
 
-from ..compare import errors
+from ..compare import compared, errors
 from ..model.labels import decimals
 from . import figures
 
 
-def comparison_section(frame, test) -> dict:
+def comparison_section(frame, test, window=None) -> dict:
     model = frame.attrs["model"]
-    errs = errors(frame, test)
+    errs = errors(frame, test, window)
+    rows, applied = compared(frame, test, window)
     t_test = test["t"].to_numpy()
     attrs = test.attrs
-    figure, drawn = figures.comparison(frame, test, errs)
+    figure, drawn = figures.comparison(frame, test, errs, rows, applied)
     return {"channels": [{"name": ch, "unit": model.column(ch).unit, "rms": e["rms"], "peak": e["peak"],
                           "rms_text": _error_text(e["rms"], model.column(ch).unit),
                           "peak_text": _error_text(e["peak"], model.column(ch).unit)}
                          for ch, e in errs.items()],
             "span": (float(t_test[0]), float(t_test[-1])), "rows": int(len(test)),
+            "window": applied.to_json(), "window_text": applied.words(), "window_default": window is None,
             "figure": figure, "residual_rms": drawn, "settings": settings(attrs),
             "columns": column_rows(attrs.get("provenance")),
             "filter": _filter_text(attrs), "t0": _t0_text(attrs)}

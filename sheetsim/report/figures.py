@@ -14,10 +14,11 @@ import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..compare import interpolate, model_values
+from ..compare import compared, interpolate, model_values
 from ..model.labels import decimals, label
 from .plots import BEYOND_SHORT, column_label, plot_run, valid_rows  # selects the headless backend (Agg)
 
+LEFT_OUT = "left out of the errors"
 DETERMINISTIC = {"svg.hashsalt": "sheetsim-report", "svg.fonttype": "path", "path.simplify": True}
 
 
@@ -47,11 +48,14 @@ def figure_set(frame, summary, test=None) -> str:
         return svg_uri(plot_run(frame, test=test, summary=summary))
 
 
-def comparison(frame, test, errors: dict) -> tuple[str, dict[str, float | None]]:
+def comparison(frame, test, errors: dict, rows=None, window=None) -> tuple[str, dict[str, float | None]]:
     """Per measured channel: model and test against time, and their difference on the
     model's time base: the residual the RMS and peak are taken of, with the model filtered
-    as the comparison filters it (--cfc-model, ``compare.model_values``).  Returns the figure
-    and the RMS of each residual as drawn (the report shows it beside the table's, equal)."""
+    as the comparison filters it (--cfc-model, ``compare.model_values``), over ``rows`` (the
+    window's, ``compare.compared``; the rest shaded and drawn grey).  Returns the figure and
+    the RMS of each residual as drawn (the report shows it beside the table's, equal)."""
+    if rows is None:
+        rows, window = compared(frame, test)
     channels = list(test.columns[1:])
     model_info = frame.attrs["model"]
     cfc = test.attrs.get("cfc_model")
@@ -74,25 +78,48 @@ def comparison(frame, test, errors: dict) -> tuple[str, dict[str, float | None]]
             ax.legend(fontsize=7)
             measured = interpolate(test["t"].to_numpy(), test[ch].to_numpy(), t)
             err = model - measured
-            inside = err[~np.isnan(measured)]
+            inside = err[rows]
             drawn[ch] = float(np.sqrt(np.mean(inside * inside))) if inside.size else None
-            ax_err.plot(t, err, lw=1, color="#C00000")
-            ax_err.axhline(0, color="k", lw=0.6)
-            _beyond(ax_err, t, n_valid)
+            _residual(ax_err, t, err, rows)
             e = errors.get(ch, {})
             if e.get("rms") is not None:
                 n = decimals(unit) + 1
-                ax_err.set_title(f"({model_name}) - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}", fontsize=9)
+                ax_err.set_title(f"({model_name}) - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}",
+                                 fontsize=9)
             ax_err.set_ylabel(f"Residual ({unit})", fontsize=8)
             ax_err.grid(alpha=0.3)
-        for ax in axes[-1]:
-            ax.set_xlabel("Time (s)")
+        axes[-1][0].set_xlabel(f"Time (s); the errors are {window.words()}")
+        axes[-1][1].set_xlabel(f"Time (s); shaded: {LEFT_OUT}")
         return svg_uri(fig), drawn
+
+
+def _residual(ax, t, err, rows):
+    """The residual: red where it is in the errors, grey and shaded where it is left out; the
+    axis scaled to the part in the errors (the rest may run off it: it is not compared)."""
+    ax.plot(t, np.where(rows, np.nan, err), lw=0.8, color="0.55")
+    ax.plot(t, np.where(rows, err, np.nan), lw=1, color="#C00000")
+    ax.axhline(0, color="k", lw=0.6)
+    first = True
+    for a, b in _runs(~rows):
+        ax.axvspan(t[max(a - 1, 0)], t[b - 1], color="0.6", alpha=0.18, lw=0, zorder=0,
+                   label=LEFT_OUT if first else None)
+        first = False
+    ax.set_xlim(t[0], t[-1])
+    kept = err[rows]
+    if kept.size and np.isfinite(kept).all():
+        top = float(np.max(np.abs(kept))) or 1.0
+        ax.set_ylim(-1.15 * top, 1.15 * top)
 
 
 def _beyond(ax, t, n_valid):
     if n_valid < len(t):
         ax.axvspan(t[n_valid - 1], t[-1], color="0.6", alpha=0.18, lw=0, zorder=0, label=BEYOND_SHORT)
+
+
+def _runs(mask) -> list[tuple[int, int]]:
+    """[start, stop) of each run of True in ``mask``."""
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
+    return list(zip(edges[::2], edges[1::2]))
 
 
 def uq_histograms(uq, nominal: dict) -> str:

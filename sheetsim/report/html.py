@@ -83,11 +83,12 @@ def template_files(params) -> list[tuple[str, Path]]:
 
 
 def build_report(params, *, test=None, uq=None, date: str | None = None, files=(), options=(),
-                 animation: bool = True, fit=None) -> str:
+                 animation: bool = True, fit=None, window=None) -> str:
     """The report's HTML text.  ``test``: measurements (sheetsim.compare); ``uq``: a
     UQResults (sheetsim.report.uq); ``files``: (role, path) of every input file;
     ``options``: the run options to show (e.g. ``["--set speed_kmh=75"]``); ``fit``: a
-    tuned file's ``[fit]`` block (the calibration part of the error budget)."""
+    tuned file's ``[fit]`` block (the calibration part of the error budget); ``window``: the
+    test comparison's (sheetsim.compare.window; default while the model applies)."""
     frame = simulate(params)
     model = frame.attrs["model"]
     summary = summarize(frame)
@@ -103,7 +104,7 @@ def build_report(params, *, test=None, uq=None, date: str | None = None, files=(
         "derived": _derived_rows(model, derived_values(params, model)),
         "figure_set": figures.figure_set(frame, summary, test),
         "animation": _animation(frame, params, summary) if animation else None,
-        "test": comparison_section(frame, test) if test is not None else None,
+        "test": comparison_section(frame, test, window) if test is not None else None,
         "uq": _uq_section(uq, frame, summary, params) if uq is not None else None,
         "provenance": {"sheetsim": __version__, "schema": SCHEMA_VERSION, "python": platform.python_version(),
                        "libraries": _versions(), "files": [_file_row(role, p) for role, p in files]},

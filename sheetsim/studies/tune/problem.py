@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ...compare.window import ALL, parse_window
 from ...errors import ParamError, SheetsimError
 from ...engine import simulate, simulate_batch
 from ...model import model_of
@@ -211,6 +212,9 @@ class Problem:
         start's first ground contact."""
         lo_off, hi_off = self._offsets()
         reach = (max(self.test_t[0] + lo_off, 0.0), self.test_t[-1] + hi_off)
+        window = parse_window(window)
+        if window == ALL:                  # past first ground contact too, as asked
+            return reach, "the whole test (--window all)"
         if window is not None:
             t0, t1 = window
             if not t0 < t1:

@@ -92,8 +92,8 @@ def tune(base: ParamSet, test: pd.DataFrame, free, bounds: dict | None = None, m
 
     bounds: name -> (low, high); default start /10 .. x10 (t_offset +-0.05 s).
     starts: Sobol points of the global stage (a power of 2; 0 = one local fit from the start).
-    local: local fits from the best distinct points.  window: (t0, t1) model times compared
-    (default: the measured range, cut at first ground contact).  weights: channel -> factor.
+    local: local fits from the best distinct points.  window: (t0, t1) model times compared,
+    "all" the whole test (default: the measured range, cut at first ground contact).  weights: channel -> factor.
     loss: linear, soft_l1, huber or cauchy (f_scale: where a robust loss turns, in units of a
     channel's spread).  profile: names to profile.  max_evals: per local fit."""
     check_starts(starts, local)
