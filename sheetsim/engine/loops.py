@@ -5,9 +5,7 @@ numbers bit for bit (a test checks it).  The plain-Python loop (``expr.to_python
 at once and takes about a quarter of a second for a 1.5 s run; the compiled loop (LLVM IR
 from ``expr.to_llvm``, compiled by ``engine.jit``) takes ~1 ms but costs a few seconds to
 compile the first time on a machine (its on-disk cache makes later processes load it in a
-moment).  The compiled engine is called "numba", the name it had when numba compiled the
-generated Python (35-100 s a loop, most of it numba's type inference), kept so that
-``SHEETSIM_ENGINE=numba`` and ``engine="numba"`` still work; "compiled" is the same.
+moment).
 
 ``engine="auto"`` (the default everywhere) therefore takes:
 - the compiled loop when it is compiled in this process or cached on disk;
@@ -16,7 +14,7 @@ generated Python (35-100 s a loop, most of it numba's type inference), kept so t
   process has already spent on the model, at the Python engine's speed, exceed the
   compile time;
 - else the Python loop.
-``engine="numba"`` (or "compiled") or ``"python"`` forces one; so does the environment
+``engine="compiled"`` or ``"python"`` forces one; so does the environment
 variable ``SHEETSIM_ENGINE``, which wins over ``auto``.
 
 A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
@@ -32,13 +30,15 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
+
+import numpy as np
 
 from ..expr import Col, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
 from ..expr.to_llvm import loop_ir
 from ..expr.to_llvm_lanes import WIDTH, kernel_ir
-from ..expr.to_python import cache_dir, kernel_source, loop_source, python_rows
+from ..expr.to_python import cache_dir, kernel_source, loop_source, python_function
 from ..model import Model, model_of
 from ..params import PARAMS
 from ..params.schema import PARAM_BY_NAME
@@ -91,16 +91,14 @@ class Loops:
             stop, record = m.summary_final_when_zero, list(record)
             k["source"] = kernel_source(*args, stop=stop, derived=derived, record=record)
             k["ir"] = lambda: kernel_ir(*args, stop=stop, derived=derived, record=record)
-            namespace = {"math": math}
-            exec(compile(k["source"], "<sheetsim summaries>", "exec"), namespace)
-            k["python"], k["compiled"] = namespace["summaries"], None
+            k["python"], k["compiled"] = _python_kernel(k["source"]), None
         engine = resolve(engine)
         if engine == "python":
             return k["python"]
         if k["compiled"] is not None:
             return k["compiled"]
         cached = jit_cached("summaries", k["source"], lanes=WIDTH)
-        if not (engine == "numba" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
+        if not (engine == "compiled" or cached or runs * rows * PYTHON_SECONDS_PER_ROW > compile_estimate()):
             return k["python"]
         k["compiled"] = self._compile("summaries", k["source"], k["ir"], cached, "batch kernel", lanes=WIDTH)
         k["compiled"].recorded = len(record)      # its O is checked: the compiled code writes blind
@@ -113,20 +111,37 @@ class Loops:
             return self.python
         if self.compiled is not None:
             return self.compiled
-        if engine == "numba" or self._worth_compiling(runs, rows):
+        if engine == "compiled" or self._worth_compiling(runs, rows):
             return self._load_compiled()
         return self.python
 
     def run(self, rows_fn, p_vec, t_arrays, out):
-        """Call a rows function; time the Python engine, whose cost decides when to compile."""
+        """Call a rows function; time the Python engine, whose cost decides when to compile.
+        Should the Python loop raise (a square root of a negative number, say), the run is
+        made again over IEEE_MATH, which gives NaN and inf there as the compiled loop does."""
         if rows_fn is not self.python:
             return rows_fn(p_vec, t_arrays, out)
         start = time.perf_counter()
         try:
-            return rows_fn(p_vec, t_arrays, out)
+            with np.errstate(all="ignore"):        # a division by zero is inf, found by the caller
+                try:
+                    return rows_fn(p_vec, t_arrays, out)
+                except ARITHMETIC_ERRORS:
+                    return self.python_ieee(p_vec, t_arrays, out)
         finally:
             self.python_seconds += time.perf_counter() - start
             self.python_rows_run += out.shape[0]
+
+    @cached_property
+    def python_ieee(self):
+        return python_function(self.source, ieee=True)
+
+    @cached_property
+    def core(self) -> np.ndarray:
+        """The indices (ascending) of the columns the state, the events and the summary rest
+        on: where a run breaks down (engine.breakdown), and all the batch kernel computes."""
+        names = {c.name for c in _summary_closure(self.columns, self.model)[0]}
+        return np.array([k for k, c in enumerate(self.columns) if c.name in names], dtype=np.int64)
 
     def _worth_compiling(self, runs: int, rows: int) -> bool:
         if jit_cached("rows", self.source):
@@ -168,7 +183,7 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
                    for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
     return Loops(model, switches, columns, source, param_names, tables, model_derived_code(model),
-                 python_rows(source))
+                 python_function(source))
 
 
 def loops_of(params, model: Model | None = None, varied=()) -> Loops:
@@ -227,6 +242,26 @@ def _summary_closure(columns, model: Model, record=()):
     keep = [i for i, c in enumerate(columns) if c.name in need]
     position = {i: k for k, i in enumerate(keep)}
     return [columns[i] for i in keep], [position[i] for i in model.order if i in position]
+
+
+# what Python's math and float operations raise where the C library gives NaN or inf
+ARITHMETIC_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
+
+
+def _python_kernel(source: str):
+    """The Python batch kernel; should it raise, it is run again over IEEE_MATH (as
+    ``Loops.run``), so its statuses are the compiled kernel's."""
+    plain, ieee = python_function(source, "summaries"), None
+
+    def summaries(PM, R, T, S, status, O=None):
+        nonlocal ieee
+        with np.errstate(all="ignore"):
+            try:
+                return plain(PM, R, T, S, status, O)
+            except ARITHMETIC_ERRORS:
+                ieee = ieee or python_function(source, "summaries", ieee=True)
+                return ieee(PM, R, T, S, status, O)
+    return summaries
 
 
 def prepare(params, runs: int, rows: int, engine: str = "auto"):
