@@ -37,6 +37,8 @@ def register(sub):
                    help="run at dt, dt/2 and dt/4: each headline value, its observed order of convergence and "
                         "its Richardson-extrapolated value (how much of the answer is the timestep)")
     add_budget_args(p, "each headline value with its error budget")
+    p.add_argument("--no-budget", action="store_true",
+                   help="skip each headline value's timestep part (the runs at dt/2 and dt/4, 0.2-1 s)")
     p.set_defaults(func=cmd_run)
 
 
@@ -78,10 +80,15 @@ def cmd_run(args) -> int:
                                     "belongs to a single run (give it without --dt-study, with --set dt=... "
                                     "for another timestep)")
     check_budget_args(args)
+    if args.budget and args.no_budget:
+        raise SheetsimError("--budget and --no-budget: give one (--no-budget skips the timestep part of each "
+                            "headline value, --budget adds the rest of its error budget)")
     ps, test = run_params(args)
     if args.dt_study:
         return cmd_dt_study(args, ps)
     budget = budget_for(args, ps) if args.budget else None
+    timestep = None if args.no_budget else (
+        {k: e["numerical"] for k, e in budget[0].items()} if budget is not None else timestep_parts(ps))
     if args.test_data is not None:
         test = test_data_from(args.test_data, ps)
     if args.csv is not None:
@@ -99,6 +106,8 @@ def cmd_run(args) -> int:
         out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
         if budget is not None:
             out["budget"] = budget[0]
+        elif timestep is not None:
+            out["timestep"] = timestep
         broke = frame.attrs["breakdown"]
         if broke is not None:
             out["breakdown"] = {"row": broke.row, "t_s": broke.t, "column": broke.column,
@@ -107,7 +116,7 @@ def cmd_run(args) -> int:
             out["window"] = window.to_json()
         print(json_text(out, indent=2))
     else:
-        print(format_summary(summary, ps))
+        print(format_summary(summary, ps, timestep))
         if frame.attrs["breakdown"] is not None:
             print(f"  note: {frame.attrs['breakdown'].message()}")
         if budget is not None:
@@ -224,23 +233,30 @@ def _public(summary: dict) -> dict:
     return {k: v for k, v in summary.items() if not k.startswith("stop_time_")}
 
 
-def format_summary(s: dict, ps) -> str:
-    def num(v, unit, fmt=".3f"):
-        return "not reached" if v is None else f"{v:{fmt}} {unit}"
+def format_summary(s: dict, ps, timestep: dict | None = None) -> str:
+    """The headline, each value with its timestep part when ``timestep`` is given (the
+    numerical parts of ``timestep_parts``), or a line saying it was skipped."""
+    def num(v, unit, fmt=".3f", key=None):
+        if v is None:
+            return "not reached"
+        return f"{v:{fmt}} {unit}" + ("" if timestep is None or key is None else
+                                      timestep_text(timestep.get(key), unit, fmt))
 
     stops = ", ".join(f"{x['corner'].upper()} at {x['time_s']:.3f} s" for x in s["stops_reached"]) or "none"
     lines = [
         f"{ps.vehicle} on {ps.ramp} at {ps['speed_kmh']:g} km/h (dt {ps['dt'] * 1000:g} ms, t_end {ps['t_end']:g} s)",
-        f"  ramp exit (front ramp-side wheel)  {num(s['ramp_exit_time_s'], 's')}",
+        f"  ramp exit (front ramp-side wheel)  {num(s['ramp_exit_time_s'], 's', '.3f', key='ramp_exit_time_s')}",
         f"  rear wheel leaves the ramp         {num(s['rear_exit_time_s'], 's')}",
-        f"  roll at exit                       {num(s['roll_at_exit_deg'], 'deg', '.1f')}",
-        f"  roll rate at exit                  {num(s['roll_rate_at_exit_deg_s'], 'deg/s', '.1f')}",
-        f"  pitch at exit                      {num(s['pitch_at_exit_deg'], 'deg', '.1f')}",
-        f"  peak roll rate on the ramp         {num(s['peak_roll_rate_on_ramp_deg_s'], 'deg/s', '.1f')}",
+        f"  roll at exit                       {num(s['roll_at_exit_deg'], 'deg', '.1f', key='roll_at_exit_deg')}",
+        f"  roll rate at exit                  {num(s['roll_rate_at_exit_deg_s'], 'deg/s', '.1f', key='roll_rate_at_exit_deg_s')}",
+        f"  pitch at exit                      {num(s['pitch_at_exit_deg'], 'deg', '.1f', key='pitch_at_exit_deg')}",
+        f"  peak roll rate on the ramp         {num(s['peak_roll_rate_on_ramp_deg_s'], 'deg/s', '.1f', key='peak_roll_rate_on_ramp_deg_s')}",
         f"  first ground contact               {num(s['ground_contact_time_s'], 's')}"
-        + ("" if s["contact_point"] is None else f" (rear point {s['contact_point']})"),
-        f"  roll at contact                    {num(s['roll_at_contact_deg'], 'deg', '.1f')}",
-        f"  pitch at contact                   {num(s['pitch_at_contact_deg'], 'deg', '.1f')}",
+        + ("" if s["contact_point"] is None else f" (rear point {s['contact_point']})")
+        + ("" if timestep is None or s["ground_contact_time_s"] is None else
+           timestep_text(timestep.get("ground_contact_time_s"), "s", ".3f")),
+        f"  roll at contact                    {num(s['roll_at_contact_deg'], 'deg', '.1f', key='roll_at_contact_deg')}",
+        f"  pitch at contact                   {num(s['pitch_at_contact_deg'], 'deg', '.1f', key='pitch_at_contact_deg')}",
         f"  first body contact                 {_body_contact(s)}",
         f"  largest suspension travel speed    {num(s['max_wheel_speed_m_s'], 'm/s', '.2f')}",
         f"  suspension stops reached           {stops}",
@@ -248,7 +264,36 @@ def format_summary(s: dict, ps) -> str:
     if ps["damper_tables_on"] > 0:
         lines.append(f"  damper tables                      {_damper_range(s, ps)}")
     lines.append(f"  {_validity(s, ps)}")
+    if timestep is None:
+        lines.append("  timestep parts not computed (--no-budget)")
+    elif "error" in timestep:
+        lines.append(f"  timestep parts not computed: {timestep['error']}")
+    else:
+        lines.append("  dt: each value's timestep part (its value at dt -> 0 less it, from runs at dt, dt/2, dt/4; rough: "
+                     "not yet asymptotic); --budget for the whole error budget")
     return "\n".join(lines)
+
+
+def timestep_parts(ps) -> dict:
+    """Each headline value's timestep part (studies.budget.numerical_part over a dt study:
+    one batch-kernel call at dt, dt/2, dt/4), or ``{"error": why}`` if it cannot be had."""
+    from ..studies.budget import BUDGET_KEYS, numerical_part       # (the command line starts quickly)
+    from ..studies.dt_study import dt_study
+
+    try:
+        study = dt_study(ps)
+    except SheetsimError as exc:
+        return {"error": str(exc)}
+    return {k: numerical_part(study, k) for k in BUDGET_KEYS}
+
+
+def timestep_text(part: dict | None, unit: str, fmt: str) -> str:
+    """ "  (dt +25.9 deg, asymptotic)": the timestep part beside its value."""
+    if not part or part.get("error") is None:
+        return ""
+    sign = "+-" if part.get("two_sided") else ""
+    error = abs(part["error"]) if sign else part["error"]
+    return f"  (dt {sign}{error:{'' if sign else '+'}{fmt}} {unit}, {part['status']})"
 
 
 def _body_contact(s: dict) -> str:
