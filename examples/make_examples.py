@@ -8,7 +8,8 @@
 - corkscrew_channels.csv: the same channels as a CSV whose columns are channel codes, in
   test time, at 2 kHz (every fifth sample);
 - corkscrew_test.csv: a CSV test of Simulation columns on the model's time base (t = 0 at the
-  ramp toe), as `sheetsim.load_test` reads the test with --cfc 60 --t0 0.0523;
+  ramp toe), as `sheetsim.load_test` reads the test with --cfc 60 --t0 0.0523, its first line
+  `# cfc = 60` saying so (a comparison then filters the model's outputs alike);
 - edited.xlsx: the convertible's workbook (0.5 s) as an analyst hands it back: the mass typed
   over in its yellow Parameters cell (1412 -> 1450 kg) and saved.  The cell is edited in the
   file's XML, as a spreadsheet saves it, so every formula, chart and note stays as it was.
@@ -40,6 +41,7 @@ TEST = HERE / "corkscrew_test"
 ZIP_TIME = (2024, 6, 11, 12, 0, 0)
 EDIT = ("mass", 1450.0)                         # the analyst's edit
 EDITED_T_END = 0.5                              # s: past the ramp, a short workbook to read back
+COLUMNS_CFC = 60                                # the class corkscrew_test.csv is filtered at
 
 
 def make_zip(out: Path, force: bool) -> Path:
@@ -72,9 +74,10 @@ def make_channels_csv(out: Path, force: bool, every: int = 5) -> Path:
 
 def make_columns_csv(out: Path, force: bool) -> Path:
     check_output(out, force, (".csv",))
-    frame = sheetsim.load_test(TEST, load_params("convertible"), cfc=60, t0=0.0523)
+    frame = sheetsim.load_test(TEST, load_params("convertible"), cfc=COLUMNS_CFC, t0=0.0523)
     frame = frame.dropna()
-    text = frame.to_csv(index=False, float_format="%.6g", lineterminator="\n")
+    # the class it is filtered at, as a header line (docs/lab.md): the model is filtered alike
+    text = f"# cfc = {COLUMNS_CFC:g}\n" + frame.to_csv(index=False, float_format="%.6g", lineterminator="\n")
     return atomic_write(out, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 

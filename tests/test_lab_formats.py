@@ -16,6 +16,9 @@ from sheetsim.lab import read_test
 from sheetsim.lab.synthetic import SENSORS, lab_channels
 from sheetsim.params import load_params
 
+# what a Simulation CSV without a "# cfc = N" line says about the comparison
+NO_CLASS_NOTE = "states no filter class (a '# cfc = N' line above the header); the model's outputs are compared unfiltered"
+
 T0, T_END = 0.0417, 0.4
 NAMES = {"roll_rate_deg": "Roll rate", "pitch_rate_deg": "Pitch rate", "az_g": "Acc Z", "s_fl": "Pot FL",
          "s_fr": "Pot FR", "s_rl": "Pot RL", "s_rr": "Pot RR"}
@@ -191,13 +194,13 @@ def test_a_simulation_csv_in_a_dialect_is_converted_to_the_columns(tmp_path, cap
     assert test["roll_rate_deg"].tolist() == [1.5, 2.5, 3.5]
     assert test["s_fl"].tolist() == pytest.approx([0.002, 0.004, -0.006], rel=1e-12)      # mm -> m
     assert test.attrs["notes"] == ["CSV as exported: separator ';', decimal comma, a units row (line 2), time "
-                                   "column 'Time [ms]' in ms, text UTF-8"]
+                                   "column 'Time [ms]' in ms, text UTF-8", NO_CLASS_NOTE]
     path.write_bytes(b"Time [ms];roll_rate_deg;s_fl\n;deg/s;deg\n0;1,5;2\n1;2,5;4\n")
     with pytest.raises(SheetsimError, match=r"sim.csv:2: column s_fl: unit 'deg' \(angle\) cannot be converted"):
         load_test(path, load_params("convertible"))
     plain = tmp_path / "plain.csv"
     plain.write_text("t,roll_rate_deg\n0,1\n0.001,2\n")
-    assert load_test(plain, load_params("convertible")).attrs["notes"] == []      # nothing to say
+    assert load_test(plain, load_params("convertible")).attrs["notes"] == [NO_CLASS_NOTE]    # only the class
     data = tmp_path / "data.001"                                                    # a CSV, not a channel file
     data.write_text("t,roll_rate_deg\n0,1\n0.001,2\n")
     assert load_test(data, load_params("convertible"))["roll_rate_deg"].tolist() == [1.0, 2.0]

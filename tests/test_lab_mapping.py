@@ -213,8 +213,10 @@ def test_plain_csv_of_simulation_columns_still_works_and_refuses_lab_options(tmp
     csv_path.write_text("t,roll_rate_deg\n0,1\n0.1,2\n")
     frame = load_test(csv_path, PS, t0=-0.5)
     assert frame["t"].tolist() == [0.5, 0.6] and frame["roll_rate_deg"].tolist() == [1.0, 2.0]
-    assert main(["run", "--test-data", str(csv_path), "--cfc", "60"]) == 2
-    assert "--cfc applies to lab channels" in capsys.readouterr().err
+    assert main(["run", "--test-data", str(csv_path), "--t0-from", "10ZERO000000EV00:2.5"]) == 2
+    assert "--t0-from applies to lab channels" in capsys.readouterr().err
+    assert main(["run", "--test-data", str(csv_path), "--cfc", "60"]) == 2      # --cfc filters it: 10 Hz rows cannot
+    assert "CFC 60 cannot filter" in capsys.readouterr().err
     bad = tmp_path / "bad.csv"
     bad.write_text("t,roll_rat\n0,1\n0.1,2\n")
     assert main(["run", "--test-data", str(bad)]) == 2

@@ -91,7 +91,9 @@ def test_every_readme_line_runs_in_order_from_a_fresh_copy(tmp_path):
     # the CSVs carry the test's channels: the code CSV every fifth 10 kHz sample, the column CSV t from 0
     codes = pd.read_csv(made / "corkscrew_channels.csv", skiprows=[1])
     assert codes["t"].iloc[0] == -0.1 and abs(codes["t"].diff().iloc[1] - 5e-4) < 1e-9
-    columns = pd.read_csv(made / "corkscrew_test.csv")
+    # ... and says the class it is filtered at, so that tune filters the model alike
+    assert (made / "corkscrew_test.csv").read_text(encoding="utf-8").startswith("# cfc = 60\n")
+    columns = pd.read_csv(made / "corkscrew_test.csv", comment="#")
     assert columns["t"].iloc[0] == 0.0 and {"roll_rate_deg", "pitch_rate_deg", "az_g"} <= set(columns)
     # the edited workbook carries the analyst's mass, and the worked path's tuning comes back to
     # the example's truth within its 95 % intervals, as the README says

@@ -26,6 +26,7 @@ from ..lab.mapping import Mapping, load_mapping
 from ..lab.timezero import parse_t0
 from ..model import model_of
 from ..params import load_params
+from .csvclass import class_note, refilter, stated_model_class, stated_text
 from .testcsv import load_test_data
 
 
@@ -34,31 +35,43 @@ def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J2
     """The measurements of ``path`` on the model's time base (see the module docstring).
     ``params`` (a ParamSet, default the convertible) gives the columns, dt and g.
     ``cfc_model``: the class the model's outputs are filtered by before they are compared;
-    "same" (the default) is ``cfc``, the test's own (none when the test is not filtered),
-    None or "none" compares them unfiltered."""
+    "same" (the default) is ``cfc``, the test's own (none when the test is not filtered), or
+    the class a CSV states (``# cfc = N``); None or "none" compares them unfiltered."""
     params = params if params is not None else load_params("convertible")
     columns = model_of(params).column_names()
     standard = standard_key(standard)
-    cfc_model = model_class(cfc_model, cfc)
+    asked, cfc_model = cfc_model, model_class(cfc_model, cfc)
     if cfc_model is not None:
         cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
     path = Path(path)
     mapping = load_mapping(channels, columns)
     if source_kind(path) == "CSV" and path.is_file() and _plain_csv(path, columns, mapping):
-        for name, value in (("--channels", channels), ("--cfc", cfc), ("--t0-from", t0_from)):
+        for name, value in (("--channels", channels), ("--t0-from", t0_from)):
             if value is not None:
                 raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
                                     "codes); this CSV's columns are already Simulation columns")
         test = load_test_data(path, columns, {c.name: c.unit for c in model_of(params).columns})
+        stated, notes = test.attrs.pop("stated"), test.attrs["notes"]
+        said = stated_text(stated)
+        if cfc is not None:                     # the class asked for wins (sheetsim.compare.csvclass)
+            said = refilter(test, path, stated, cfc, standard)
+        elif _is_same(asked):
+            cfc_model = stated_model_class(stated, params["dt"], standard, notes)
+        notes.append(class_note(said, cfc_model, standard))
         if t0 is not None:
             test["t"] = test["t"] - parse_t0(t0)
         test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
-                          t0_how="--t0" if t0 is not None else "", cfc=None, cfc_standard=standard,
-                          cfc_model=cfc_model, provenance=[])
+                          t0_how="--t0" if t0 is not None else "", cfc=cfc if cfc is not None else stated.cfc or None,
+                          cfc_standard=standard, cfc_model=cfc_model, provenance=[])
         return test
     lab = read_test(path)
     return prepare(lab, params, mapping=mapping, cfc=cfc, standard=standard,
-                   cfc_model=cfc_model, t0=t0, t0_from=t0_from)
+                   cfc_model=asked, t0=t0, t0_from=t0_from)
+
+
+def _is_same(cfc_model) -> bool:
+    """--cfc-model left at (or given as) same: the test's class."""
+    return isinstance(cfc_model, str) and cfc_model.strip().lower() == "same"
 
 
 def model_class(cfc_model, cfc):
@@ -81,6 +94,9 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
             cfc_model="same", t0=None, t0_from=None) -> pd.DataFrame:
     """A test already read (``sheetsim.lab.read_test``) on the run's time base."""
     model = model_of(params)
+    stated_notes = []
+    if cfc is None and _is_same(cfc_model) and lab.stated.cfc:      # a lab CSV's '# cfc = N'
+        cfc_model = stated_model_class(lab.stated, params["dt"], standard_key(standard), stated_notes)
     cfc_model = model_class(cfc_model, cfc)
     if cfc_model is not None:
         cfc_model = check_cfc(cfc_model, params["dt"], standard_key(standard),
@@ -88,13 +104,14 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
     units_of = {c.name: c.unit for c in model.columns}
     done = process(lab, units_of, params["g"], mapping=mapping, cfc=cfc, standard=standard, t0=t0, t0_from=t0_from)
     frame = _resample(done.channels, done.t0, params["dt"], lab)
-    notes = list(done.notes)
+    notes = list(done.notes) + stated_notes
     if frame["t"].iloc[0] > 0.5 * params["dt"]:      # t0 before the test's data: no silent late start
         first = min(p.t[0] for p in done.channels)
         notes.append(f"warning: the test's data start {frame['t'].iloc[0]:.6g} s into the run: t0 = {done.t0:.6g} s "
                      f"({done.t0_how}) is before its first sample at test time {first:.6g} s, so the first "
                      f"{frame['t'].iloc[0]:.6g} s of the run have nothing to compare")
-    frame.attrs.update(source=str(lab.path), kind=lab.kind, t0=done.t0, t0_how=done.t0_how, cfc=done.cfc,
+    cfc_test = done.cfc if done.cfc is not None else lab.stated.cfc or None     # --cfc, else '# cfc = N'
+    frame.attrs.update(source=str(lab.path), kind=lab.kind, t0=done.t0, t0_how=done.t0_how, cfc=cfc_test,
                        cfc_standard=done.standard, cfc_model=cfc_model, notes=notes,
                        provenance=[p.provenance for p in done.channels])
     return frame

@@ -17,24 +17,26 @@ from ..lab.dialect import read_table
 def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
     """CSV with a ``t`` column and any Simulation column names, in any dialect
     sheetsim.lab.dialect reads (what it detected in ``attrs["notes"]``); a units row is
-    converted to the columns' units (``units_of``: column -> unit). Every problem is an error
-    naming the file, line and column."""
+    converted to the columns' units (``units_of``: column -> unit); what its ``# cfc = N`` line
+    states is ``attrs["stated"]`` (sheetsim.lab.csvheader). Every problem is an error naming the
+    file, line and column."""
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file")
     table = read_table(path)
-    first = table.rows[0][0] if table.rows else 2
+    first = table.rows[0][0] if table.rows else table.units_line
     frame = parse_frame(table.names, [cells for _, cells in table.rows], columns, lambda line: f"{path}:{line}",
-                        first_line=first, header_line=1)
+                        first_line=first, header_line=table.header_line)
     frame["t"] = frame["t"] * table.time_scale
     for name, unit in zip(table.names[1:], table.units[1:]):
         if unit is None:
             continue
         if units_of is None or name not in units_of:
-            raise SheetsimError(f"{path}:2: column {name} has a unit ({unit!r}) but the columns' units are not known "
+            raise SheetsimError(f"{path}:{table.units_line}: column {name} has a unit ({unit!r}) but the columns' units are not known "
                                 "here; give them (units_of) or drop the units row")
-        frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:2: column {name}")
+        frame[name] = frame[name] * units.factor(unit, units_of[name], where=f"{path}:{table.units_line}: column {name}")
     frame.attrs["notes"] = [] if table.plain else [table.detected]
+    frame.attrs["stated"] = table.stated          # '# cfc = N': the class its columns already have
     return frame
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .codes import ChannelCode
+from .csvheader import Stated
 
 
 @dataclass
@@ -60,6 +61,7 @@ class LabTest:
     channels: list[Channel] = field(default_factory=list)
     kind: str = "ISO-MME"
     notes: list[str] = field(default_factory=list)   # how it was read (the provenance says it)
+    stated: Stated = field(default_factory=Stated)   # the filter class the whole file states (a CSV's '# cfc = N')
 
     def channel(self, key: str) -> Channel | None:
         """A channel by code (case-insensitive), entry number or name."""

@@ -10,7 +10,8 @@ Exports in other dialects (``;`` or tab separators, decimal commas, ``Time [ms]`
 Windows-1252 text) are read alike: sheetsim.lab.dialect. A column named neither by a code
 nor by a model column is mapped by its name in a mapping file. Each column becomes a channel
 of a LabTest with the CSV's time axis, so it is mapped, converted, filtered and put on the
-model's time base exactly as an ISO-MME test.
+model's time base exactly as an ISO-MME test. A ``# cfc = N`` line above the header
+(sheetsim.lab.csvheader) is every channel's filter class.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SheetsimError
-from .channels import Channel, LabTest
+from .channels import Channel, LabTest, norm
 from .dialect import is_number, read_table
 from .isomme import NOVALUE
 
@@ -35,10 +36,10 @@ def read_lab_csv(path) -> LabTest:
     table = read_table(path)
     header = table.names
     if len(header) < 2:
-        raise SheetsimError(f"{path}:1: no channels after 't'")
+        raise SheetsimError(f"{path}:{table.header_line}: no channels after 't'")
     for k, h in enumerate(header):
         if header.index(h) != k:
-            raise SheetsimError(f"{path}:1: column {h!r} appears twice")
+            raise SheetsimError(f"{path}:{table.header_line}: column {h!r} appears twice")
     data = _fast(table, len(header))
     for i, row in [] if data else table.rows:         # the slow way: NOVALUE, gaps, or an error to name
         if not any(row):
@@ -63,14 +64,17 @@ def read_lab_csv(path) -> LabTest:
     t = table_values[:, 0] * table.time_scale
     steps = np.diff(t)
     first_line = data[0][0]
+    stated = table.stated
+    # '# cfc = N' is each channel's "Channel frequency class", as an ISO-MME channel header says it
+    header_of = {} if not stated.cfc else {norm("Channel frequency class"): (stated.cfc, stated.line)}
     channels = []
     for k, name in enumerate(header[1:], 1):
         values = table_values[:, k]
         ch = Channel(number=k, code=name, name=name, unit=table.units[k], file=f"{path} column {k + 1}",
-                     header={}, values=values, time=t, reference="explicit", dt=float(np.median(steps)),
+                     header=dict(header_of), values=values, time=t, reference="explicit", dt=float(np.median(steps)),
                      t_first=float(t[0]), data_line=first_line, missing=int(np.sum(np.isnan(values))))
         channels.append(ch)
-    return LabTest(path, path.stem, {}, channels, kind="CSV", notes=[table.detected])
+    return LabTest(path, path.stem, {}, channels, kind="CSV", notes=[table.detected], stated=stated)
 
 
 def _fast(table, width) -> list:
