@@ -98,7 +98,7 @@ def test_a_value_under_the_empty_name_is_still_an_error(tmp_path, dialect):
             with pytest.raises(SheetsimError, match=rf"{kind}.csv:8: column 5 has no name in the header \(line 1\) "
                                                     r"but holds '9'"):
                 read(path)
-        code, out, err = _run(path)
+        code, _, err = _run(path)
         assert code == 2 and err.strip().splitlines()[-1].endswith("name the column") and "Traceback" not in err
 
 
