@@ -167,7 +167,8 @@ def add_test_data_args(p, required: bool = False, model_filter: bool = True):
     p.add_argument("--cfc-model", dest="lab_cfc_model", metavar="CFC", action=_TestDataAction,
                    type=CfcOrWord(("same", "none"), **CFC),
                    help="filter the model's outputs by this class before comparing (on the model's own time "
-                        "step): the test's --cfc by default; none compares them unfiltered")
+                        "step): the test's --cfc (or a CSV's '# cfc = N' line) by default; none compares "
+                        "them unfiltered")
     p.add_argument("--t0", dest="lab_t0", type=Number(-3600, 3600, why="test time in seconds"), metavar="SECONDS", action=_TestDataAction,
                    help="test time at which the front ramp-side wheel reaches the ramp toe (model t = 0)")
     p.add_argument("--t0-from", dest="lab_t0_from", metavar="CODE:LEVEL", action=_TestDataAction,
