@@ -48,7 +48,10 @@ def test_a_stated_class_filters_the_model_alike(tmp_path):
     # unfiltered, said so: nothing to filter, and no 'unknown' note
     plain = load_test(_sim_csv(tmp_path / "u.csv", "# CFC = 0\n"), PS)
     assert plain.attrs["cfc"] is None and plain.attrs["cfc_model"] is None
-    assert plain.attrs["notes"] == ["unfiltered (# cfc = 0, line 1); the model's outputs are compared unfiltered"]
+    assert plain.attrs["notes"] == []
+    assert load_test(tmp_path / "u.csv", PS, cfc_model=60).attrs["notes"] == [
+        "unfiltered (# cfc = 0, line 1); the model's outputs are filtered CFC 60 (SAE J211-1) for the comparison "
+        "(--cfc-model none compares them unfiltered)"]
 
 
 def test_a_csv_without_a_class_is_compared_unfiltered_and_says_so(tmp_path):

@@ -51,7 +51,8 @@ def synthetic(ps, channels=CHANNELS, noise=None, seed=0, shift=0.0):
 
 
 def write(test, path):
-    test.to_csv(path, index=False, float_format="%.17g")
+    # the model's own outputs: unfiltered, and said so (a CSV stating no class says that it does not)
+    path.write_text("# cfc = 0\n" + test.to_csv(index=False, float_format="%.17g"), encoding="utf-8")
     return path
 
 

@@ -59,11 +59,14 @@ def stated_model_class(stated: Stated, dt: float, standard: str, notes: list) ->
         return None
 
 
-def class_note(test: str, cfc_model, standard: str) -> str:
-    """One line: what the test's columns are (``test``) and the model's filter."""
+def class_notes(stated: Stated, test: str, cfc, cfc_model, standard: str) -> list[str]:
+    """One line: what the test's columns are (``test``) and the model's filter; none for a CSV
+    that says it is unfiltered and is compared so (nothing to say, as for a plain CSV)."""
+    if stated.cfc == 0 and cfc is None and not cfc_model:
+        return []
     if cfc_model:
         model = (f"the model's outputs are filtered CFC {cfc_model:g} ({STANDARD_NAMES[standard]}) for the comparison"
                  " (--cfc-model none compares them unfiltered)")
     else:
         model = "the model's outputs are compared unfiltered"
-    return f"{test}; {model}"
+    return [f"{test}; {model}"]

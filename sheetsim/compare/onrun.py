@@ -26,7 +26,7 @@ from ..lab.mapping import Mapping, load_mapping
 from ..lab.timezero import parse_t0
 from ..model import model_of
 from ..params import load_params
-from .csvclass import class_note, refilter, stated_model_class, stated_text
+from .csvclass import class_notes, refilter, stated_model_class, stated_text
 from .testcsv import load_test_data
 
 
@@ -57,7 +57,7 @@ def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J2
             said = refilter(test, path, stated, cfc, standard)
         elif _is_same(asked):
             cfc_model = stated_model_class(stated, params["dt"], standard, notes)
-        notes.append(class_note(said, cfc_model, standard))
+        notes += class_notes(stated, said, cfc, cfc_model, standard)
         if t0 is not None:
             test["t"] = test["t"] - parse_t0(t0)
         test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
