@@ -50,8 +50,8 @@ def test_a_stated_class_filters_the_model_alike(tmp_path):
     assert plain.attrs["cfc"] is None and plain.attrs["cfc_model"] is None
     assert plain.attrs["notes"] == []
     assert load_test(tmp_path / "u.csv", PS, cfc_model=60).attrs["notes"] == [
-        "unfiltered (# cfc = 0, line 1); the model's outputs are filtered CFC 60 (SAE J211-1) for the comparison "
-        "(--cfc-model none compares them unfiltered)"]
+        ("unfiltered (# cfc = 0, line 1); the model's outputs are filtered CFC 60 (SAE J211-1) for the comparison "
+         "(--cfc-model none compares them unfiltered)")]
 
 
 def test_a_csv_without_a_class_is_compared_unfiltered_and_says_so(tmp_path):
