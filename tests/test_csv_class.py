@@ -45,6 +45,10 @@ def test_a_stated_class_filters_the_model_alike(tmp_path):
                                        "(SAE J211-1) for the comparison (--cfc-model none compares them unfiltered)")
     assert load_test(tmp_path / "c.csv", PS, cfc_model="none").attrs["cfc_model"] is None
     assert load_test(tmp_path / "c.csv", PS, cfc_model=180).attrs["cfc_model"] == 180
+    # a spreadsheet pads the comment row with separators
+    padded = tmp_path / "p.csv"
+    padded.write_text("# cfc = 60;;\nt;roll_rate_deg;az_g\n0;1;2\n0,001;2;3\n")
+    assert load_test(padded, PS).attrs["cfc_model"] == 60
     # unfiltered, said so: nothing to filter, and no 'unknown' note
     plain = load_test(_sim_csv(tmp_path / "u.csv", "# CFC = 0\n"), PS)
     assert plain.attrs["cfc"] is None and plain.attrs["cfc_model"] is None

@@ -41,7 +41,8 @@ def read_comments(lines: list[str], path) -> tuple[int, Stated]:
     """(the number of leading ``#`` lines, what they state)."""
     stated, n = Stated(), 0
     for n, line in enumerate(lines):
-        text = line.strip()
+        # a spreadsheet saves a comment row padded with separators: '# cfc = 60;;;;'
+        text = line.strip().rstrip(",;\t ")
         if not text.startswith("#"):
             break
         if not _CFC_KEY.match(text):
