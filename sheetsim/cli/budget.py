@@ -20,7 +20,15 @@ def add_budget_args(p, what: str):
                    help="with --budget --uncertain: uq samples (a power of 2; default 64)")
 
 
+def add_no_budget_arg(p):
+    p.add_argument("--no-budget", action="store_true",
+                   help="skip each headline value's timestep part (the runs at dt/2 and dt/4, 0.2-1 s)")
+
+
 def check_budget_args(args):
+    if args.budget and getattr(args, "no_budget", False):
+        raise SheetsimError("--budget and --no-budget: give one (--no-budget skips the timestep part of each "
+                            "headline value, --budget adds the rest of its error budget)")
     if not args.budget and args.uncertain is not None:
         raise SheetsimError("--uncertain goes with --budget (the estimates part of the error budget); for the "
                             "uncertainty study itself use 'sheetsim uq --uncertain ...'")
@@ -91,3 +99,16 @@ def budget_for(args, ps):
     b = budget(ps, uq_stats=stats, uq_inputs=inputs, fit=fit, fit_in_estimates=in_estimates)
     units = {item.key: item.unit for item in model_of(ps).summary}
     return b, {k: units[k] for k in b}, how
+
+
+def timestep_parts(ps) -> dict:
+    """Each headline value's timestep part (studies.budget.numerical_part over a dt study:
+    one batch-kernel call at dt, dt/2, dt/4), or ``{"error": why}`` if it cannot be had."""
+    from ..studies.budget import BUDGET_KEYS, numerical_part       # (the command line starts quickly)
+    from ..studies.dt_study import dt_study
+
+    try:
+        study = dt_study(ps)
+    except SheetsimError as exc:
+        return {"error": str(exc)}
+    return {k: numerical_part(study, k) for k in BUDGET_KEYS}

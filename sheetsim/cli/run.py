@@ -10,7 +10,7 @@ from ..errors import SheetsimError
 from ..model.labels import error_text, event_times, value_text
 from ..outputs import atomic_write, check_output
 from ..params import PARAMS, TABLES, available
-from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
+from .budget import add_budget_args, add_no_budget_arg, budget_for, budget_lines, check_budget_args, timestep_parts
 from .common import EXIT_OK, add_params_args, json_text, params_from, progress, test_data_from
 from .compared import compared_window, window_text
 from .options import add_window_arg
@@ -37,8 +37,7 @@ def register(sub):
                    help="run at dt, dt/2 and dt/4: each headline value, its observed order of convergence and "
                         "its Richardson-extrapolated value (how much of the answer is the timestep)")
     add_budget_args(p, "each headline value with its error budget")
-    p.add_argument("--no-budget", action="store_true",
-                   help="skip each headline value's timestep part (the runs at dt/2 and dt/4, 0.2-1 s)")
+    add_no_budget_arg(p)
     p.set_defaults(func=cmd_run)
 
 
@@ -80,9 +79,6 @@ def cmd_run(args) -> int:
                                     "belongs to a single run (give it without --dt-study, with --set dt=... "
                                     "for another timestep)")
     check_budget_args(args)
-    if args.budget and args.no_budget:
-        raise SheetsimError("--budget and --no-budget: give one (--no-budget skips the timestep part of each "
-                            "headline value, --budget adds the rest of its error budget)")
     ps, test = run_params(args)
     if args.dt_study:
         return cmd_dt_study(args, ps)
@@ -272,19 +268,6 @@ def format_summary(s: dict, ps, timestep: dict | None = None) -> str:
         lines.append("  dt: each value's timestep part (its value at dt -> 0 less it, from runs at dt, dt/2, dt/4; rough: "
                      "not yet asymptotic); --budget for the whole error budget")
     return "\n".join(lines)
-
-
-def timestep_parts(ps) -> dict:
-    """Each headline value's timestep part (studies.budget.numerical_part over a dt study:
-    one batch-kernel call at dt, dt/2, dt/4), or ``{"error": why}`` if it cannot be had."""
-    from ..studies.budget import BUDGET_KEYS, numerical_part       # (the command line starts quickly)
-    from ..studies.dt_study import dt_study
-
-    try:
-        study = dt_study(ps)
-    except SheetsimError as exc:
-        return {"error": str(exc)}
-    return {k: numerical_part(study, k) for k in BUDGET_KEYS}
 
 
 def timestep_text(part: dict | None, unit: str, fmt: str) -> str:

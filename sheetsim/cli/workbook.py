@@ -6,7 +6,7 @@ from pathlib import Path
 from ..errors import SheetsimError
 from ..params import PARAMS, TABLES, parse_set
 from ..outputs import check_output
-from .budget import add_budget_args, budget_for, check_budget_args
+from .budget import add_budget_args, add_no_budget_arg, budget_for, check_budget_args, timestep_parts
 from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, progress, test_data_from
 from .options import Number
 
@@ -19,6 +19,7 @@ def register(sub):
     p.add_argument("--force", action="store_true", help="overwrite an existing file")
     add_budget_args(p, "add a Budget sheet (values: the workbook cannot run dt/2 itself) with each headline value's "
                        "error budget")
+    add_no_budget_arg(p)
     p.set_defaults(func=cmd_workbook)
     p = sub.add_parser("regen", help="write a fresh workbook from an edited one (parameters, notes, TestData kept)")
     p.add_argument("workbook", type=Path, help="the edited sheetsim workbook")
@@ -53,8 +54,17 @@ def cmd_workbook(args) -> int:
                 + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")
                 + ". 95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd (docs/uq.md).")
         budget = (b, units, note)
+    timestep = None
+    if budget is not None:
+        timestep = {k: e["numerical"] for k, e in budget[0].items()}
+    elif not args.no_budget:
+        check_output(args.output, args.force, (".xlsx",))         # before the runs at dt/2, dt/4
+        timestep = timestep_parts(ps)
+        if "error" in timestep:
+            progress(f"timestep parts not computed: {timestep['error']}")
+            timestep = None
     progress(f"writing {args.output}")
-    path = write_workbook(ps, args.output, force=args.force, test_data=test, budget=budget)
+    path = write_workbook(ps, args.output, force=args.force, test_data=test, budget=budget, timestep=timestep)
     model = model_of(ps)
     print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
           f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula"

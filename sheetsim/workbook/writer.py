@@ -28,6 +28,7 @@ from . import charts, sheetdata, testdata_sheet
 from . import layout as L
 from .bands_sheet import write_bands
 from .budget_sheet import write_budget
+from .timestep_cells import write_timestep_parts
 from .corridor_sheet import write_corridor
 from .printing import page_setup, page_setup_rest
 
@@ -37,25 +38,29 @@ _STEP_COLOURS = {1: "#D9D9D9", 2: "#DDEBF7", 3: "#FCE4D6", 4: "#E2EFDA", 5: "#FF
 
 
 def write_workbook(params: ParamSet, path, *, force: bool = False, cached: bool = True,
-                   sentinel: float | None = None, test_data=None, corridor=None, bands=None, budget=None) -> Path:
+                   sentinel: float | None = None, test_data=None, corridor=None, bands=None, budget=None,
+                   timestep=None) -> Path:
     """Write the workbook atomically; refuse to overwrite ``path`` unless ``force``.
 
     ``sentinel`` replaces every cached value (tests use it to prove that values read back
     were recalculated, not ours); ``test_data`` (a DataFrame from sheetsim.compare) adds the
     TestData sheet, chart overlays and error rows on Summary; ``budget`` (the error budget,
-    the headline values' units, a note on how it was made) adds the Budget sheet of values."""
+    the headline values' units, a note on how it was made) adds the Budget sheet of values;
+    ``timestep`` (key -> studies.budget.numerical_part) each headline value's timestep part
+    beside it on Summary, with a live "stale" once a parameter cell is edited."""
     path = check_output(path, force, (".xlsx",))
     model = model_of(params)
     values = np.full((n_rows(params), len(model.columns)), 0.0 if not cached else math.nan)
     if cached:                  # a run that broke down after the model's window: #N/A past it
         run = run_array(params, model)
         values[:len(run)] = run
-    atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor, bands, budget))
+    atomic_write(path, lambda tmp: _write(params, model, values, tmp, sentinel, test_data, corridor, bands, budget,
+                                          timestep))
     return path
 
 
 def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, sentinel, test_data=None,
-           corridor=None, bands=None, budget=None):
+           corridor=None, bands=None, budget=None, timestep=None):
     lay = L.Layout.plan(model, params, values.shape[0])
     wb = xlsxwriter.Workbook(filename, {"constant_memory": False, "strings_to_formulas": False,
                                         "strings_to_urls": False})
@@ -74,6 +79,8 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     frame = pd.DataFrame(values, columns=model.column_names())    # the cached run, once
     results = summarize(frame, model)
     summary_ws = _summary_sheet(wb, model, lay, results, fmt, sentinel)
+    if timestep is not None:
+        write_timestep_parts(summary_ws, params, model, lay, timestep, fmt)
     summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
     overlays = {}
     if test_data is not None:
