@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import glob
+import math
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -57,3 +59,26 @@ def atomic_write(path, write) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def wrote(path, detail: str = "") -> Path:
+    """Name a file a command wrote, on stderr (stdout stays the answer, JSON included): every
+    command's files go through here, so each is named once, in the same words."""
+    print(f"sheetsim: wrote {path}" + (f": {detail}" if detail else ""), file=sys.stderr, flush=True)
+    return Path(path)
+
+
+def number_text(value) -> str:
+    """A float as the shortest text that reads back as the same double (repr's), with no
+    ``.0`` on a whole number and 0 for -0.0; not-a-number and infinities as repr has them."""
+    value = float(value)
+    if value == 0.0:
+        return "0"
+    text = repr(value)
+    return text[:-2] if text.endswith(".0") and math.isfinite(value) else text
+
+
+def write_table(path, table) -> Path:
+    """A table as CSV, atomically, every float as ``number_text`` (an empty field for a missing
+    value, as pandas reads it back)."""
+    return atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format=number_text))

@@ -83,13 +83,13 @@ def test_run_json_gives_where_the_model_stops(capsys):
 
 def test_run_csv_has_every_column_of_every_row(tmp_path, capsys):
     out_csv = tmp_path / "run.csv"
-    code, out, _ = run(["run", "--vehicle", "midsize", "--csv", str(out_csv)], capsys)
-    assert code == 0 and "wrote" in out
+    code, out, err = run(["run", "--vehicle", "midsize", "--csv", str(out_csv)], capsys)
+    assert code == 0 and f"sheetsim: wrote {out_csv}" in err and "wrote" not in out
     frame = pd.read_csv(out_csv)
     want = sheetsim.simulate(load_params("midsize"))
     assert list(frame.columns) == list(want.columns) and frame.columns[0] == "t"
     assert frame.shape == want.shape
-    assert (frame.to_numpy() == want.to_numpy()).all()        # %.17g round-trips exactly
+    assert (frame.to_numpy() == want.to_numpy()).all()        # the shortest text round-trips exactly
 
 
 def test_ramp_side_right_mirrors(capsys):

@@ -374,7 +374,7 @@ def test_console_script_and_the_wheel_carries_the_templates(tmp_path):
     proc = subprocess.run([console_script(), "report", "-o", str(out), "--no-animation", "--set", "t_end=0.3"],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.startswith(f"wrote {out} (") and out.read_text().startswith("<!DOCTYPE html>")
+    assert proc.stderr.startswith(f"sheetsim: wrote {out}: ") and out.read_text().startswith("<!DOCTYPE html>")
     root = Path(__file__).resolve().parents[1]
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(tmp_path), str(root)],
                    check=True, capture_output=True, cwd=tmp_path)

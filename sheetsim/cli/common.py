@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
-from ..outputs import FIGURE_SUFFIXES, WORKBOOK_SUFFIXES, atomic_write, check_output
+from ..outputs import FIGURE_SUFFIXES, WORKBOOK_SUFFIXES, check_output, write_table, wrote
 from ..params import DEFAULT_RAMP, DEFAULT_VEHICLE, load_params, parse_set
 from .options import CFC, MARK, CfcOrWord, Number
 
@@ -245,10 +245,12 @@ def json_text(obj, **kw) -> str:
     return json.dumps(out, allow_nan=False, **kw)
 
 
-def write_csv(path, table, force):
+def write_csv(path, table, force, detail: str = ""):
+    """A study's table as CSV (numbers as the shortest text that reads back exactly), named on
+    stderr; nothing when no path was given."""
     if path is None:
         return
-    atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g"))
+    wrote(write_table(path, table), detail)
 
 
 def progress(message: str) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import SheetsimError
+from ..outputs import check_output, wrote
 from .common import EXIT_OK, add_params_args, fit_from, params_from, progress, test_data_from
 from .options import Number
 
@@ -73,7 +74,6 @@ def _options(args) -> list[str]:
 
 
 def cmd_report(args) -> int:
-    from ..outputs import check_output
     from ..report.html import report_date, write_report
     from ..report.uq import read_uq
 
@@ -97,13 +97,12 @@ def cmd_report(args) -> int:
                            files=files, options=_options(args), animation=not args.no_animation,
                            fit=fit_from(args) if args.workbook is None else None)
     for path in written:
-        print(f"wrote {path} ({path.stat().st_size} bytes)")
+        wrote(path, f"{path.stat().st_size} bytes")
     return EXIT_OK
 
 
 def cmd_animate(args) -> int:
     from ..engine import simulate
-    from ..outputs import check_output
     from ..report.animate import SUFFIXES, Animation, _ffmpeg
 
     check_output(args.output, args.force, SUFFIXES)
@@ -115,6 +114,6 @@ def cmd_animate(args) -> int:
     frame = simulate(ps)
     anim = Animation(frame, ps, args.view, fps=args.fps, slowmo=args.slowmo, to_end=args.to_end, dpi=args.dpi)
     path = anim.write(args.output, args.force)
-    print(f"wrote {path}: {anim.n_frames} frames, {anim.duration:.3f} s of the run at {args.fps:g} frames/s, "
-          f"{args.slowmo:g}x slower than real time ({path.stat().st_size} bytes)")
+    wrote(path, f"{anim.n_frames} frames, {anim.duration:.3f} s of the run at {args.fps:g} frames/s, "
+                f"{args.slowmo:g}x slower than real time, {path.stat().st_size} bytes")
     return EXIT_OK

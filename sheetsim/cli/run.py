@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from ..model.labels import error_text, event_times, value_text
-from ..outputs import atomic_write, check_output
+from ..outputs import check_output, write_table, wrote
 from ..params import PARAMS, TABLES, available
 from .budget import add_budget_args, budget_for, budget_lines, check_budget_args
 from .common import EXIT_OK, add_params_args, json_text, params_from, progress, test_data_from
@@ -90,7 +90,7 @@ def cmd_run(args) -> int:
         for ch, e in errors(frame, test).items():
             summary[f"test_rms_{ch}"], summary[f"test_peak_{ch}"] = e["rms"], e["peak"]
     if args.csv is not None:
-        atomic_write(args.csv, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
+        wrote(write_table(args.csv, frame), f"{len(frame)} rows x {frame.shape[1]} columns")
     if args.json:
         row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
         out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
@@ -113,8 +113,6 @@ def cmd_run(args) -> int:
             unit = frame.attrs["model"].column(ch).unit
             print(f"  test {ch:<28} " + ("no overlap with the run" if rms is None else
                                          f"RMS error {error_text(rms, unit)}, peak error {error_text(peak, unit)}"))
-        if args.csv is not None:
-            print(f"wrote {args.csv} ({len(frame)} rows x {frame.shape[1]} columns)")
     return EXIT_OK
 
 

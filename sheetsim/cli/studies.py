@@ -4,7 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import SheetsimError
-from ..outputs import FIGURE_SUFFIXES
+from ..outputs import FIGURE_SUFFIXES, wrote
 from .common import add_params_args, json_text, outputs_free, params_from, progress, test_data_from, write_csv
 from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
@@ -96,7 +96,7 @@ def cmd_sweep(args):
     if args.plot:
         from ..report.plots import plot_sweep, save
 
-        save(plot_sweep(table, name), args.plot, args.force)
+        wrote(save(plot_sweep(table, name), args.plot, args.force))
     return 0
 
 
@@ -132,11 +132,11 @@ def cmd_corridor(args):
     if args.plot:
         from ..report.plots import plot_corridor, save
 
-        save(plot_corridor(envelope, label=label), args.plot, args.force)
+        wrote(save(plot_corridor(envelope, label=label), args.plot, args.force))
     if args.workbook:
         from ..workbook import write_workbook
 
-        write_workbook(ps, args.workbook, force=args.force, corridor=(envelope, label))
+        wrote(write_workbook(ps, args.workbook, force=args.force, corridor=(envelope, label)))
     return 0
 
 
@@ -157,7 +157,7 @@ def cmd_sensitivity(args):
     if args.plot:
         from ..report.plots import plot_tornado, save
 
-        save(plot_tornado(table), args.plot, args.force)
+        wrote(save(plot_tornado(table), args.plot, args.force))
     return 0
 
 
@@ -201,7 +201,7 @@ def _global_sensitivity(args, ps):
         from ..report.plots import save
         from ..report.plots_uq import plot_indices
 
-        save(plot_indices(indices, args.method), args.plot, args.force)
+        wrote(save(plot_indices(indices, args.method), args.plot, args.force))
     return 0
 
 
@@ -213,6 +213,6 @@ def cmd_plot(args):
     ps = params_from(args)
     test = test_data_from(args.test_data, ps) if args.test_data else None
     frame = simulate(ps)
-    save(plot_run(frame, test, title=f"{ps.vehicle} on {ps.ramp} at {ps['speed_kmh']:g} km/h"), args.output, args.force)
-    print(f"wrote {args.output}")
+    wrote(save(plot_run(frame, test, title=f"{ps.vehicle} on {ps.ramp} at {ps['speed_kmh']:g} km/h"), args.output,
+               args.force))
     return 0

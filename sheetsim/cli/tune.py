@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
+from ..outputs import atomic_write, check_output, wrote
 from .common import add_params_args, json_text, outputs_free, params_from, progress, test_data_from
 from .options import SEED_MAX, Number
 
@@ -118,14 +119,12 @@ def cmd_tune(args):
     else:
         print(report(r))
     if args.output:
-        from ..outputs import atomic_write, check_output
-
         check_output(args.output, args.force)
         text = tuned_toml(r, ps)
-        atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+        wrote(atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8")))
     if args.plot:
         from ..report.plots import plot_tune, save
 
         frame = simulate(r.params.with_values(t_end=max(r.params["t_end"], r.window[1])))
-        save(plot_tune(r, frame, test), args.plot, args.force)
+        wrote(save(plot_tune(r, frame, test), args.plot, args.force))
     return 0

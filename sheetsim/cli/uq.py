@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 
 from ..errors import SheetsimError
-from ..outputs import leftovers
+from ..outputs import atomic_write, leftovers, wrote
 from .budget import budget_lines
 from .common import add_params_args, fit_from, json_text, outputs_free, params_from
 from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samples_type,
@@ -89,7 +89,8 @@ def cmd_uq(args):
     result = run_uq(ps, entries, args.samples, method=args.method, seed=args.seed, band_samples=args.band_samples,
                     **run)
     if args.output is not None:
-        write_results(result, args.output, force=args.force or args.resume)
+        for path in write_results(result, args.output, force=args.force or args.resume):
+            wrote(path)
         shutil.rmtree(parts, ignore_errors=True)        # finished: nothing left to resume
     budget = _budget(args, ps, entries, result)
     extra = {}
@@ -110,14 +111,14 @@ def cmd_uq(args):
         from ..report.plots import save
         from ..report.plots_uq import plot_uq
 
-        save(plot_uq(result), args.plot, args.force)
+        wrote(save(plot_uq(result), args.plot, args.force))
     if args.workbook:
         from ..workbook import write_workbook
 
         if result.bands is None:
             raise SheetsimError("--workbook needs bands: --band-samples must be at least 1")
-        write_workbook(ps, args.workbook, force=args.force,
-                       bands=(result.bands, f"{len(entries)} uncertain inputs, {result.meta['band_samples']} runs"))
+        wrote(write_workbook(ps, args.workbook, force=args.force,
+                             bands=(result.bands, f"{len(entries)} uncertain inputs, {result.meta['band_samples']} runs")))
     return 0
 
 
@@ -167,12 +168,9 @@ def _print(result, ps, args, extra):
                   f"p95 {s['p95']:.2f} km/h (mean {s['mean']:.2f}, sd {s['sd']:.2f}){where}")
         else:
             print(f"  speed for {extra['target_deg']:g} deg at contact: out of reach in every sample")
-    if args.output is not None:
-        print(f"wrote {args.output}")
 
 
 def _init(args, ps):
-    from ..outputs import atomic_write
     from ..studies.uncertain_init import init_text
 
     if args.output is None:
@@ -180,8 +178,8 @@ def _init(args, ps):
     outputs_free(args, "output")
     fit = fit_from(args)
     text = init_text(ps, fit, args.params.name if fit is not None else "")
-    atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     count = sum(1 for line in text.split("[uncertain.")[0].splitlines() if line and not line.startswith(("#", "[")))
     joint = f", and the fitted {', '.join(fit.names)} as one joint entry (the fit's correlation)" if fit else ""
-    print(f"wrote {args.output}: {count} uncertain inputs of {ps.vehicle} on {ps.ramp}{joint}")
+    atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    wrote(args.output, f"{count} uncertain inputs of {ps.vehicle} on {ps.ramp}{joint}")
     return 0

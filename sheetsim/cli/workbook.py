@@ -5,7 +5,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from ..params import PARAMS, TABLES, parse_set
-from ..outputs import check_output
+from ..outputs import check_output, wrote
 from .budget import add_budget_args, budget_for, check_budget_args
 from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, params_from, progress, test_data_from
 from .options import Number
@@ -56,9 +56,8 @@ def cmd_workbook(args) -> int:
     progress(f"writing {args.output}")
     path = write_workbook(ps, args.output, force=args.force, test_data=test, budget=budget)
     model = model_of(ps)
-    print(f"wrote {path}: {ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x "
-          f"{int(ps['t_end'] / ps['dt'] + 1e-9) + 1} rows, every cell a formula"
-          + ("; the Budget sheet holds the error budget as values" if budget else ""))
+    wrote(path, f"{ps.vehicle} on {ps.ramp}, {len(model.columns)} columns x {int(ps['t_end'] / ps['dt'] + 1e-9) + 1} "
+                "rows, every cell a formula" + ("; the Budget sheet holds the error budget as values" if budget else ""))
     return EXIT_OK
 
 
@@ -121,8 +120,7 @@ def cmd_regen(args) -> int:
         ps.set(name, value)
     ps.validate()
     edits = find_edits(args.workbook, contents.params)
-    write_workbook(ps, args.output, force=args.force, test_data=contents.test_data)
-    print(f"wrote {args.output} from {args.workbook}")
+    wrote(write_workbook(ps, args.output, force=args.force, test_data=contents.test_data), f"from {args.workbook}")
     try:
         template = _load(ps.vehicle, ps.ramp)
         changes = changed_params(template, ps)

@@ -19,7 +19,7 @@ import pandas as pd
 from .._version import __version__
 from ..engine import kernel_series, kernel_summaries, rows_of
 from ..errors import SheetsimError
-from ..outputs import atomic_write, check_output
+from ..outputs import atomic_write, check_output, write_table
 from ..params import ParamSet
 from .executors import run_variants
 from .uncertain import Uncertain, columns_of, sample
@@ -206,17 +206,19 @@ def check_results(path, force: bool = False):
     return path, bands_path, meta_path
 
 
-def write_results(result: UQResult, path, force: bool = False):
-    """RESULTS.(csv|parquet), with RESULTS.bands.csv and RESULTS.meta.json beside it."""
+def write_results(result: UQResult, path, force: bool = False) -> list:
+    """RESULTS.(csv|parquet), with RESULTS.bands.csv (when there are bands) and
+    RESULTS.meta.json beside it; the paths written, in that order."""
     from pathlib import Path
 
     path, bands_path, meta_path = check_results(path, force)
     if path.suffix.lower() == ".parquet":
         atomic_write(path, lambda tmp: result.results.to_parquet(tmp, index=False))
     else:
-        atomic_write(path, lambda tmp: result.results.to_csv(tmp, index=False, float_format="%.17g"))
+        write_table(path, result.results)
+    written = [path]
     if result.bands is not None:
-        atomic_write(bands_path, lambda tmp: result.bands.to_csv(tmp, index=False, float_format="%.17g"))
+        written.append(write_table(bands_path, result.bands))
     text = json.dumps(result.meta | {"outputs": result.stats}, indent=2, default=float) + "\n"
-    atomic_write(meta_path, lambda tmp: Path(tmp).write_text(text))
-    return path
+    written.append(atomic_write(meta_path, lambda tmp: Path(tmp).write_text(text)))
+    return written
