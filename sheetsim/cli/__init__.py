@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import sys
 
+from .._version import __version__
 from ..errors import Interrupted, SheetsimError
 from . import explain, lab, report, run, studies, tune, uq, workbook
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, Parser
@@ -20,6 +21,7 @@ __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_OK", "build_parser", "main"]
 
 def build_parser() -> Parser:
     parser = Parser(prog="sheetsim", description="Corkscrew-rollover model: live-formula workbook and evaluator")
+    parser.add_argument("--version", action="version", version=f"sheetsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
     for group in GROUPS:
         group.register(sub)
