@@ -62,7 +62,7 @@ def sound_cache(tmp_path_factory, python_numbers):
     cache = base / "cache"
     proc = _run(cache, base / "first.npy")
     _same(_numbers(proc, base / "first.npy"), python_numbers)
-    assert proc.stderr.count(COMPILING) == 2 and "damaged" not in proc.stderr
+    assert proc.stderr.count(COMPILING) == 1 and "damaged" not in proc.stderr      # one notice, two loops
     entries = sorted(cache.glob("*.o"))
     assert len(entries) == 2 and all(e.read_bytes().startswith(MAGIC) for e in entries)
     return cache
@@ -144,7 +144,7 @@ def test_a_cache_folder_that_cannot_be_made_compiles_in_memory_with_one_notice(w
     assert [line for line in lines if not line.startswith(COMPILING)] == [
         f"sheetsim: the compiled-loop cache {cache} cannot be written (Not a directory); compiled in memory for "
         f"this run"], proc.stderr
-    assert len(lines) == 3                                        # and the two loops' compile notices
+    assert len(lines) == 2                                        # and the one compile notice
     assert blocker.read_text() == "not a folder\n"
 
 
@@ -181,7 +181,7 @@ def test_a_read_only_cache_folder_compiles_in_memory_with_one_notice(python_numb
     assert [line for line in lines if not line.startswith(COMPILING)] == [
         f"sheetsim: the compiled-loop cache {cache} cannot be written (Permission denied); compiled in memory for "
         f"this run"], proc.stderr
-    assert len(lines) == 3 and list(cache.iterdir()) == []
+    assert len(lines) == 2 and list(cache.iterdir()) == []
 
 
 def test_a_read_only_cache_loads_its_sound_entries_and_compiles_past_a_damaged_one(sound_cache, python_numbers,

@@ -48,6 +48,9 @@ from .jit import jit_cached, jit_function
 from .summary import summary_columns
 
 SWITCH_RULES = ("switch", "choice", "side")
+# the loops compiled in this process after a notice: a study compiles several (its batch
+# kernel, the bands' recording kernel, a row loop), and one line says so for all of them
+_NOTICED: list = []
 
 
 @dataclass(eq=False)
@@ -156,12 +159,16 @@ class Loops:
         return self.compiled
 
     def _compile(self, name: str, source: str, make_ir, cached: bool, what: str, lanes: int = 1):
-        """The compiled function: loaded when cached, else compiled with a one-line notice;
-        the compile time is kept as the next estimate.  The cache is keyed by the Python
-        source (the same tree's other form), so checking it needs no IR."""
+        """The compiled function: loaded when cached, else compiled, the first compile in a
+        process with a one-line notice that stands for the later ones; the compile time is
+        kept as the next estimate.  The cache is keyed by the Python source (the same tree's
+        other form), so checking it needs no IR."""
         if not cached:
-            print(f"sheetsim: compiling the {what}, once for this model on this machine "
-                  f"(about {compile_estimate():.0f} s; cached in {cache_dir()})", file=sys.stderr, flush=True)
+            if not _NOTICED:
+                print(f"sheetsim: compiling the {what} and any other loop this run needs, once for this model on "
+                      f"this machine (about {compile_estimate():.0f} s each; cached in {cache_dir()})",
+                      file=sys.stderr, flush=True)
+            _NOTICED.append(what)
         start = time.perf_counter()
         fn, compiled_now = jit_function(name, source, make_ir, lanes=lanes)
         seconds = time.perf_counter() - start
