@@ -1,0 +1,166 @@
+"""Everything said (issue 33, A3): every file a command writes is named on stderr, once, in
+the same words; --version; one compile notice a study; CSV numbers as the shortest text that
+reads back exactly; a template's description as honest as its parameters' notes."""
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import sheetsim
+from sheetsim._version import __version__
+from sheetsim.cli import main
+from sheetsim.outputs import number_text
+from sheetsim.params import available, load_params
+from sheetsim.workbook import write_workbook
+
+from helpers import console_script
+
+WROTE = re.compile(r"sheetsim: wrote (.+?)(?:: .*)?")
+U_TEXT = "[uncertain]\nI_roll = { pct = 15 }\nk_t_f = { pct = 30 }\n"
+
+# each command that writes, with every file option it has: {d} is the test's folder
+WRITERS = {
+    "run": ["run", "--set", "t_end=0.2", "--csv", "{d}/r.csv", "--json"],
+    "workbook": ["workbook", "--set", "t_end=0.05", "-o", "{d}/w.xlsx"],
+    "regen": ["regen", "{d}/in/edited.xlsx", "-o", "{d}/fresh.xlsx"],
+    "plot": ["plot", "--set", "t_end=0.2", "-o", "{d}/p.png"],
+    "sweep": ["sweep", "speed_kmh=60:70:2", "--set", "t_end=0.2", "--csv", "{d}/s.csv", "--plot", "{d}/s.svg"],
+    "corridor": ["corridor", "--vary", "I_pitch=-15%,+15%", "--samples", "2", "--set", "t_end=0.1",
+                 "--csv", "{d}/c.csv", "--plot", "{d}/c.png", "--workbook", "{d}/c.xlsx"],
+    "sensitivity": ["sensitivity", "--param", "mass", "--set", "t_end=0.2", "--csv", "{d}/t.csv",
+                    "--plot", "{d}/t.png"],
+    "sensitivity-sobol": ["sensitivity", "--method", "sobol", "--uncertain", "{d}/in/U.toml", "--samples", "4",
+                          "--workers", "1", "--set", "t_end=0.3", "--output", "roll_at_exit_deg",
+                          "--csv", "{d}/i.csv", "--plot", "{d}/i.png"],
+    "tune": ["tune", "--test-data", "{d}/in/test.csv", "--free", "k_t_r", "--set", "t_end=0.2",
+             "--set", "k_t_r=180000", "--starts", "0", "--max-evals", "3", "-o", "{d}/tuned.toml",
+             "--plot", "{d}/fit.png", "--json"],
+    "uq": ["uq", "--uncertain", "{d}/in/U.toml", "--samples", "8", "--band-samples", "4", "--workers", "1",
+           "--set", "t_end=0.1", "-o", "{d}/res.csv", "--plot", "{d}/uq.png", "--workbook", "{d}/uq.xlsx"],
+    "uq-init": ["uq", "--init", "-o", "{d}/U.toml"],
+    "report": ["report", "--set", "t_end=0.2", "--no-animation", "-o", "{d}/r.html"],
+    "animate": ["animate", "--set", "t_end=0.05", "--fps", "10", "--slowmo", "1", "--dpi", "20", "-o", "{d}/a.gif"],
+}
+
+
+def _inputs(folder: Path):
+    """What the commands read, made beside (not among) what they write."""
+    folder.mkdir()
+    (folder / "U.toml").write_text(U_TEXT)
+    ps = load_params(sets={"t_end": 0.2})
+    write_workbook(ps.with_values(t_end=0.05), folder / "edited.xlsx")
+    frame = sheetsim.simulate(ps)
+    frame[["t", "roll", "pitch"]].to_csv(folder / "test.csv", index=False)
+
+
+def _files(folder: Path) -> set[Path]:
+    return {p for p in folder.rglob("*") if p.is_file()}
+
+
+def named(err: str) -> list[Path]:
+    """The files stderr says were written, in its order (each line one file)."""
+    return [Path(m.group(1)) for line in err.splitlines() if (m := WROTE.fullmatch(line))]
+
+
+@pytest.mark.parametrize("command", WRITERS)
+def test_every_file_a_command_writes_is_named_once_on_stderr(command, tmp_path, capsys):
+    _inputs(tmp_path / "in")
+    before = _files(tmp_path)
+    args = [a.replace("{d}", str(tmp_path)) for a in WRITERS[command]]
+    assert main(args) == 0, capsys.readouterr().err
+    out, err = capsys.readouterr()
+    written = _files(tmp_path) - before
+    says = named(err)
+    assert written, "the command wrote nothing"
+    assert sorted(says) == sorted(set(says)), f"a file named twice:\n{err}"
+    assert set(says) == written, f"wrote {sorted(written)}, named {says}:\n{err}"
+    assert "wrote" not in out                     # stdout is the answer (JSON stays JSON)
+
+
+def test_uq_names_its_three_files(tmp_path, capsys):
+    _inputs(tmp_path / "in")
+    args = [a.replace("{d}", str(tmp_path)) for a in WRITERS["uq"]]
+    assert main(args) == 0
+    says = named(capsys.readouterr().err)
+    assert [p.name for p in says[:3]] == ["res.csv", "res.bands.csv", "res.meta.json"]
+
+
+@pytest.mark.parametrize("args", [["templates"], ["params", "--vehicle", "suv"], ["run", "--set", "t_end=0.2"]])
+def test_a_command_that_writes_nothing_names_nothing(args, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 0
+    assert "wrote" not in capsys.readouterr().err and not _files(tmp_path)
+
+
+def test_version_prints_the_release_and_exits_0():
+    proc = subprocess.run([console_script(), "--version"], capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"sheetsim {__version__}" and proc.stderr == ""
+
+
+def test_a_study_on_an_empty_cache_says_it_compiles_once(tmp_path):
+    # 64 samples of 1.5 s runs, and bands of 64: the study's batch kernel and the bands'
+    # recording kernel each pay for compiling, so an empty cache compiles two loops
+    (tmp_path / "U.toml").write_text(U_TEXT)
+    env = {k: v for k, v in os.environ.items() if k not in ("SHEETSIM_ENGINE", "SHEETSIM_CACHE")}
+    env["SHEETSIM_CACHE"] = str(tmp_path / "cache")
+    proc = subprocess.run([console_script(), "uq", "--uncertain", str(tmp_path / "U.toml"), "--samples", "64",
+                           "--band-samples", "64", "--workers", "1"], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert len(list((tmp_path / "cache").glob("*.o"))) == 2          # two loops compiled ...
+    notices = [line for line in proc.stderr.splitlines() if "compiling" in line]
+    assert len(notices) == 1, proc.stderr                             # ... one notice
+
+
+def test_run_csv_numbers_are_the_shortest_text_that_reads_back_exactly(tmp_path, capsys):
+    ps = load_params(sets={"t_end": 0.2, "ramp_side": "right"})
+    want = sheetsim.simulate(ps)
+    x = want.select_dtypes("number").to_numpy(dtype=float)
+    assert ((x == 0) & np.signbit(x)).any()                           # the run has -0.0 to write
+    path = tmp_path / "r.csv"
+    assert main(["run", "--set", "t_end=0.2", "--set", "ramp_side=right", "--csv", str(path)]) == 0
+    text = path.read_text()
+    fields = [f for line in text.splitlines()[1:] for f in line.split(",")]
+    assert "-0" not in fields and "0.52" in fields and "0.52000000000000002" not in text
+    numbers = [f for f in fields if f not in ("", "inf", "-inf", "nan")]
+    assert all(number_text(float(f)) == f for f in numbers)          # none longer than it needs
+    got = pd.read_csv(path)
+    assert list(got.columns) == list(want.columns)
+    assert (got.to_numpy(dtype=float) == want.to_numpy(dtype=float)).all()
+
+
+@pytest.mark.parametrize("value, text", [(0.52, "0.52"), (-0.0, "0"), (0.0, "0"), (3.0, "3"), (-2.5, "-2.5"),
+                                         (1 / 3, "0.3333333333333333"), (1e300, "1e+300"), (1e16, "1e+16"),
+                                         (float("inf"), "inf"), (-float("inf"), "-inf")])
+def test_number_text(value, text):
+    assert number_text(value) == text and float(text) == value
+
+
+def test_study_csv_files_read_back_exactly(tmp_path, capsys):
+    path = tmp_path / "s.csv"
+    assert main(["sweep", "speed_kmh=60:70:3", "--set", "t_end=0.2", "--csv", str(path)]) == 0
+    text = path.read_text()
+    fields = [f for line in text.splitlines()[1:] for f in line.split(",")]
+    assert "-0" not in fields
+    assert all(number_text(float(f)) == f for f in fields if re.fullmatch(r"-?[0-9.e+-]+", f))
+
+
+ESTIMATE = re.compile(r"\bestimat", re.IGNORECASE)
+NONE_ESTIMATED = re.compile(r"no tuning|no estimates?\b|nothing estimated|all measured", re.IGNORECASE)
+
+
+@pytest.mark.parametrize("vehicle", available("vehicles"))
+def test_a_template_with_an_estimate_never_says_it_has_none(vehicle):
+    description = available("vehicles")[vehicle]
+    ps = load_params(vehicle)
+    estimated = sorted(name for name, note in ps.notes.items() if ESTIMATE.search(note or ""))
+    if estimated:
+        assert not NONE_ESTIMATED.search(description), (vehicle, description, estimated)
+        assert ESTIMATE.search(description), f"{vehicle}: {description!r} hides the estimates of {estimated}"
