@@ -103,7 +103,7 @@ def test_gif_opens_with_the_frame_count_and_duration(tmp_path, capsys):
     out = tmp_path / "roll.gif"
     args = ["animate", "-o", str(out), "--set", "t_end=0.3", "--to-end", "--fps", "20", "--slowmo", "2", "--dpi", "30"]
     assert main(args) == 0
-    assert "13 frames" in capsys.readouterr().out          # ceil(0.3 x 20 x 2) + 1
+    assert f"sheetsim: wrote {out}: 13 frames" in capsys.readouterr().err          # ceil(0.3 x 20 x 2) + 1
     with Image.open(out) as gif:
         assert gif.format == "GIF" and gif.n_frames == 13
         durations = []
