@@ -105,13 +105,14 @@ def test_version_prints_the_release_and_exits_0():
 
 
 def test_a_study_on_an_empty_cache_says_it_compiles_once(tmp_path):
-    # 64 samples of 1.5 s runs, and bands of 64: the study's batch kernel and the bands'
-    # recording kernel each pay for compiling, so an empty cache compiles two loops
+    # 128 samples of 1.5 s runs, and bands of 128: the study's batch kernel and the bands'
+    # recording kernel each pay for compiling (128 Python runs take ~23 s, a compile 1.5-6 s),
+    # so an empty cache compiles two loops
     (tmp_path / "U.toml").write_text(U_TEXT)
     env = {k: v for k, v in os.environ.items() if k not in ("SHEETSIM_ENGINE", "SHEETSIM_CACHE")}
     env["SHEETSIM_CACHE"] = str(tmp_path / "cache")
-    proc = subprocess.run([console_script(), "uq", "--uncertain", str(tmp_path / "U.toml"), "--samples", "64",
-                           "--band-samples", "64", "--workers", "1"], capture_output=True, text=True, env=env,
+    proc = subprocess.run([console_script(), "uq", "--uncertain", str(tmp_path / "U.toml"), "--samples", "128",
+                           "--band-samples", "128", "--workers", "1"], capture_output=True, text=True, env=env,
                           timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert len(list((tmp_path / "cache").glob("*.o"))) == 2          # two loops compiled ...
