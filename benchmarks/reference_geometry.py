@@ -77,6 +77,7 @@ class Vehicle:
     tyre_radius: float
     corners: list
     rear_points: np.ndarray   # (n, 3), body coordinates from the c.g.
+    body_points: np.ndarray   # the template's hull (front, roof and rear points), likewise
     ramp_profile: list        # [(distance, height)]
     ramp_length: float
     ramp_width: float
@@ -128,6 +129,7 @@ def vehicle_from_template(name: str) -> Vehicle:
             d_e=ps["d_e" + sfx], d_t=ps["d_t" + sfx], c_n=ps["c_n" + sfx],
             c_t=ps["c_t_f"] if front else ps["c_n_r"]))
     rp = ps.tables["rear_points"]
+    bp = ps.tables["body_points"]
     prof = ps.tables["ramp_profile"]
     side = int(round(ps["ramp_side"]))
     mu = None
@@ -142,6 +144,7 @@ def vehicle_from_template(name: str) -> Vehicle:
         inertia_body=tuple(I), I_yaw_total=I_yaw, h_cg=h, a_cg=a,
         tyre_radius=ps["tyre_radius"], corners=corners,
         rear_points=np.column_stack([rp["x"], rp["y"], rp["z"]]).astype(float),
+        body_points=np.column_stack([bp["x"], bp["y"], bp["z"]]).astype(float),
         ramp_profile=list(zip(prof["distance"], prof["height"])),
         ramp_length=float(prof["distance"][-1]), ramp_width=ps["ramp_width"],
         ramp_y=side * (ps["track_f"] / 2 + ps["ramp_offset_y"]), ramp_side=side,

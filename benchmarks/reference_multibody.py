@@ -145,7 +145,8 @@ def run(name: str, mu: float, dt: float, iterations: int = 100, t_end: float = 1
         roll_unwrapped = 0.0
         out = {"vehicle": name, "mu": mu, "dt": dt, "iterations": iterations,
                "exit": None, "contact": None,
-               "airborne_t": None, "scrape": None, "wheel_landing": None}
+               "airborne_t": None, "scrape": None, "wheel_landing": None,
+               "hull": None}
         max_abs_s = 0.0
         nsteps = int(round(t_end / dt))
         for step in range(1, nsteps + 1):
@@ -166,7 +167,8 @@ def run(name: str, mu: float, dt: float, iterations: int = 100, t_end: float = 1
             roll_unwrapped += (roll - roll_unwrapped + math.pi) % (2 * math.pi) - math.pi
             wheel_x = pb.getLinkState(car, wheels[k_side], computeForwardKinematics=1,
                                       physicsClientId=client)[4][0]
-            rear_z = np.asarray(p)[2] + v.rear_points @ R[2, :]
+            rear_z = p[2] + v.rear_points @ R[2, :]
+            hull_z = p[2] + v.body_points @ R[2, :]
             s_now = [st[0] for st in pb.getJointStates(car, sliders, physicsClientId=client)]
             max_abs_s = max(max_abs_s, max(abs(s) for s in s_now))
             rec = {"t": t, "x": p[0], "y": p[1], "z": p[2], "vy": lin[1], "vx": lin[0],
@@ -174,7 +176,8 @@ def run(name: str, mu: float, dt: float, iterations: int = 100, t_end: float = 1
                    "yaw": math.degrees(yaw),
                    "roll_rate": math.degrees(float(np.dot(ang, R[:, 0]))),
                    "wheel_x": wheel_x, "rear_min_z": float(rear_z.min()),
-                   "rear_point": int(np.argmin(rear_z)) + 1}
+                   "rear_point": int(np.argmin(rear_z)) + 1,
+                   "hull_min_z": float(hull_z.min()), "hull_point": int(np.argmin(hull_z)) + 1}
             if trace is not None:
                 trace.append(rec)
             if prev is not None:
@@ -195,7 +198,11 @@ def run(name: str, mu: float, dt: float, iterations: int = 100, t_end: float = 1
                     if out["scrape"] is None:
                         out["scrape"] = {"t": t, "rear_point": rec["rear_point"], "depth_m": 0.0}
                     out["scrape"]["depth_m"] = max(out["scrape"]["depth_m"], -rec["rear_min_z"])
-                elif out["airborne_t"] is not None and rec["rear_min_z"] <= 0:
+                if out["airborne_t"] is not None and out["hull"] is None and rec["hull_min_z"] <= 0:
+                    # any hull point (body_points: front, roof, rear) on the floor: where a
+                    # yawed, nose-down car meets the ground first when a rear point does not
+                    out["hull"] = dict(rec)
+                if out["airborne_t"] is not None and rec["rear_min_z"] <= 0:
                     # interpolate only across a step that crosses Z = 0 from above
                     out["contact"] = (_interp(prev, rec, "rear_min_z", 0.0)
                                       if prev["rear_min_z"] > 0 else dict(rec))
@@ -217,7 +224,7 @@ def _interp(a: dict, b: dict, key: str, level: float) -> dict:
 
 def summary(r: dict) -> dict:
     """The table's row for one run (degrees, seconds, metres)."""
-    e, c, w = r["exit"] or {}, r["contact"] or {}, r["wheel_landing"]
+    e, c, w, h = r["exit"] or {}, r["contact"] or {}, r["wheel_landing"], r["hull"]
 
     def g(d, k, nd=2):
         return round(d[k], nd) if k in d else None
@@ -230,6 +237,9 @@ def summary(r: dict) -> dict:
         "y_drift_at_contact_m": g(c, "y", 3), "contact_rear_point": c.get("rear_point"),
         "airborne_time_s": r["airborne_t"] and round(r["airborne_t"], 4),
         "launch_scrape_mm": r["scrape"] and round(1000 * r["scrape"]["depth_m"], 1),
+        "first_hull_contact": h and {"t_s": round(h["t"], 4), "body_point": h["hull_point"],
+                                     "roll_deg": round(h["roll"], 2), "pitch_deg": round(h["pitch"], 2),
+                                     "yaw_deg": round(h["yaw"], 2), "y_m": round(h["y"], 3)},
         "wheel_landing_before_contact": (None if not w or (c and w["t"] > c["t"]) else
                                          {"t_s": round(w["t"], 4), "wheel": w["wheel"],
                                           "roll_deg": round(w["roll"], 2),
