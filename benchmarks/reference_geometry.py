@@ -86,10 +86,16 @@ class Vehicle:
     mu_template: float | None
 
 
+# The spinning wheels' gyroscopic couple is the reference's largest departure from sheetsim
+# (REFERENCE.md: 0 to 1 moves roll at contact by 20-25 deg); 1 = the solid cylinder, likely
+# high (only ~20 of the 35 kg unsprung mass spins in a real corner); the CLI can scale it.
+SPIN_INERTIA_FACTOR = 1.0
+
+
 def wheel_own_inertia(m: float, r: float) -> tuple:
-    """Solid cylinder, spin axis body y: (Ixx, Iyy, Izz) about its centre."""
+    """Solid cylinder, spin axis body y: (Ixx, Iyy, Izz) about its centre, times the factor."""
     i_d = m * (3 * r * r + WHEEL_WIDTH ** 2) / 12.0
-    return (i_d, 0.5 * m * r * r, i_d)
+    return tuple(SPIN_INERTIA_FACTOR * i for i in (i_d, 0.5 * m * r * r, i_d))
 
 
 def vehicle_from_template(name: str) -> Vehicle:

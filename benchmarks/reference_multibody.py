@@ -255,9 +255,12 @@ def main(argv=None) -> int:
     ap.add_argument("--iterations", type=int, default=100, help="Bullet solver iterations")
     ap.add_argument("--mu", type=float, default=None, help=f"friction run's mu (default: template's, else {MU_ESTIMATE})")
     ap.add_argument("--table", type=Path, help="write the table (JSON) here")
+    ap.add_argument("--spin-inertia-factor", type=float, default=1.0,
+                    help="scale the wheels' own inertia (1 = solid cylinder; 0 = no gyroscopic couple)")
     ap.add_argument("--flat-check", action="store_true", help="only the at-rest invariant on flat ground")
     a = ap.parse_args(argv)
     names = a.vehicles.split(",")
+    geo.SPIN_INERTIA_FACTOR = a.spin_inertia_factor
     if a.flat_check:
         for nm in names:
             v = geo.vehicle_from_template(nm)
@@ -270,6 +273,7 @@ def main(argv=None) -> int:
     rates = [int(x) for x in a.dts.split(",")]
     table = {"model": "benchmarks/reference_multibody.py (PyBullet multibody)",
              "pybullet_api_version": pb.getAPIVersion(), "solver_iterations": a.iterations,
+             "spin_inertia_factor": a.spin_inertia_factor,
              "signs": "ground X forward, Y left, Z up; roll + left side up, pitch + nose up, "
                       "yaw + nose left; R = Rz(yaw) Ry(-pitch) Rx(roll)",
              "runs": []}
