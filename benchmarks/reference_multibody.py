@@ -16,8 +16,8 @@ The model (Featherstone multibody, Bullet 3 / PyBullet; its own integrator and c
   spin (cylinder inertia, started rolling at v / tyre_radius).
 - tyre: Bullet's soft contact (contactStiffness = k_tyre, a light contactDamping) on a
   *sphere* of the unloaded radius, so the car sits at ride height with the tyres at their
-  static compression. A cylinder gives 2-4 manifold points each with the full stiffness (a
-  tyre 2-4 times stiffer, changing as it rolls; measured), so one point contact is the honest
+  static compression. A cylinder gives 2-3 manifold points each with the full stiffness (a
+  tyre 2-3 times stiffer, changing as it rolls; measured), so one point contact is the honest
   way to impose k_tyre. Past p_max a second sphere (radius r_free - p_max, on the wheel)
   meets the surface with Bullet's hard, inelastic contact: the rim, which takes the wheel's
   approach speed away (the paper's Fig. 5 limit in spirit, not its formula).
@@ -251,7 +251,7 @@ def summary(r: dict) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vehicles", default="convertible,midsize,suv")
-    ap.add_argument("--dts", default="1000,2000,4000,8000", help="steps per second to converge over")
+    ap.add_argument("--dts", default="1000,2000,4000,8000,16000", help="steps per second to converge over")
     ap.add_argument("--iterations", type=int, default=100, help="Bullet solver iterations")
     ap.add_argument("--mu", type=float, default=None, help=f"friction run's mu (default: template's, else {MU_ESTIMATE})")
     ap.add_argument("--table", type=Path, help="write the table (JSON) here")
