@@ -214,6 +214,6 @@ suv_s = sheetsim.summarize(suv_run)
 assert suv["speed_kmh"] == 80
 assert suv_s["max_wheel_speed_m_s"] > 4.0          # paper: "wheel velocities of over 4 m/s"
 assert suv_s["roll_at_contact_deg"] > 90
-show(plots.plot_run(suv_run, summary=suv_s, title="SUV, 80 km/h (manufacturer suspension, no tuning)"))
+show(plots.plot_run(suv_run, summary=suv_s, title="SUV, 80 km/h (not tuned; suspension values estimates)"))
 """),
 ]

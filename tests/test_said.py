@@ -3,6 +3,7 @@ the same words; --version; one compile notice a study; CSV numbers as the shorte
 reads back exactly; a template's description as honest as its parameters' notes."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -165,3 +166,28 @@ def test_a_template_with_an_estimate_never_says_it_has_none(vehicle):
     if estimated:
         assert not NONE_ESTIMATED.search(description), (vehicle, description, estimated)
         assert ESTIMATE.search(description), f"{vehicle}: {description!r} hides the estimates of {estimated}"
+
+
+def test_run_of_a_file_or_workbook_says_what_differs_from_its_template(tmp_path):
+    """run --params FILE and run EDITED.xlsx list the values that differ from the template
+    (issue 33 A3), on stderr, and in JSON."""
+    exe = console_script()
+    toml = tmp_path / "mine.toml"
+    toml.write_text(subprocess.run([exe, "params", "--toml", "--set", "mass=1450", "--set", "c_t_f=9000"],
+                                   capture_output=True, text=True, check=True).stdout)
+    run = subprocess.run([exe, "run", "--params", str(toml), "--no-budget"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    line = next(x for x in run.stderr.splitlines() if "differs from" in x)
+    assert line.startswith(f"sheetsim: {toml} differs from the convertible template on adac in 2: ")
+    assert "mass 1450 kg (template 1300)" in line and "c_t_f 9000 N s/m (template " in line, line
+    out = json.loads(subprocess.run([exe, "run", "--params", str(toml), "--json", "--no-budget"],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert {c["name"] for c in out["differs_from_template"]} == {"mass", "c_t_f"}
+    book = tmp_path / "b.xlsx"
+    subprocess.run([exe, "workbook", "--set", "t_end=0.3", "--no-budget", "-o", str(book)], check=True,
+                   capture_output=True)
+    run = subprocess.run([exe, "run", str(book), "--no-budget"], capture_output=True, text=True)
+    assert run.returncode == 0 and "differs from the convertible template on adac in 1: t_end 0.3 s (template 1.5)" \
+        in run.stderr, run.stderr
+    plain = subprocess.run([exe, "run", "--no-budget"], capture_output=True, text=True)
+    assert "differs from" not in plain.stderr                 # a template run is the template

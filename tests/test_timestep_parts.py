@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import re
 import subprocess
+from pathlib import Path
 
 import pytest
 from helpers import console_script
@@ -75,3 +76,14 @@ def test_the_workbook_shows_them_and_says_stale_after_an_edit(tmp_path, parts):
         assert {cells[k][1] for k in BUDGET_KEYS} == {"stale"}, edit
     _, cells = summary({"speed_kmh": 78.9})          # the value it was written with: not stale
     assert {k: cells[k][1] for k in BUDGET_KEYS} == shown
+
+
+def test_the_readme_quotes_the_numbers_run_prints(parts):
+    """The README's figures as the commands print them (issue 33 A3): the budget's roll at
+    contact and its timestep error, and the Quick start's line."""
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    value, error = re.search(r"roll at contact is ([\d.]+) deg with a timestep error of ([+-][\d.]+) deg", text).groups()
+    part = parts["roll_at_contact_deg"]
+    assert value == f"{part['value']:.2f}" and error == f"{part['error']:+.2f}"
+    quick = re.search(r"`roll at contact  ([\d.]+) deg  \(dt ([+-][\d.]+) deg,\s+(\w+)\)`", text).groups()
+    assert quick == (f"{part['value']:.1f}", f"{part['error']:+.1f}", part["status"])

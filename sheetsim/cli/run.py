@@ -10,6 +10,7 @@ from ..errors import SheetsimError
 from ..model.labels import error_text, event_times, value_text
 from ..outputs import check_output, write_table, wrote
 from ..params import PARAMS, TABLES, available
+from ..params.templates import template_differences
 from .budget import add_budget_args, add_no_budget_arg, budget_for, budget_lines, check_budget_args, timestep_parts
 from .common import EXIT_OK, add_params_args, json_text, params_from, progress, test_data_from
 from .compared import compared_window, window_text
@@ -83,6 +84,10 @@ def cmd_run(args) -> int:
     if args.dt_study:
         return cmd_dt_study(args, ps)
     budget = budget_for(args, ps) if args.budget else None
+    source = args.workbook or args.params
+    changed = template_differences(ps) if source is not None else None
+    if changed is not None:              # said always (stderr: stdout is the answer)
+        print(f"sheetsim: {differences_text(source, ps, changed)}", file=sys.stderr)
     timestep = None if args.no_budget else (
         {k: e["numerical"] for k, e in budget[0].items()} if budget is not None else timestep_parts(ps))
     if args.test_data is not None:
@@ -104,6 +109,8 @@ def cmd_run(args) -> int:
             out["budget"] = budget[0]
         elif timestep is not None:
             out["timestep"] = timestep
+        if changed is not None:
+            out["differs_from_template"] = changed
         broke = frame.attrs["breakdown"]
         if broke is not None:
             out["breakdown"] = {"row": broke.row, "t_s": broke.t, "column": broke.column,
@@ -126,6 +133,19 @@ def cmd_run(args) -> int:
             print(f"  test {ch:<28} " + ("no overlap with the run" if rms is None else
                                          f"RMS error {error_text(rms, unit)}, peak error {error_text(peak, unit)}"))
     return EXIT_OK
+
+
+def differences_text(source, ps, changed: list[dict]) -> str:
+    """One line: what a parameter file or an edited workbook changes of its template."""
+    where = f"the {ps.vehicle} template on {ps.ramp}"
+    if not changed:
+        return f"{source}: the values of {where}, unchanged"
+    def unit(c):
+        return "" if c["unit"] in ("-", "") else " " + c["unit"]
+    parts = [f"table {c['name']}" if c["value"] is None else
+             f"{c['name']} {value_text(c['name'], c['value'])}{unit(c)} (template {value_text(c['name'], c['template'])})"
+             for c in changed]
+    return f"{source} differs from {where} in {len(changed)}: " + ", ".join(parts)
 
 
 def run_params(args):

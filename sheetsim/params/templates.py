@@ -13,6 +13,7 @@ from pathlib import Path
 from ..errors import ParamError
 from .toml import apply_file, read_toml
 from .paramset import ParamSet, unknown_message
+from .schema import PARAMS
 
 DEFAULT_VEHICLE = "convertible"
 DEFAULT_RAMP = "adac"
@@ -94,3 +95,25 @@ def _find(kind: str, name: str, where: str = "") -> Path:
     return path
 
 
+
+
+def template_differences(ps: ParamSet) -> list[dict] | None:
+    """What ``ps`` changes of the template it names (vehicle on ramp): each scalar whose value
+    differs, ``{"name", "value", "template", "unit", "origin"}``, and each table that differs
+    (``value`` and ``template`` None); None when it names no bundled template."""
+    try:
+        base = template_params(ps.vehicle, ps.ramp)
+    except ParamError:
+        return None
+    out = []
+    for spec in PARAMS:
+        have, want = ps.values.get(spec.name), base.values.get(spec.name)
+        if have is not None and want is not None and float(have) != float(want):
+            out.append({"name": spec.name, "value": float(have), "template": float(want), "unit": spec.unit,
+                        "origin": ps.origin.get(spec.name, "")})
+    for name, fields in ps.tables.items():
+        if name in base.tables and any(list(map(float, fields[f])) != list(map(float, base.tables[name].get(f, [])))
+                                       for f in fields):
+            out.append({"name": name, "value": None, "template": None, "unit": "table",
+                        "origin": ps.origin.get(name, "")})
+    return out
