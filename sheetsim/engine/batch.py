@@ -142,15 +142,23 @@ def _keys(model) -> list[str]:
 
 
 def _typed(summaries: pd.DataFrame, model) -> pd.DataFrame:
-    """A batch's summary columns as every path gives them: floats, NaN where an event did
-    not happen (also when no variant reached it), a point's number an int where every
-    variant has one; then stops_reached, refused and refused_reason."""
+    """A batch's summary columns as every path gives them (``_frame``), from rows of dicts."""
+    return _frame({k: summaries[k].to_numpy(dtype=float) for k in _keys(model)}, summaries["stops_reached"].tolist(),
+                  summaries["refused"].to_numpy(), summaries["refused_reason"].tolist(), summaries.index, model)
+
+
+def _frame(items: dict, stops, refused, reasons, index, model) -> pd.DataFrame:
+    """Floats, NaN where an event did not happen (also when no variant reached it), a
+    point's number an int where every variant has one; then stops_reached, refused and
+    refused_reason.  Built at once: a column set at a time cost more than a small batch's runs."""
+    columns = {}
     for k in _keys(model):
-        summaries[k] = summaries[k].astype(float)
-        if k in INT_ITEMS and summaries[k].notna().all():
-            summaries[k] = summaries[k].astype(np.int64)
-    summaries["refused"] = summaries["refused"].astype(np.int64)
-    return summaries[_keys(model) + ["stops_reached", "refused", "refused_reason"]]
+        v = items[k]
+        columns[k] = v.astype(np.int64) if k in INT_ITEMS and not np.isnan(v).any() else v
+    columns["stops_reached"] = stops
+    columns["refused"] = np.asarray(refused, dtype=np.int64)
+    columns["refused_reason"] = reasons
+    return pd.DataFrame(columns, index=index)
 
 
 def _table(rows: list[dict], sets: list[ParamSet]) -> pd.DataFrame:
@@ -160,17 +168,14 @@ def _table(rows: list[dict], sets: list[ParamSet]) -> pd.DataFrame:
 def _summary_rows(table: pd.DataFrame, index, model) -> pd.DataFrame:
     """``_row`` of every variant at once, from the kernel's table: the items (NaN where an
     event did not happen), and the stops reached in time order (as ``finish_summary``)."""
-    out = pd.DataFrame({k: table[k].to_numpy(dtype=float) for k in _keys(model)}, index=index)
-    corners = [c for c in ("fl", "fr", "rl", "rr") if f"stop_time_{c}_s" in table]
-    times = table[[f"stop_time_{c}_s" for c in corners]].to_numpy(dtype=float)
+    items = {k: table[k].to_numpy(dtype=float) for k in _keys(model)}
+    corners = [c for c in ("fl", "fr", "rl", "rr") if f"stop_time_{c}_s" in items]
+    times = np.column_stack([items[f"stop_time_{c}_s"] for c in corners])
     stops = [""] * len(table)
     for i in np.flatnonzero(~np.isnan(times).all(axis=1)):      # few variants reach a stop
         reached = [(t, c) for t, c in zip(times[i], corners) if t == t]
         stops[i] = ",".join(f"{c}@{t:g}" for t, c in sorted(reached, key=lambda x: x[0]))
-    out["stops_reached"] = stops
-    out["refused"] = table["refused"].to_numpy()
-    out["refused_reason"] = table["refused_reason"].to_numpy()
-    return _typed(out, model)
+    return _frame(items, stops, table["refused"].to_numpy(), table["refused_reason"].tolist(), index, model)
 
 
 class _LazyVariants(list):
