@@ -65,6 +65,16 @@ def test_installed_templates_lists_the_bundled_vehicles_and_ramps(installed):
         assert f"  {name} " in proc.stdout
 
 
+def test_the_wheel_carries_the_measured_fleet_and_its_provenance(installed):
+    proc = _run(installed, "fleet", "mustang", "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert [r["vehicle"] for r in json.loads(proc.stdout)] == ["Ford Mustang GL", "Ford Mustang GT"]
+    venv, outside, env = installed
+    found = subprocess.run([str(venv / "bin" / "python"), "-c", "import sheetsim.params.fleet as f; print(f.DATA)"],
+                           capture_output=True, text=True, cwd=outside, env=env, check=True).stdout.strip()
+    assert Path(found).is_relative_to(venv) and (Path(found).parent / "README.md").is_file()
+
+
 def test_installed_run_json_matches_this_checkout(installed):
     proc = _run(installed, "run", "--json", "--vehicle", "midsize")
     assert proc.returncode == 0, proc.stderr

@@ -10,11 +10,11 @@ import sys
 
 from .._version import __version__
 from ..errors import Interrupted, SheetsimError
-from . import explain, lab, report, run, studies, tune, uq, workbook
+from . import explain, fleet, lab, report, run, studies, tune, uq, workbook
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, Parser
 
 EXIT_INTERRUPTED = 130
-GROUPS = (run, workbook, studies, tune, uq, lab, explain, report)
+GROUPS = (run, workbook, studies, tune, uq, lab, fleet, explain, report)
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_OK", "build_parser", "main"]
 
