@@ -3,6 +3,7 @@ the regression `vehicle new` estimates with (its prediction interval's coverage 
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 
 import pytest
@@ -115,3 +116,148 @@ def test_the_prediction_is_the_fit_widened_by_the_leverage():
         low, high = middle.interval(name)
         assert low < middle.median[j] < high
         assert middle.place(name, high) == pytest.approx(0.975)
+
+
+# ------------------------------------------------------------------------ vehicle new
+
+BEETLE = ("--mass", "1514", "--track", "1.494", "--wheelbase", "2.51", "--cg-height", "0.523", "--body", "convertible")
+
+
+@pytest.fixture(scope="module")
+def beetle(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("beetle")
+    proc = sheetsim("vehicle", "new", *BEETLE, "-o", "beetle.toml", cwd=folder)
+    assert proc.returncode == 0, proc.stderr
+    return folder / "beetle.toml", proc
+
+
+def test_vehicle_new_writes_a_partial_file_over_the_nearest_template_that_runs(beetle):
+    from sheetsim.params.files import load_toml_params
+    from sheetsim.params.fit import check_correlation
+
+    path, proc = beetle
+    assert f"wrote {path.name}" in proc.stderr
+    ps = load_toml_params(path)
+    assert ps.vehicle == "convertible"
+    assert ps["mass"] == 1514 and ps["track_f"] == ps["track_r"] == 1.494 and ps["wheelbase"] == 2.51
+    assert ps["h_cg"] == pytest.approx(0.523 - ps["tyre_radius"])      # published: above the ground
+    # I_roll from the cars: the roll index (0.41 x track)^2 x mass = 568 lies well inside its interval
+    roll_index = 0.410 ** 2 * 1.494 ** 2 * 1514
+    pred = fleet_fit.fleet_fit("car").predict(1514, 1.494, 2.51)
+    low, high = pred.interval("I_roll")
+    assert low < roll_index < high and 0.4 < pred.place("I_roll", roll_index) < 0.95
+    assert ps["I_roll"] == pytest.approx(pred.value("I_roll"), rel=1e-6)
+    assert 0.07 < ps.spreads["I_roll"] < 0.11                                # about the cars' 9 %
+    assert "n 52" in ps.notes["I_roll"] and "residual sd" in ps.notes["I_roll"]
+    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "a_cg"}   # h_cg was given
+    check_correlation(ps.correlated["fleet"]["correlation"], 3, "test")
+    # the five nearest vehicles and where the car sits among them
+    assert proc.stdout.count(" kg  track ") == 5 and "percentile" in proc.stdout and "leverage" in proc.stdout
+    assert "I_yaw" in proc.stdout and "I_yaw" in path.read_text()
+    run = sheetsim("run", "--params", str(path), "--json", "--no-budget")
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["roll_at_contact_deg"] is not None
+
+
+def test_the_new_cars_hull_is_scaled_to_it_and_inside_its_outline(beetle):
+    from sheetsim.params import load_params
+    from sheetsim.params.files import load_toml_params
+
+    ps, template = load_toml_params(beetle[0]), load_params("convertible")
+    assert ps.tables["body_points"] != template.tables["body_points"]
+    assert ps["body_length"] != template["body_length"] and ps["body_width"] != template["body_width"]
+    ground = -(ps["tyre_radius"] + ps["h_cg"])
+    front = ps["a_cg"] + ps["front_overhang"]
+    rear = front - ps["body_length"]
+    for name in ("body_points", "rear_points"):
+        t = ps.tables[name]
+        for x, y, z in zip(t["x"], t["y"], t["z"]):
+            assert z > ground + 0.15 and rear - 1e-3 <= x <= front + 1e-3 and abs(y) <= ps["body_width"] / 2
+    hull = ps.tables["body_points"]
+    assert {f: v[-6:] for f, v in hull.items()} == ps.tables["rear_points"]
+    assert max(z for z in hull["z"]) - ground == pytest.approx(1.39, abs=0.01)   # the nearest cars' roof
+
+
+def test_uq_init_takes_the_fleets_spreads_as_one_joint_entry(beetle, tmp_path):
+    import tomllib
+
+    proc = sheetsim("uq", "--init", "--params", str(beetle[0]), "-o", str(tmp_path / "u.toml"))
+    assert proc.returncode == 0, proc.stderr
+    u = tomllib.loads((tmp_path / "u.toml").read_text())["uncertain"]
+    joint = u["fleet"]
+    assert joint["dist"] == "joint_lognormal" and set(joint["names"]) == {"I_roll", "I_pitch", "a_cg"}
+    from sheetsim.params.files import load_toml_params
+
+    ps = load_toml_params(beetle[0])
+    for n, median, sigma in zip(joint["names"], joint["median"], joint["sigma"]):
+        assert median == ps[n] and sigma == ps.spreads[n]
+    assert not any(k in u for k in ("I_roll", "I_pitch", "a_cg"))          # no generic percentage for them
+    assert "pct" in u["k_s_f"]                                               # the template's own estimates keep theirs
+
+
+def test_vehicle_new_for_a_fleet_car_recovers_its_measured_inertias(tmp_path):
+    from sheetsim.params.files import load_toml_params
+
+    mustang = next(v for v in fleet.vehicles() if v.name == "1988 Ford Mustang GL")
+    proc = sheetsim("vehicle", "new", "--mass", str(mustang.mass), "--track-f", str(mustang.track_f), "--track-r",
+                    str(mustang.track_r), "--wheelbase", str(mustang.wheelbase), "--body", "2S", "-o", "m.toml",
+                    cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    ps = load_toml_params(tmp_path / "m.toml")
+    assert ps.vehicle == "midsize"
+    for name, measured in (("I_roll", mustang.I_roll), ("I_pitch", mustang.I_pitch), ("a_cg", mustang.a_cg),
+                           ("h_cg", mustang.cg_height - ps["tyre_radius"])):
+        low, high = ps[name] * math.exp(-2.0 * ps.spreads[name]), ps[name] * math.exp(2.0 * ps.spreads[name])
+        assert low <= measured <= high, (name, low, measured, high)
+    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "h_cg", "a_cg"}
+
+
+@pytest.mark.parametrize("args, expected", [
+    (("--mass", "3500"), "--mass 3500 kg is outside the measured fleet"),
+    (("--mass", "-3"), "--mass"),
+    (("--body", "boat"), "--body 'boat'"),
+    (("--track", "x"), "--track"),
+])
+def test_vehicle_new_refuses_bad_values_in_one_line(tmp_path, args, expected):
+    given = dict(zip(BEETLE[::2], BEETLE[1::2]))
+    given.update(dict(zip(args[::2], args[1::2])))
+    proc = sheetsim("vehicle", "new", *[x for kv in given.items() for x in kv], "-o", "x.toml", cwd=tmp_path)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stderr.count("\n") == 1 and expected in proc.stderr, proc.stderr
+    assert not (tmp_path / "x.toml").exists()
+
+
+def test_vehicle_new_never_overwrites_without_force(tmp_path):
+    (tmp_path / "b.toml").write_text("keep")
+    proc = sheetsim("vehicle", "new", *BEETLE, "-o", "b.toml", cwd=tmp_path)
+    assert proc.returncode == 2 and "exists" in proc.stderr and (tmp_path / "b.toml").read_text() == "keep"
+    assert sheetsim("vehicle", "new", *BEETLE, "-o", "b.toml", "--force", cwd=tmp_path).returncode == 0
+    widened = sheetsim("vehicle", "new", *BEETLE[:-4], "--mass", "2600", "--body", "sedan", "--widen", "-o", "w.toml",
+                       cwd=tmp_path)
+    assert widened.returncode == 0 and "warning: --mass 2600 kg is outside the measured fleet" in widened.stderr
+
+
+def test_a_spread_beside_a_value_and_a_bad_one(tmp_path):
+    from sheetsim.errors import ParamError
+    from sheetsim.params.files import load_toml_params, to_toml
+
+    good = tmp_path / "g.toml"
+    good.write_text('vehicle = "midsize"\n[params]\nI_roll = { value = 500, estimate = true, log_sd = 0.1 }\n'
+                    'I_pitch = { value = 2400, estimate = true, log_sd = 0.08 }\n'
+                    '[correlation.fleet]\nnames = ["I_roll", "I_pitch"]\ncorrelation = [[1, 0.3], [0.3, 1]]\n')
+    ps = load_toml_params(good)
+    assert ps.spreads == {"I_roll": 0.1, "I_pitch": 0.08} and ps.correlated["fleet"]["names"] == ["I_roll", "I_pitch"]
+    again = tmp_path / "again.toml"
+    again.write_text(to_toml(ps))
+    back = load_toml_params(again)
+    assert back.spreads == ps.spreads and back.correlated == ps.correlated
+    assert "I_roll" not in ps.with_values(I_roll=510).spreads            # a new value has no old spread
+    for text, said in (('I_roll = { value = 500, log_sd = -1 }', "log_sd = -1"),
+                       ('I_roll = { value = 500, log_sd = 0.1 }\n[correlation.x]\nnames = ["I_roll", "mass"]\n'
+                        'correlation = [[1, 0], [0, 1]]', "mass has no log_sd"),
+                       ('I_roll = { value = 500, log_sd = 0.1 }\nmass = { value = 1300, log_sd = 0.1 }\n'
+                        '[correlation.x]\nnames = ["I_roll", "mass"]\ncorrelation = [[1, 2], [2, 1]]', "between -1 and 1")):
+        bad = tmp_path / "bad.toml"
+        bad.write_text('vehicle = "midsize"\n[params]\n' + text + "\n")
+        with pytest.raises(ParamError, match=said):
+            load_toml_params(bad)

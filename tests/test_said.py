@@ -45,6 +45,8 @@ WRITERS = {
     "uq": ["uq", "--uncertain", "{d}/in/U.toml", "--samples", "8", "--band-samples", "4", "--workers", "1",
            "--set", "t_end=0.1", "-o", "{d}/res.csv", "--plot", "{d}/uq.png", "--workbook", "{d}/uq.xlsx"],
     "uq-init": ["uq", "--init", "-o", "{d}/U.toml"],
+    "vehicle-new": ["vehicle", "new", "--mass", "1300", "--track", "1.45", "--wheelbase", "2.55", "--body", "coupe",
+                    "-o", "{d}/new.toml"],
     "report": ["report", "--set", "t_end=0.2", "--no-animation", "-o", "{d}/r.html"],
     "animate": ["animate", "--set", "t_end=0.05", "--fps", "10", "--slowmo", "1", "--dpi", "20", "-o", "{d}/a.gif"],
 }

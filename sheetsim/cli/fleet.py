@@ -3,8 +3,15 @@ QUERY`` searches it, ``sheetsim vehicle new`` writes a parameter file for a new 
 what the analyst knows, the rest estimated by the fleet's regressions."""
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+from ..outputs import atomic_write, check_output, wrote
 from ..params import fleet
 from .common import EXIT_OK, Parser, json_text
+from .options import Number
+
+POSITIVE = Number(0, None, lo_open=True)
 
 
 def register(sub):
@@ -18,6 +25,40 @@ def register(sub):
                                                            "no outriggers)")
     p.add_argument("--json", action="store_true", help="a JSON list of the rows")
     p.set_defaults(func=cmd_fleet)
+
+    p = sub.add_parser("vehicle", help="a new vehicle's parameter file from what you know, the rest from the "
+                                       "measured fleet")
+    vehicle_sub = p.add_subparsers(dest="vehicle_command", required=True, parser_class=Parser, metavar="new")
+    q = vehicle_sub.add_parser("new", help="write a partial parameter file over the nearest template: the values "
+                                           "given, inertias and c.g. from the fleet's regression with their spreads")
+    q.add_argument("--mass", type=POSITIVE, required=True, metavar="KG", help="mass as it is to be run (kg)")
+    q.add_argument("--wheelbase", type=POSITIVE, required=True, metavar="M", help="wheelbase (m)")
+    q.add_argument("--track", type=POSITIVE, metavar="M", help="track, both axles (m)")
+    q.add_argument("--track-f", type=POSITIVE, metavar="M", help="front track (m)")
+    q.add_argument("--track-r", type=POSITIVE, metavar="M", help="rear track (m)")
+    q.add_argument("--body", required=True, help="body: a word (convertible, sedan, coupe, hatchback, wagon, "
+                                                    "suv, pickup, van, ...) or the fleet's code (2S 4S 2C 3H 5H SW "
+                                                    "MP PU VN)")
+    q.add_argument("--cg-height", type=POSITIVE, metavar="M", help="c.g. height above the ground, as published "
+                                                                      "(the file's h_cg is above the wheel centres)")
+    q.add_argument("--a-cg", type=POSITIVE, metavar="M", help="c.g. behind the front axle (m)")
+    q.add_argument("--i-roll", type=POSITIVE, metavar="KGM2", help="roll inertia about the c.g. (kg m^2)")
+    q.add_argument("--i-pitch", type=POSITIVE, metavar="KGM2", help="pitch inertia about the c.g. (kg m^2)")
+    q.add_argument("--i-yaw", type=POSITIVE, metavar="KGM2", help="yaw inertia about the c.g. (kg m^2)")
+    q.add_argument("--length", type=POSITIVE, metavar="M", help="overall length (default: from the fleet's "
+                                                                   "nearest vehicles)")
+    q.add_argument("--width", type=POSITIVE, metavar="M", help="overall width without mirrors (default: the "
+                                                                  "template's width over track)")
+    q.add_argument("--roof-height", type=POSITIVE, metavar="M", help="roof height above the ground (default: "
+                                                                        "the fleet's nearest vehicles)")
+    q.add_argument("--tyre-radius", type=POSITIVE, metavar="M", help="static loaded tyre radius (default: the "
+                                                                        "template's)")
+    q.add_argument("--base", help="the template to write over (default: the nearest: convertible, midsize or suv)")
+    q.add_argument("--widen", action="store_true", help="go on outside the measured fleet's range (a warning, "
+                                                           "the interval widened by the leverage) instead of refusing")
+    q.add_argument("-o", "--output", type=Path, required=True, metavar="NEW.toml", help="the parameter file to write")
+    q.add_argument("--force", action="store_true", help="overwrite an existing file")
+    q.set_defaults(func=cmd_vehicle_new)
 
 
 def _num(value, fmt="{:.0f}") -> str:
@@ -50,3 +91,52 @@ def cmd_fleet(args) -> int:
               f"{_num(r.yaw_kg_m2):>6}")
     print("# a_cg: c.g. behind the front axle; cg_h: c.g. above the ground; inertias about the c.g.")
     return EXIT_OK
+
+
+def cmd_vehicle_new(args) -> int:
+    from ..params.newvehicle import new_vehicle
+    from ..params.templates import available
+
+    body = fleet.parse_body(args.body)
+    if args.base is not None and args.base not in available("vehicles"):
+        from ..errors import SheetsimError
+
+        raise SheetsimError(f"--base {args.base!r}: expected a bundled vehicle ({', '.join(available('vehicles'))})")
+    out = check_output(args.output, args.force, (".toml",))
+    new = new_vehicle(mass=args.mass, wheelbase=args.wheelbase, body=body, track=args.track, track_f=args.track_f,
+                      track_r=args.track_r, cg_height=args.cg_height, a_cg=args.a_cg, length=args.length,
+                      width=args.width, roof_height=args.roof_height, tyre_radius=args.tyre_radius,
+                      I_roll=args.i_roll, I_pitch=args.i_pitch, I_yaw=args.i_yaw, base=args.base, widen=args.widen)
+    from ..params.files import load_toml_params
+
+    def write(tmp):
+        Path(tmp).write_text(new.text, encoding="utf-8")
+        load_toml_params(Path(tmp))           # what is written reads back as a valid parameter set
+    for w in new.warnings:
+        print(f"sheetsim: warning: {w}", file=sys.stderr)
+    wrote(atomic_write(out, write), f"a {body.word} over the {new.base} template, {len(new.estimated)} values "
+                                   "estimated from the fleet")
+    print(f"# {out}: over the {new.base} template")
+    print("# the five nearest measured vehicles (NHTSA LVIPD, unloaded):")
+    for v in new.neighbours:
+        print("  " + _neighbour_text(v))
+    for line in new.placement:
+        print("# " + line)
+    print("# estimated from the fleet (95 % prediction interval):")
+    for name, (value, low, high) in new.estimated.items():
+        unit = "kg m^2" if name.startswith("I_") else "m"
+        note = "" if name != "I_yaw" or _has_yaw() else "   (not written as a parameter: this sheetsim has no I_yaw)"
+        print(f"  {name:<8} {value:9.4g} {unit:<7} ({low:.4g} to {high:.4g}){note}")
+    return EXIT_OK
+
+
+def _has_yaw() -> bool:
+    from ..params import PARAM_BY_NAME
+
+    return "I_yaw" in PARAM_BY_NAME
+
+
+def _neighbour_text(v) -> str:
+    from ..params.newvehicle import _neighbour
+
+    return _neighbour(v)

@@ -11,6 +11,7 @@ from pathlib import Path
 from ..errors import ParamError
 from .paramset import ParamSet
 from .schema import PARAMS, TABLES
+from .spreads import correlation_toml, live_groups, read_correlations
 from .templates import DEFAULT_RAMP, DEFAULT_VEHICLE, available, is_template, template_params
 from .toml import apply_file, line_of, read_toml
 
@@ -56,6 +57,7 @@ def load_toml_params(path, vehicle: str | None = None, ramp: str | None = None) 
     else:                                  # not a bundled base: the file must be complete
         ps = ParamSet(values={}, tables={}, vehicle=str(base_vehicle or path.stem), ramp=str(named["ramp"] or ""))
     apply_file(ps, path, label=str(path), data=data)
+    read_correlations(ps, data, text, str(path))
     missing = [p.name for p in PARAMS if p.name not in ps.values] + [t.name for t in TABLES if t.name not in ps.tables]
     if missing:
         bundled = ", ".join(available("vehicles"))
@@ -82,6 +84,8 @@ def to_toml(ps: ParamSet) -> str:
         estimate = note.startswith("Estimate: ")
         source = note[len("Estimate: "):] if estimate else note
         extra = ", estimate = true" if estimate else ""
+        if spec.name in ps.spreads:
+            extra += f", log_sd = {ps.spreads[spec.name]!r}"
         lines.append(f"{spec.name} = {{ value = {ps.values[spec.name]!r}{extra}, source = {q(source)} }}"
                      f"   # {spec.unit}")
     for table in TABLES:
@@ -93,4 +97,7 @@ def to_toml(ps: ParamSet) -> str:
         if estimate:
             lines.append("estimate = true")
         lines.append(f"source = {q(note[len('Estimate: '):] if estimate else note)}")
+    if ps.correlated:
+        for group, c in live_groups(ps).items():
+            lines += [""] + correlation_toml(group, c["names"], c["correlation"], c["source"])
     return "\n".join(lines) + "\n"

@@ -22,6 +22,11 @@ class ParamSet:
     origin: dict[str, str] = field(default_factory=dict)      # name -> "file:line" or "--set"
     vehicle: str = ""
     ramp: str = ""
+    # an estimate's spread as its file gives it beside the value (``log_sd``: the sd of ln(value),
+    # docs/uq.md), and the groups of those that vary together (``[correlation.NAME]``: names,
+    # correlation, source); ``uq --init`` takes them in place of its default percentages
+    spreads: dict[str, float] = field(default_factory=dict)
+    correlated: dict[str, dict] = field(default_factory=dict)
 
     def copy(self) -> "ParamSet":
         return copy.deepcopy(self)
@@ -44,6 +49,7 @@ class ParamSet:
             raise ParamError(unknown_message("parameter", name, PARAM_BY_NAME) + f" ({origin})")
         self.values[name] = parse_value(name, value, origin)
         self.origin[name] = origin
+        self.spreads.pop(name, None)       # a new value: the old one's spread does not describe it
         self.notes[name] = f"set by {origin}" if origin in ("--set", "python") else self.notes.get(name, "")
 
     def where(self, name: str) -> str:

@@ -9,6 +9,7 @@ those templates.  Every error names the file and line.
 """
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from pathlib import Path
@@ -18,7 +19,8 @@ from .paramset import ParamSet, unknown_message
 from .schema import PARAM_BY_NAME, TABLE_BY_NAME
 
 # top-level keys that are not parameters
-_HEADER_KEYS = ("vehicle", "ramp", "description", "params", "tables", "fit")   # fit: params.fit
+# fit: params.fit; correlation: params.spreads
+_HEADER_KEYS = ("vehicle", "ramp", "description", "params", "tables", "fit", "correlation")
 _TABLE_KEYS = ("source", "estimate")
 
 
@@ -69,6 +71,8 @@ def apply_file(ps: ParamSet, path: Path, label: str | None = None, data: dict | 
                 raise ParamError(f"{name} ({at}): expected a number or {{ value = ..., source = \"...\" }}")
             ps.set(name, entry["value"], origin=at)
             ps.notes[name] = _note(entry) or f"from {at}"
+            if "log_sd" in entry:
+                ps.spreads[name] = _log_sd(name, entry["log_sd"], at)
         else:
             ps.set(name, entry, origin=at)
             ps.notes[name] = f"from {at}"
@@ -95,6 +99,14 @@ def apply_file(ps: ParamSet, path: Path, label: str | None = None, data: dict | 
         ps.tables[name] = {f: list(entry[f]) for f in fields}
         ps.notes[name] = _note(entry) or f"from {at}"
         ps.origin[name] = at
+
+
+def _log_sd(name: str, value, at: str) -> float:
+    """An estimate's spread beside its value: the sd of ln(value), a number >= 0."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        raise ParamError(f"{name} ({at}): log_sd = {value!r}, expected the sd of ln(value), a number >= 0 "
+                         "(0.09: about 9 %)")
+    return float(value)
 
 
 def _note(entry: dict) -> str:

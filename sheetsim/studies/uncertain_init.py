@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from ..params import PARAMS, ParamSet
-from ..params.fit import FitBlock
-from .joint import from_fit, joint_toml
+from ..params.fit import FitBlock, cholesky
+from ..params.spreads import live_groups
+from .joint import Joint, from_fit, joint_toml
 
 # (parameter-name prefix, percent, why): first match wins
 DEFAULT_SPREADS = (
@@ -61,8 +64,10 @@ def init_text(ps: ParamSet, fit: FitBlock | None = None, fit_file: str = "") -> 
              "# Tables (ramp profile, body points) are not sampled.", "", "[uncertain]"]
     skipped = []
     fitted = set(fit.names) if fit is not None else set()
+    groups = live_groups(ps, leave_out=fitted)
+    grouped = {n for g in groups.values() for n in g["names"]}
     for spec in PARAMS:
-        if spec.name in fitted:
+        if spec.name in fitted or spec.name in grouped:
             continue
         note = ps.notes.get(spec.name, "")
         if not note.startswith("Estimate: ") or spec.rule in ("switch", "side", "choice") or spec.name in NOT_MODEL_INPUTS:
@@ -81,12 +86,25 @@ def init_text(ps: ParamSet, fit: FitBlock | None = None, fit_file: str = "") -> 
             lines.append(f"{spec.name} = {{ dist = \"uniform\", low = {v - half!r}, high = {v + half!r}, "
                          f"source = {q(why + '; the template: ' + note)} }}")
             continue
+        if spec.name in ps.spreads:            # the file's own spread, beside its value
+            lines.append(f"{spec.name} = {{ dist = \"lognormal\", median = {ps[spec.name]!r}, "
+                         f"sigma = {ps.spreads[spec.name]!r}, source = {q('the parameter file: ' + note)} }}")
+            continue
         pct, why = next(((p, w) for prefix, p, w in DEFAULT_SPREADS if spec.name.startswith(prefix)),
                         (10, "a default for an estimated value"))
         lines.append(f"{spec.name} = {{ pct = {pct}, source = {q(f'+-{pct} %: {why}; the template: {note}')} }}"
                      f"   # base {ps[spec.name]:g} {spec.unit}")
     if skipped:
         lines += ["", "# estimates not sampled: " + ", ".join(skipped)]
+    for group, c in groups.items():
+        names = tuple(c["names"])
+        r = [list(row) for row in c["correlation"]]
+        joint = Joint(group, names, tuple(ps[n] for n in names), tuple(ps.spreads[n] for n in names),
+                      tuple(map(tuple, r)), f"the parameter file's spreads and correlation: {c['source']}",
+                      factor=cholesky(np.asarray(r)))
+        lines += ["", f"# {', '.join(names)} vary together: their estimates came from one regression, whose",
+                  "# prediction errors are correlated (the parameter file's [correlation] block; docs/uq.md)"]
+        lines += joint_toml(joint)
     if fit is not None:
         joint = from_fit(fit, source=f"the fit's joint distribution from {fit_file or 'the tuned file'} "
                                      f"(normal in ln(value), widened for correlated residuals): {fit.source}")
