@@ -261,3 +261,24 @@ def test_a_spread_beside_a_value_and_a_bad_one(tmp_path):
         bad.write_text('vehicle = "midsize"\n[params]\n' + text + "\n")
         with pytest.raises(ParamError, match=said):
             load_toml_params(bad)
+
+
+# ------------------------------------------------------------------------ the templates held against the fleet
+
+@pytest.mark.parametrize("vehicle", ["convertible", "midsize", "suv"])
+def test_params_fleet_places_each_template_estimate_in_the_fleets_interval(vehicle):
+    from sheetsim.params import load_params
+    from sheetsim.params.fleet_fit import TEMPLATE_GROUP, against_fleet
+
+    proc = sheetsim("params", "--vehicle", vehicle, "--fleet")
+    assert proc.returncode == 0, proc.stderr
+    placed = against_fleet(load_params(vehicle), TEMPLATE_GROUP[vehicle])
+    assert [p.name for p in placed] == ["mass", "I_roll", "I_pitch", "h_cg", "a_cg"]
+    for p in placed:
+        assert p.low < p.median < p.high and (p.low <= p.value <= p.high) == p.inside
+        line = next(line for line in proc.stdout.splitlines() if line.split()[:1] == [p.name])
+        assert f"{100 * p.place:.0f}%" in line
+    # docs/sources.md S3.5 carries the same placements
+    doc = (fleet.DATA.parents[3] / "docs" / "sources.md").read_text(encoding="utf-8")
+    for p in placed:
+        assert f"| {vehicle} | `{p.name}` | {p.value:.4g} | {p.median:.4g} | {p.low:.4g}–{p.high:.4g} | {100 * p.place:.0f} % |" in doc

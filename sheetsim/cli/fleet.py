@@ -140,3 +140,32 @@ def _neighbour_text(v) -> str:
     from ..params.newvehicle import _neighbour
 
     return _neighbour(v)
+
+
+def print_against_fleet(ps, body_text, toml=False) -> int:
+    """``params --fleet``: each mass, inertia and c.g. value where the fleet puts it."""
+    from ..errors import SheetsimError
+    from ..params.fleet_fit import TEMPLATE_GROUP, against_fleet
+
+    if toml:
+        raise SheetsimError("--fleet prints a table; give it without --toml")
+    if body_text is not None:
+        group = fleet.parse_body(body_text).group
+    elif ps.vehicle in TEMPLATE_GROUP:
+        group = TEMPLATE_GROUP[ps.vehicle]
+    else:
+        raise SheetsimError(f"--fleet: which body is {ps.vehicle!r}? give --body (a word or a code: sedan, suv, 4S, MP)")
+    placed = against_fleet(ps, group)
+    print(f"# {ps.vehicle} against the measured fleet (NHTSA LVIPD, docs/sources.md S3.5): "
+          f"{placed[1].said.split('; ', 1)[1]}")
+    print(f"# {'name':<8} {'value':>9} {'fleet':>9} {'95 % interval':>21} {'place':>6}  unit    note")
+    for p in placed:
+        where = "inside" if p.inside else ("BELOW the interval" if p.value < p.low else "ABOVE the interval")
+        value = p.value
+        label = "c.g. above ground" if p.name == "h_cg" else ""
+        print(f"  {p.name:<8} {value:>9.4g} {p.median:>9.4g} {p.low:>10.4g} - {p.high:<8.4g} {100 * p.place:>5.0f}%  "
+              f"{p.unit:<7} {where}{'; ' + label if label else ''}; {ps.notes.get(p.name, '')[:60]}")
+    outside = [p.name for p in placed if not p.inside]
+    print("# " + (f"outside the interval (candidates to revisit): {', '.join(outside)}" if outside
+                  else "every value inside its interval"))
+    return EXIT_OK

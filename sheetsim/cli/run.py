@@ -22,6 +22,10 @@ def register(sub):
     p = sub.add_parser("params", help="print parameters (name, value, unit, note)")
     add_params_args(p)
     p.add_argument("--toml", action="store_true", help="print a template-shaped TOML to edit and pass to --params")
+    p.add_argument("--fleet", action="store_true", help="each mass, inertia and c.g. value in the measured fleet's "
+                                                        "95 %% prediction interval for a vehicle of its size")
+    p.add_argument("--body", help="with --fleet: the body group to hold it against (default: the vehicle's, e.g. "
+                                  "suv -> MP)")
     p.set_defaults(func=cmd_params)
     p = sub.add_parser("run", help="run the evaluator and print the summary")
     p.add_argument("workbook", nargs="?", type=Path, help="an (edited) sheetsim workbook to run instead of a template")
@@ -51,6 +55,12 @@ def cmd_templates(args) -> int:
 
 def cmd_params(args) -> int:
     ps = params_from(args)
+    if args.fleet:
+        from .fleet import print_against_fleet
+
+        return print_against_fleet(ps, args.body, args.toml)
+    if args.body is not None:
+        raise SheetsimError("--body goes with --fleet (the body group to hold the parameters against)")
     if args.toml:
         from ..params.files import to_toml
 

@@ -197,3 +197,61 @@ def nearest(mass: float, track: float, wheelbase: float, group: str | None = Non
     d = [float(np.sqrt((((np.log(np.array(_predictors(v))) - target) / scale) ** 2).sum())) for v in pool]
     order = np.argsort(d, kind="stable")[:k]
     return [pool[i] for i in order]
+
+
+# the regression group of each bundled vehicle
+TEMPLATE_GROUP = {"convertible": "car", "midsize": "car", "suv": "mpv"}
+
+
+@dataclass(frozen=True)
+class Placed:
+    """A parameter set's value beside the fleet's prediction for it."""
+    name: str
+    value: float                  # in the fleet's definition (a c.g. height above the ground)
+    median: float
+    low: float
+    high: float
+    place: float                  # the t distribution's probability below the value
+    unit: str
+    said: str                     # what was predicted from what
+
+    @property
+    def inside(self) -> bool:
+        return self.low <= self.value <= self.high
+
+
+def mass_prediction(group: str, track: float, wheelbase: float) -> tuple[float, float, int]:
+    """ln mass on ln track and ln wheelbase over the group's fitted vehicles: (median, sd of the
+    log prediction error with its leverage, degrees of freedom)."""
+    members = fleet_fit(group).members
+    X = np.array([[1.0, math.log(v.track), math.log(v.wheelbase)] for v in members])
+    y = np.log([v.mass for v in members])
+    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    df = len(y) - 3
+    s2 = float(((y - X @ coef) ** 2).sum() / df)
+    x0 = np.array([1.0, math.log(track), math.log(wheelbase)])
+    h0 = float(x0 @ np.linalg.inv(X.T @ X) @ x0)
+    return float(math.exp(x0 @ coef)), math.sqrt(s2 * (1 + h0)), df
+
+
+def against_fleet(ps, group: str, level: float = 0.95) -> list[Placed]:
+    """Each mass, inertia and c.g. value of ``ps`` in the fleet's prediction interval for a
+    vehicle of its mass, track and wheelbase (its mass: for its track and wheelbase)."""
+    from scipy.stats import t
+
+    track = (ps["track_f"] + ps["track_r"]) / 2
+    fit = fleet_fit(group)
+    pred = fit.predict(ps["mass"], track, ps["wheelbase"])
+    out = []
+    median, sd, df = mass_prediction(group, track, ps["wheelbase"])
+    q = _t_quantile(0.5 + level / 2, df)
+    out.append(Placed("mass", ps["mass"], median, median * math.exp(-q * sd), median * math.exp(q * sd),
+                      float(t.cdf(math.log(ps["mass"] / median) / sd, df)), "kg",
+                      f"ln mass on ln track, ln wheelbase; {fit.describe()}"))
+    said = f"from mass, track, wheelbase; {fit.describe()}"
+    for name, response, value in (("I_roll", "I_roll", ps["I_roll"]), ("I_pitch", "I_pitch", ps["I_pitch"]),
+                                  ("h_cg", "cg_height", ps["h_cg"] + ps["tyre_radius"]), ("a_cg", "a_cg", ps["a_cg"])):
+        low, high = pred.interval(response, level)
+        out.append(Placed(name, value, pred.value(response), low, high, pred.place(response, value), UNITS[response],
+                          said + (" (h_cg + tyre_radius: the c.g. above the ground)" if name == "h_cg" else "")))
+    return out
