@@ -28,12 +28,12 @@ from sheetsim.params import load_params
 
 CASES = {
     "paper (all off)": {},
-    "grip_on=1": {"grip_on": 1.0},
+    "friction_on=1": {"friction_on": 1.0},
     "rr_coefficient=0.012": {"rr_coefficient": 0.012},
     "arm_on=1": {"arm_on": 1.0},
     "aero_on=1": {"aero_on": 1.0},
     "slide_on=1": {"slide_on": 1.0},
-    "grip, rolling, arm, aero, slide": {"grip_on": 1.0, "rr_coefficient": 0.012, "arm_on": 1.0, "aero_on": 1.0,
+    "grip, rolling, arm, aero, slide": {"friction_on": 1.0, "rr_coefficient": 0.012, "arm_on": 1.0, "aero_on": 1.0,
                                         "slide_on": 1.0},
 }
 KEYS = ("roll_at_exit_deg", "peak_roll_rate_on_ramp_deg_s", "roll_at_contact_deg", "pitch_at_contact_deg",

@@ -138,7 +138,7 @@ def test_a_batch_that_pays_compiles_once_with_a_notice_and_later_runs_load_it(tm
 
 # -- loops specialised on the switches ------------------------------------------------
 
-SWITCH_SETS = [{}, {"tyre_limit": "stiff"}, {"slide_on": 1, "t_end": 2.0}, {"aero_on": 1, "arm_on": 1, "grip_on": 1},
+SWITCH_SETS = [{}, {"tyre_limit": "stiff"}, {"slide_on": 1, "t_end": 2.0}, {"aero_on": 1, "arm_on": 1, "friction_on": 1},
                {"spring_tables_on": 1, "damper_tables_on": 1, "damper_extrapolate": "hold", "step_events": "fraction"},
                {"arch_on": 1, "rr_coefficient": 0.012, "ramp_side": "right"}]
 

@@ -24,7 +24,7 @@ PAPER_HASHES = {
     "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
 }
 # columns added since (extensions, and our own events and outputs): not among the recorded ones
-EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|grip_fy_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|fric_|omega_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
                               r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|ext_fa_|body_ext_fa|f_axial_total|"
                               r"front_on_strip_seen|model_valid|spring_(seg|rate|at|curve)_|damper_(seg|rate|at|v|curve)_|"
                               r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact)|"
@@ -109,11 +109,11 @@ def test_contacts_only_push(vehicle):
 
 
 def test_extension_forces_go_through_the_parts_they_act_on(convertible):
-    """Along the suspension path a force at a wheel (rolling resistance, grip) or through its
+    """Along the suspension path a force at a wheel (rolling resistance, friction) or through its
     arm is that wheel's, and one on the body (aero, ground) the body's alone: the body's
     forces have no other part along e_z than f_axial_total, its acceleration along e_z is
     f_axial_total/m_body, and each wheel's equation carries its part (docs/model.md §10)."""
-    ps = convertible.with_values(grip_on=1.0, rr_coefficient=0.012, arm_on=1.0, aero_on=1.0, slide_on=1.0)
+    ps = convertible.with_values(friction_on=1.0, rr_coefficient=0.012, arm_on=1.0, aero_on=1.0, slide_on=1.0)
     df = sheetsim.simulate(ps)
     p = derived_values(ps)
     ez = df[["ez_x", "ez_y", "ez_z"]].to_numpy()
@@ -127,7 +127,8 @@ def test_extension_forces_go_through_the_parts_they_act_on(convertible):
         body += df[f"bp_fx_{k}"] * df.ez_x + df[f"bp_fy_{k}"] * df.ez_y + df[f"bp_n_{k}"] * df.ez_z
     assert np.allclose(f_axial - df.f_axial, body, rtol=0, atol=1e-9 * scale)
     for c in ("fl", "fr", "rl", "rr"):
-        along = df[f"rolling_fx_{c}"] * df.ez_x + df[f"grip_fy_{c}"] * df.ez_y
+        along = ((df[f"rolling_fx_{c}"] + df[f"fric_fx_{c}"]) * df.ez_x + df[f"fric_fy_{c}"] * df.ez_y
+                 + df[f"fric_fz_{c}"] * df.ez_z)
         if c in ("fl", "fr"):
             along += df[f"arm_fx_{c}"] * df.ez_x + df[f"arm_fz_{c}"] * df.ez_z
             assert np.allclose(df[f"ext_fa_{c}"] + df[f"arm_fa_{c}"], along, rtol=0, atol=1e-9 * scale)
@@ -136,21 +137,26 @@ def test_extension_forces_go_through_the_parts_they_act_on(convertible):
         m_w = ps[f"m_wheel_{c[0]}"]
         inertia = m_w * (df[f"sa_{c}"] + df.body_axial_acc + df[f"rot_acc_{c}"])
         assert np.allclose(inertia, df[f"tyre_fa_{c}"] + along - df[f"susp_{c}"], rtol=0, atol=1e-9 * scale)
-    assert np.abs(df.ext_fa_rr).max() > 1000.0          # the grip's part along the path, once the car rolls
+    assert np.abs(df.ext_fa_rr).max() > 1000.0          # the friction's part along the path, once the car rolls
     assert np.abs(body).max() > 1000.0                  # the landing's, on the body
 
 
-def test_lateral_grip_zeroes_patch_speed_within_friction(convertible):
-    ps = convertible.with_values(grip_on=1.0)
+def test_tyre_friction_is_regularised_coulomb_on_the_lateral_slip(convertible):
+    ps = convertible.with_values(friction_on=1.0)
     df = sheetsim.simulate(ps)
-    p = derived_values(ps)
+    mu, eps = ps["mu_tyre"], ps["tyre_v_eps"]
     for c in ("fl", "fr", "rl", "rr"):
-        fz, fy = df[f"tyre_fz_{c}"].to_numpy(), df[f"grip_fy_{c}"].to_numpy()
-        assert (np.abs(fy) <= ps["mu_grip"] * fz + 1e-9).all()             # never beyond friction
-        wanted = -(p["mass"] / 4) * df[f"vwy_{c}"].to_numpy() / ps["dt"]
-        free = np.abs(wanted) < ps["mu_grip"] * fz                        # inside the friction limit
-        assert np.allclose(fy[free], wanted[free], rtol=1e-12, atol=1e-9) and free.any()
-    assert (df.grip_fy_fr != 0).any()
+        n = df[f"tyre_fz_{c}"].to_numpy() * np.sqrt(1 + df[f"slope_{c}"].to_numpy() ** 2)
+        f, v = df[f"fric_f_{c}"].to_numpy(), df[f"fric_v_{c}"].to_numpy()
+        assert (np.abs(f) <= mu * n * (1 + 1e-12) + 1e-9).all()              # never beyond Coulomb
+        assert np.allclose(f, -mu * n * v / np.maximum(np.abs(v), eps), rtol=1e-12, atol=1e-9)
+        sliding = np.abs(v) > eps
+        assert np.allclose(np.abs(f[sliding]), mu * n[sliding], rtol=1e-12) and sliding.any()
+        # in the contact plane and across the wheel's heading: l . n = 0 and l . e_x = 0
+        lx, ly, lz = (df[f"fric_l{a}_{c}"].to_numpy() for a in "xyz")
+        assert np.allclose(lx * lx + ly * ly + lz * lz, 1.0, rtol=1e-12)
+        assert np.allclose(-df[f"slope_{c}"].to_numpy() * lx + lz, 0.0, atol=1e-12)
+    assert (df.fric_f_fr != 0).any()
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -235,7 +241,7 @@ def test_a_car_sliding_on_its_roof_stops_after_v2_over_2_mu_g_and_rests_on_its_w
     assert normal[-1] == pytest.approx(front + rear, rel=1e-12)                 # and on nothing else
 
 
-@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"grip_on": 1.0}, {"arm_on": 1.0},
+@pytest.mark.parametrize("switches", [{"aero_on": 1.0}, {"rr_coefficient": 0.012}, {"friction_on": 1.0}, {"arm_on": 1.0},
                                       {"slide_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09},
                                       {"tyre_limit": 1.0}, {"damper_tables_on": 1.0, "damper_extrapolate": 1.0},

@@ -31,7 +31,7 @@ def _variants(ps, n, seed):
 @pytest.mark.parametrize("vehicle, sets", [("convertible", {}), ("midsize", {}), ("suv", {}),
                                            ("convertible", {"slide_on": 1, "t_end": 3.0}),
                                            ("convertible", {"t_end": 0.5}),
-                                           ("suv", {"aero_on": 1, "grip_on": 1, "arch_on": 1})])
+                                           ("suv", {"aero_on": 1, "friction_on": 1, "arch_on": 1})])
 def test_kernel_summaries_equal_single_runs(vehicle, sets):
     ps = sheetsim.load_params(vehicle, sets=sets)
     rows = _variants(ps, 12, seed=len(vehicle) + len(sets))

@@ -94,7 +94,7 @@ def test_the_peak_roll_rate_includes_the_exit_row(paper_runs, vehicle):
 def test_the_first_row_starts_from_the_initial_state(convertible):
     """Row 0: roll = initial_roll/deg_per_rad, the rates the initial ones, and the wheel
     centres' and hull points' velocities v + omega x r with them (vwy_c = -init_p*rz_c)."""
-    ps = convertible.with_values(initial_roll=30.0, initial_roll_rate=50.0, initial_pitch_rate=-20.0, grip_on=1.0,
+    ps = convertible.with_values(initial_roll=30.0, initial_roll_rate=50.0, initial_pitch_rate=-20.0, friction_on=1.0,
                                  t_end=2 * convertible["dt"])
     df = sheetsim.simulate(ps)
     p = derived_values(ps)

@@ -16,6 +16,7 @@ from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Sin, Sqrt
 from . import body_contact
 from .derived import derived as _derived
 from . import extensions as ext
+from . import friction
 from . import step_events as events
 from . import suspension_tables as tables
 from .columns import Model, ModelBuilder
@@ -90,7 +91,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
                       m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z, "m/s",
                       f"Wheel centre {c} velocity, vertical")
-        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz, sv_prev=sv_prev)
+        # omega x r, Y component; in row 0 the pitch, vy and sv are 0 (as bp_vy_k)
+        vwy = m.state(f"vwy_{c}", -(d["init_p"] * rz),
+                      m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz + sv_prev * ez_y,
+                      "m/s", f"Wheel centre {c} velocity, ground Y (tyre friction)")
+        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwy=vwy, vwz=vwz, sv_prev=sv_prev)
 
     # -- step 3: contacts ------------------------------------------------------------
     m.step = 3
@@ -128,7 +133,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # along the surface normal: horizontal part = -slope x vertical part
         f_axial = m.col(f"tyre_fa_{c}", (-(slope * fz)) * ez_x + fz * ez_z, "N",
                         f"Contact force {c}, component along the suspension path")
-        contact[c] = dict(fz=fz, fa=f_axial, slope=slope)
+        contact[c] = dict(fz=fz, fa=f_axial, slope=slope, surface=surface)
 
     # -- step 4: suspension forces ---------------------------------------------------
     m.step = 4
@@ -175,7 +180,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
-    grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y, d["init_p"]) for c in CORNERS}
+    omega = (m.state("omega_x", d["init_p"], p_prev * cp, "rad/s", "Angular velocity (previous row's rates), ground X"),
+             m.state("omega_y", -d["init_q"], -q_prev, "rad/s", "Angular velocity (previous row's rates), ground Y"),
+             m.state("omega_z", 0, p_prev * sp, "rad/s", "Angular velocity (previous row's rates), ground Z"))
+    fric = {c: friction.tyre_friction(m, c, contact[c]["fz"], contact[c]["slope"], contact[c]["surface"], wheel[c], z,
+                                      omega, (cp, 0.0, sp)) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
     arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     ground = [ext.body_ground(m, k, x, y, z, sr, cr, sp, cp, p_prev, q_prev, d["init_p"], d["init_q"])
@@ -183,7 +192,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # through the parts they act on (docs/model.md §10): along the suspension path a force
     # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
     ez = (ez_x, ez_y, ez_z)
-    parts = {c: ext.path_parts(m, c, rolling[c], grip[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
+    parts = {c: ext.path_parts(m, c, rolling[c], fric[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
     along = {c: parts[c][0] if parts[c][1] is None else parts[c][0] + parts[c][1] for c in CORNERS}
     body_fa = m.col("body_ext_fa", If(ext.on_body(), (aero_fx + _sum(g[3] for g in ground)) * ez_x
                                       + _sum(g[4] for g in ground) * ez_y
@@ -193,13 +202,15 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                     "Force along the body axis on the body alone: suspension, and the extensions' on the body")
     any_f = ext.any_force()
     off_path = [_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
-    fy = m.col("f_y_total", If(any_f, fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
+    fy = m.col("f_y_total", If(any_f, fy + _sum(fric[c][1] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
                                fy), "N",
-               "Total force on body, Y, with lateral tyre grip and ground friction (extensions)")
-    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values())
+               "Total force on body, Y, with tyre friction and ground friction (extensions)")
+    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] + fric[c][0] for c in CORNERS)
+                               + _sum(a[0] for a in arm.values())
                                + _sum(g[3] for g in ground) - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
+    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(fric[c][2] for c in CORNERS)
+                                   + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
                                    - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
@@ -218,16 +229,18 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # less the moments of the parts along the path the wheels carry, where they act
     off = [ext.moment_of((wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]), parts[c][0], ez) for c in CORNERS]
     off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
-    m_x = m.col("moment_x_total", If(any_f, m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
+    # tyre friction (Fx, Fy, Fz) at the contact point (rx, ry, fric_rz): its moment there
+    fm = {c: ext.moment_of_force((wheel[c]["rx"], wheel[c]["ry"], fric[c][3]), fric[c][:3]) for c in CORNERS}
+    m_x = m.col("moment_x_total", If(any_f, m_x + _sum(fm[c][0] for c in CORNERS)
                                      + _sum(a[3] * a[1] for a in arm.values())
                                      + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _sum(o[0] for o in off), m_x),
-                "N m", "Moment about ground X with lateral tyre grip (extension)")
-    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
+                "N m", "Moment about ground X with the extensions")
+    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
                                      + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
                                      + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _sum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
     m_z = m.col("moment_z_total", If(any_f, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
-                                     + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS)
+                                     + _sum(fm[c][2] for c in CORNERS)
                                      - _sum(a[3] * a[0] for a in arm.values())
                                      + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")

@@ -12,13 +12,13 @@ P = Param
 
 
 def any_force():
-    """Any extension force: drag and lift, rolling resistance, the arm, the ground, grip."""
-    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("grip_on") > 0)
+    """Any extension force: drag and lift, rolling resistance, the arm, the ground, tyre friction."""
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("friction_on") > 0)
 
 
 def at_wheels():
     """A force at a wheel or through its arm: its part along the suspension path is the wheel's."""
-    return Or(P("rr_coefficient") > 0, P("grip_on") > 0, P("arm_on") > 0)
+    return Or(P("rr_coefficient") > 0, P("friction_on") > 0, P("arm_on") > 0)
 
 
 def on_body():
@@ -26,12 +26,15 @@ def on_body():
     return Or(P("aero_on") > 0, P("slide_on") > 0)
 
 
-def path_parts(m, c: str, rolling, grip, arm, ez):
+def path_parts(m, c: str, rolling, friction, arm, ez):
     """The components along the suspension path e_z of the forces at wheel c: rolling
-    resistance and grip at its centre, and (front) the arm/ramp contact, which reaches the
-    body through the wheel's suspension; returns (wheel's, arm's or None)."""
-    wheel = m.col(f"ext_fa_{c}", If(Or(P("rr_coefficient") > 0, P("grip_on") > 0), rolling * ez[0] + grip * ez[1], 0),
-                  "N", f"Rolling resistance and grip at wheel {c}, component along the suspension path (extensions)")
+    resistance and tyre friction (Fx, Fy, Fz) at its tyre, and (front) the arm/ramp contact,
+    which reaches the body through the wheel's suspension; returns (wheel's, arm's or None)."""
+    fx, fy, fz = friction[:3]
+    wheel = m.col(f"ext_fa_{c}", If(Or(P("rr_coefficient") > 0, P("friction_on") > 0),
+                                    (rolling + fx) * ez[0] + fy * ez[1] + fz * ez[2], 0),
+                  "N", f"Rolling resistance and tyre friction at wheel {c}, component along the suspension path "
+                  "(extensions)")
     if arm is None:
         return wheel, None
     along = m.col(f"arm_fa_{c}", If(P("arm_on") > 0, arm[0] * ez[0] + arm[1] * ez[2], 0), "N",
@@ -43,6 +46,12 @@ def moment_of(r, g, ez):
     """r x (g e_z) in ground axes, for a force g along the suspension path at r."""
     (rx, ry, rz), (ex, ey, ez_) = r, ez
     return g * (ry * ez_ - rz * ey), g * (rz * ex - rx * ez_), g * (rx * ey - ry * ex)
+
+
+def moment_of_force(r, f):
+    """r x f in ground axes."""
+    (rx, ry, rz), (fx, fy, fz) = r, f
+    return ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
 
 
 def arch_force(m, c: str, s, sv_prev):
@@ -94,20 +103,6 @@ def aerodynamics(m, pitch, vx_prev, sp, cp):
     my = m.col("aero_my", If(P("aero_on") > 0, x_cp * sp * fx - x_cp * cp * fz, 0), "N m",
                "Aerodynamic moment about the c.g., ground Y (+ nose down)")
     return fx, fz, my
-
-
-def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y, init_p):
-    """The contact patch's lateral velocity brought to zero in one step, limited by
-    friction: F = clamp(-m_corner*vwy/dt, -mu*Fz, +mu*Fz), along ground Y at the wheel."""
-    # omega x r, Y component, with omega = (p cos(pitch), -q, p sin(pitch)); in row 0 the
-    # pitch, vy and sv are 0, so it is the initial roll rate's -p*rz (as bp_vy_k)
-    vwy = m.state(f"vwy_{c}", -(init_p * w["rz"]),
-                  m_prev("vy") + p_prev * sp * w["rx"] - p_prev * cp * w["rz"] + w["sv_prev"] * ez_y,
-                  "m/s", f"Wheel centre {c} velocity, ground Y (grip extension)")
-    limit = P("mu_grip") * fz
-    wanted = -(P("mass") / 4 * vwy / P("dt"))
-    return m.col(f"grip_fy_{c}", If(P("grip_on") > 0, Max(-limit, Min(limit, wanted)), 0), "N",
-                 f"Lateral tyre grip force {c}, ground Y (extension grip_on)")
 
 
 def m_prev(name):

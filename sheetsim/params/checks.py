@@ -88,7 +88,18 @@ def physics_conditions(v, tables) -> list[tuple[str, object]]:
         k_total, c, mass, dt = w["k_spring"] + w["k_tyre"], w["c"], w["mass"], w["dt"]
         out.append((f"stable_{axle}", np.logical_not(k_total * dt * dt / mass + 2 * c * dt / mass >= 4)))
         out.append((f"damping_{axle}", np.logical_not(c * dt / mass >= 1)))
+    # tyre friction below tyre_v_eps is a damper of slope mu_tyre*N/tyre_v_eps on the slip
+    # (docs/model.md §7): with N the car's whole weight on one tyre and a quarter of its
+    # mass it must not reverse the slip in one step
+    for axle in ("f",):
+        slope, quarter = friction_slope(v, axle), v["mass"] / 4
+        out.append((f"friction_{axle}", np.logical_not((v["friction_on"] > 0) & (slope * v["dt"] / quarter >= 1))))
     return out
+
+
+def friction_slope(v, axle: str):
+    """The friction law's slope d(force)/d(slip), N s/m, with the car's weight on one tyre."""
+    return v["mu_tyre"] * v["mass"] * v["g"] / v["tyre_v_eps"]
 
 
 def physics_ok(columns: dict, ps) -> np.ndarray:
@@ -131,6 +142,12 @@ def _message(check: str, ps) -> str:
                 f"{MAX_TIMESTEPS} timesteps")
     kind, axle = check.split("_")
     label = {"f": "front", "r": "rear"}[axle]
+    if kind == "friction":
+        slope, quarter = float(friction_slope(v, axle)), v["mass"] / 4
+        return (f"dt = {v['dt']:g} s ({where('dt')}) is too coarse for the tyre friction's slope: "
+                f"mu_tyre*mass*g/tyre_v_eps = {slope:.4g} N s/m (the weight on one tyre) on a quarter of the "
+                f"mass ({quarter:g} kg) needs dt < {quarter / slope:.4g} s (lower dt, or raise tyre_v_eps = "
+                f"{v['tyre_v_eps']:g} m/s ({where('tyre_v_eps')}))")
     w = axle_terms(v, ps.tables, axle)
     stiff_name, stiff_culprit = _stiffest_spring(ps, axle)
     damp_name, damp_culprit = _largest_damping(ps, axle)

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 from ..errors import ParamError
 from .checks import check_physics, rule_ok
-from .schema import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME
+from .schema import PARAM_BY_NAME, PARAMS, RETIRED, TABLE_BY_NAME
 
 SIDE_WORDS = {"left": 1.0, "right": -1.0}
 
@@ -71,6 +71,8 @@ class ParamSet:
 
 
 def unknown_message(kind: str, name: str, known) -> str:
+    if kind == "parameter" and name in RETIRED:
+        return f"parameter '{name}' no longer exists: {RETIRED[name]}"
     close = [k for k in known if k.startswith(name)] if name else []
     close = close or difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
     hint = f"; did you mean {close[0]}?" if close else ""

@@ -104,9 +104,10 @@ PARAMS: list[ParamSpec] = [
     _p("arch_clearance_r", "m", "Bump travel from ride height at which a rear tyre meets its arch (arch extension)"),
     _p("k_arch", "N/m", "Stiffness of the tyre/arch contact (arch extension)"),
     _p("c_arch", "N s/m", "Damping of the tyre/arch contact (arch extension)", "nonnegative"),
-    _p("grip_on", "-", "Extension: lateral tyre grip, patch lateral speed to zero each step within mu*Fz (1 on, 0 off)",
-       "switch"),
-    _p("mu_grip", "-", "Tyre/surface friction coefficient for lateral grip (grip extension)"),
+    _p("friction_on", "-", "Extension: tyre friction, regularised Coulomb on the contact point's lateral slip "
+       "(1 on, 0 off)", "switch"),
+    _p("mu_tyre", "-", "Tyre/surface friction coefficient, ramp and ground (friction extension)", "nonnegative"),
+    _p("tyre_v_eps", "m/s", "Lateral slip speed below which tyre friction is proportional to it (friction extension)"),
     _p("arm_on", "-", "Extension: front lower-arm/ramp contact (1 on, 0 off)", "switch"),
     _p("arm_dx", "m", "Lower-arm contact point ahead of the front axle (arm extension)", "finite"),
     _p("arm_inset", "m", "Lower-arm contact point inboard of the wheel centre (arm extension)", "finite"),
@@ -149,4 +150,10 @@ TABLES: list[TableSpec] = [
 ]
 
 PARAM_BY_NAME = {p.name: p for p in PARAMS}
+# parameters that no longer exist, and what took their place (a file or --set naming one is refused with this)
+RETIRED = {
+    "grip_on": "the one-step lateral grip law was removed (it did not converge in dt): use friction_on "
+               "(regularised Coulomb tyre friction, with mu_tyre and tyre_v_eps)",
+    "mu_grip": "removed with grip_on: use mu_tyre (friction_on)",
+}
 TABLE_BY_NAME = {t.name: t for t in TABLES}

@@ -34,7 +34,7 @@ from .uq import band_channels, describe_dist
 
 GIF_LIMIT = 1_500_000          # bytes: above it the report shows the filmstrip only
 REPORT_ANIMATION = {"fps": 10.0, "slowmo": 2.0, "dpi": 64}
-SWITCHES = ("aero_on", "arch_on", "arm_on", "grip_on", "slide_on")
+SWITCHES = ("aero_on", "arch_on", "arm_on", "friction_on", "yaw_on", "slide_on")
 # summary items only an extension computes: with it off they are never reached
 EXTENSION_ITEMS = {"slide_on": ("rest_time_s", "rest_x_m", "rest_y_m", "final_roll_deg", "sliding_distance_m"),
                    "damper_tables_on": ("damper_table_left_time_s", "damper_speed_beyond_table_m_s")}

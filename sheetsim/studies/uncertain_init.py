@@ -38,7 +38,7 @@ DEFAULT_SPREADS = (
 ABSOLUTE = {"ramp_offset_y": (0.05, "the strip's lateral placement is not published: +-50 mm")}
 # extension parameters matter only with their switch on
 _SWITCH_OF = {"air_density": "aero_on", "frontal_area": "aero_on", "arch_clearance_f": "arch_on",
-              "arch_clearance_r": "arch_on", "k_arch": "arch_on", "c_arch": "arch_on", "mu_grip": "grip_on",
+              "arch_clearance_r": "arch_on", "k_arch": "arch_on", "c_arch": "arch_on", "mu_tyre": "friction_on",
               "arm_dx": "arm_on", "arm_inset": "arm_on", "arm_dz": "arm_on", "k_arm": "arm_on",
               "k_body": "slide_on", "c_body": "slide_on", "mu_slide": "slide_on",
               "k_rim_f": "tyre_limit", "k_rim_r": "tyre_limit"}
