@@ -24,7 +24,7 @@ PAPER_HASHES = {
     "suv": "d88dc609187dd40b47ede94efc86d293228cbd5f416601f2636a08aa70fb2172",
 }
 # columns added since (extensions, and our own events and outputs): not among the recorded ones
-EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|fric_|omega_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
+EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|fric_|omega_|yaw|sin_yaw|cos_yaw|euler_[pqr]|e[xy]_[xyz]$|(moment|alpha)_b_|off_ramp_sideways|arm_|bp_|at_rest|sliding|"
                               r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|ext_fa_|body_ext_fa|f_axial_total|"
                               r"front_on_strip_seen|model_valid|spring_(seg|rate|at|curve)_|damper_(seg|rate|at|v|curve)_|"
                               r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact)|"

@@ -28,45 +28,43 @@ def printed(convertible):
 GOLDEN = {
     "t": "=B10*dt",
     "step": "=B9+1",
-    "x": "=C9+NV9*dt",
-    "ez_x": "=-(M10*N10)",
-    "pen_fl": "=BJ10+r_free_f-Y10",
-    "seg_fl": "=MIN(MATCH(MAX(W10,INDEX(ramp_profile_distance,1)),ramp_profile_distance,1),"
-              "ROWS(ramp_profile_distance)-1)",
-    "surface_fl": "=IF(BG10>0,INDEX(ramp_profile_height,BH10)+(W10-INDEX(ramp_profile_distance,BH10))*BI10,0)",
-    "roll_acc": "=(NH10*O10+NJ10*N10)/I_roll_body",
-    "exited": "=MAX(OZ9,IF(OX10>ramp_length,1,0))",
+    "x": "=C9+OR9*dt",
+    "ez_x": "=IF(yaw_on>0,Q10*(-(S10*T10))-P10*(-R10),-(S10*T10))",
+    "pen_fl": "=BY10+r_free_f-AN10",
+    "seg_fl": "=MIN(MATCH(MAX(AL10,INDEX(ramp_profile_distance,1)),ramp_profile_distance,1),ROWS(ramp_profile_d"
+              "istance)-1)",
+    "surface_fl": "=IF(BV10>0,INDEX(ramp_profile_height,BW10)+(AL10-INDEX(ramp_profile_distance,BW10))*BX10,0)",
+    "roll_acc": "=IF(yaw_on>0,OC10-U10*N10*O10-T10*OF10,(NT10*U10+NV10*T10)/I_roll_body)",
+    "exited": "=MAX(PY9,IF(PW10>ramp_length,1,0))",
     # extensions: the paper's expression is the IF's "off" branch, exactly
-    "spring_fl": "=IF(spring_tables_on>0,CP10,preload_f+k_s_f*H10+(k_e_f-k_s_f)*MIN(H10+d_e_f,"
-                 "0)+(k_t_f-k_s_f)*MAX(H10-d_t_f,0))",
-    "damper_fl": "=IF(damper_tables_on>0,IF(step_fraction>0,CW10+CR10*((c_t_f-c_n_f)*OA9),IF(H10>d_t_f,"
-                 "CW10-c_n_f*OA9+c_t_f*OA9,CW10)),IF(step_fraction>0,c_n_f+(c_t_f-c_n_f)*CR10,IF(H10>d_t_f,c_t_f,"
-                 "c_n_f))*OA9)",
-    "tyre_fz_fl": "=IF(tyre_limit>0,IF(BK10<=0,0,IF(BK10<p_max_f,k_tyre_f*BK10,"
-                  "k_tyre_f*p_max_f+k_rim_f*(BK10-p_max_f))),IF(BK10<=0,0,IF(BK10<p_max_f,k_tyre_f*BK10,"
-                  "k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BI10*Z10-AA10)/dt))))*BL10",
-    "susp_fl": "=IF(arch_on>0,CQ10+CX10+CY10,CQ10+CX10)",
+    "spring_fl": "=IF(spring_tables_on>0,DE10,preload_f+k_s_f*H10+(k_e_f-k_s_f)*MIN(H10+d_e_f,0)+(k_t_f-k_s_f)*MAX"
+                 "(H10-d_t_f,0))",
+    "damper_fl": "=IF(damper_tables_on>0,IF(step_fraction>0,DL10+DG10*((c_t_f-c_n_f)*OX9),IF(H10>d_t_f,DL10-c_n_f*"
+                 "OX9+c_t_f*OX9,DL10)),IF(step_fraction>0,c_n_f+(c_t_f-c_n_f)*DG10,IF(H10>d_t_f,c_t_f,c_n_f))*OX9)",
+    "tyre_fz_fl": "=IF(tyre_limit>0,IF(BZ10<=0,0,IF(BZ10<p_max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+k_rim_f*(BZ10-p_max"
+                  "_f))),IF(BZ10<=0,0,IF(BZ10<p_max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BX10*AO10-AP1"
+                  "0)/dt))))*CA10",
+    "susp_fl": "=IF(arch_on>0,DF10+DM10+DN10,DF10+DM10)",
     # less the parts along the suspension paths, which the wheels carry (ext_fa_c, arm_fa_c)
-    "f_x_total": "=IF(OR(aero_on>0,rr_coefficient>0,arm_on>0,slide_on>0,friction_on>0),"
-                 "FB10+HF10+(FE10+FR10+(FF10+GB10)+(FG10+GL10)+(FH10+GV10))+(HQ10+HZ10)"
-                 "+(II10+IS10+JC10+JM10+JW10+KG10+KQ10+LA10+LK10+LU10+ME10+MO10)"
-                 "-((MQ10+MR10)*P10+(MS10+MT10)*P10+MU10*P10+MV10*P10),FB10)",
-    "aero_fx": "=IF(aero_on>0,-(HE10*HB10*NV9*ABS(NV9)),0)",
+    "f_x_total": "=IF(OR(aero_on>0,rr_coefficient>0,arm_on>0,slide_on>0,friction_on>0),FQ10+HR10+(FT10+GD10+(FU10+"
+                 "GN10)+(FV10+GX10)+(FW10+HH10))+(IC10+IL10)+(IU10+JE10+JO10+JY10+KI10+KS10+LC10+LM10+LW10+MG10+MQ"
+                 "10+NA10)-((NC10+ND10)*V10+(NE10+NF10)*V10+NG10*V10+NH10*V10),FQ10)",
+    "aero_fx": "=IF(aero_on>0,-(HQ10*HN10*OR9*ABS(OR9)),0)",
     # the tables' lookups: MATCH/INDEX as the ramp's, in hinge form about the ride segment
-    "spring_seg_fl": "=MIN(MATCH(MAX(H10,INDEX(spring_table_f_deflection,1)),spring_table_f_deflection,1),"
-                     "ROWS(spring_table_f_deflection)-1)",
-    "spring_at_fl": "=CM10+IF(CM10<spring_ride_seg_f,1,0)",
-    "spring_curve_fl": "=preload_f+spring_ride_k_f*H10+(CN10-spring_ride_k_f)*(H10-INDEX(spring_table_f_deflection,"
-                       "CO10))+(INDEX(spring_table_f_force,CO10)-spring_ride_k_f*INDEX(spring_table_f_deflection,"
-                       "CO10)-spring_zero_f)",
-    "damper_v_fl": "=IF(damper_extrapolate>0,MIN(MAX(OA9,damper_v_min_f),damper_v_max_f),OA9)",
-    "body_contact": "=IF(PS10>0,MAX(PW9,IF(PU10>=0,1,0)),PW9)",
+    "spring_seg_fl": "=MIN(MATCH(MAX(H10,INDEX(spring_table_f_deflection,1)),spring_table_f_deflection,1),ROWS(spring_"
+                     "table_f_deflection)-1)",
+    "spring_at_fl": "=DB10+IF(DB10<spring_ride_seg_f,1,0)",
+    "spring_curve_fl": "=preload_f+spring_ride_k_f*H10+(DC10-spring_ride_k_f)*(H10-INDEX(spring_table_f_deflection,DD10)"
+                       ")+(INDEX(spring_table_f_force,DD10)-spring_ride_k_f*INDEX(spring_table_f_deflection,DD10)-spring"
+                       "_zero_f)",
+    "damper_v_fl": "=IF(damper_extrapolate>0,MIN(MAX(OX9,damper_v_min_f),damper_v_max_f),OX9)",
+    "body_contact": "=IF(QR10>0,MAX(QV9,IF(QT10>=0,1,0)),QV9)",
     # thresholds within a step (step_events): a share of 1 and the paper's switch otherwise
-    "lip_share_fl": "=IF(AND(step_fraction>0,BG10>0,W10+Z10*dt>ramp_length),MAX(0,(ramp_length-W10)/(Z10*dt)),1)",
-    "stop_share_fl": "=IF(step_fraction>0,IF(ABS(OA9*dt)>0,MIN(1,MAX(0,(MAX(H10,H10+OA9*dt)-d_t_f)/ABS(OA9*dt))),"
-                     "IF(H10>d_t_f,1,0)),IF(H10>d_t_f,1,0))",
-    "contact_share": "=IF(step_fraction>0,IF(AND(OV9>0,OV10<=0),OV9/(OV9-OV10),1),1)",
-    "contact_roll_deg": "=IF(step_fraction>0,OE9+QC10*(OE10-OE9),OE10)",     # OP: after exit_pitch_deg
+    "lip_share_fl": "=IF(AND(step_fraction>0,BV10>0,AL10+AO10*dt>ramp_length),MAX(0,(ramp_length-AL10)/(AO10*dt)),1)",
+    "stop_share_fl": "=IF(step_fraction>0,IF(ABS(OX9*dt)>0,MIN(1,MAX(0,(MAX(H10,H10+OX9*dt)-d_t_f)/ABS(OX9*dt))),IF(H1"
+                     "0>d_t_f,1,0)),IF(H10>d_t_f,1,0))",
+    "contact_share": "=IF(step_fraction>0,IF(AND(PU9>0,PU10<=0),PU9/(PU9-PU10),1),1)",
+    "contact_roll_deg": "=IF(step_fraction>0,PB9+RB10*(PB10-PB9),PB10)",     # OP: after exit_pitch_deg
 }
 
 
@@ -88,7 +86,7 @@ def test_summary_and_derived_formulas(printed):
     model, lay, names, _ = printed
     items = {i.key: i for i in model.summary}
     assert summary_formula(items["ramp_exit_time_s"], lay, model) == \
-        '=IFERROR(INDEX(Simulation!$PY$3:$PY$1503,MATCH(1,Simulation!$OZ$3:$OZ$1503,0)),"not reached")'
+        '=IFERROR(INDEX(Simulation!$QX$3:$QX$1503,MATCH(1,Simulation!$PY$3:$PY$1503,0)),"not reached")'
     # a last item: at the last row where the model applies (docs/model.md §5.9)
     valid = lay.sim_range("model_valid")
     assert summary_formula(items["max_wheel_speed_m_s"], lay, model) == \

@@ -17,6 +17,7 @@ from . import body_contact
 from .derived import derived as _derived
 from . import extensions as ext
 from . import friction
+from . import yaw as yaw_dof
 from . import step_events as events
 from . import suspension_tables as tables
 from .columns import Model, ModelBuilder
@@ -61,22 +62,28 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     for c in CORNERS:
         s[c] = m.state(f"s_{c}", 0, m_prev(f"s_{c}") + m_prev(f"sv_{c}") * P("dt"), "m",
                        f"Suspension travel {CORNER_NAMES[c]} (+ bump, 0 at ride height)")
+    sy, cy = yaw_dof.attitude(m, d["init_p"], d["init_q"])
     sr = m.col("sin_roll", Sin(roll), "-", "sin(roll)")
     cr = m.col("cos_roll", Cos(roll), "-", "cos(roll)")
     sp = m.col("sin_pitch", Sin(pitch), "-", "sin(pitch)")
     cp = m.col("cos_pitch", Cos(pitch), "-", "cos(pitch)")
-    ez_x = m.col("ez_x", -(cr * sp), "-", "Body vertical axis (suspension path), ground X component")
-    ez_y = m.col("ez_y", -sr, "-", "Body vertical axis, ground Y component")
+    ez_x0, ez_y0 = yaw_dof.turn(-(cr * sp), -sr, sy, cy)
+    ez_x = m.col("ez_x", ez_x0, "-", "Body vertical axis (suspension path), ground X component")
+    ez_y = m.col("ez_y", ez_y0, "-", "Body vertical axis, ground Y component")
     ez_z = m.col("ez_z", cr * cp, "-", "Body vertical axis, ground Z component")
     # previous-row rates move the body during this step (explicit scheme)
     p_prev, q_prev = m_prev("roll_rate"), m_prev("pitch_rate")
+    e_x, e_y = yaw_dof.body_axes(m, sr, cr, sp, cp, sy, cy)
+    omega = yaw_dof.omega(m, sr, cr, sp, cp, sy, cy, d["init_p"], d["init_q"])
+    v_prev = (m_prev("vx"), m_prev("vy"), m_prev("vz"))
     wheel = {}
     for c in CORNERS:
         bx, by = d[f"bx_{c}"], d[f"by_{c}"]
         bz = s[c] - P("h_cg")
         z1 = m.col(f"z1_{c}", by * sr + bz * cr, "m", f"Wheel centre {c}: body-frame height after roll")
-        rx = m.col(f"rx_{c}", bx * cp - z1 * sp, "m", f"Wheel centre {c} from c.g., ground X")
-        ry = m.col(f"ry_{c}", by * cr - bz * sr, "m", f"Wheel centre {c} from c.g., ground Y")
+        x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+        rx = m.col(f"rx_{c}", x0, "m", f"Wheel centre {c} from c.g., ground X")
+        ry = m.col(f"ry_{c}", y0, "m", f"Wheel centre {c} from c.g., ground Y")
         rz = m.col(f"rz_{c}", bx * sp + z1 * cp, "m", f"Wheel centre {c} from c.g., ground Z")
         wx = m.col(f"wx_{c}", x + rx, "m", f"Wheel centre {c}, ground X")
         wy = m.col(f"wy_{c}", y + ry, "m", f"Wheel centre {c}, ground Y")
@@ -85,15 +92,17 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # wheel velocity = c.g. velocity + omega x r + travel rate along the suspension path;
         # omega = roll rate about the pitched body x axis (cos pitch, 0, sin pitch) plus
         # pitch rate about -Y: (p cos(pitch), -q, p sin(pitch)) in ground axes
-        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz,
-                      m_prev("vx") - q_prev * rz - p_prev * sp * ry + sv_prev * ez_x, "m/s",
+        vel = yaw_dof.velocity(v_prev, omega, (rx, ry, rz),
+                               (m_prev("vx") - q_prev * rz - p_prev * sp * ry + sv_prev * ez_x,
+                                m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz + sv_prev * ez_y,
+                                m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z),
+                               (sv_prev * ez_x, sv_prev * ez_y, sv_prev * ez_z))
+        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz, vel[0], "m/s",
                       f"Wheel centre {c} velocity, ground X")
-        vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
-                      m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z, "m/s",
+        vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx, vel[2], "m/s",
                       f"Wheel centre {c} velocity, vertical")
         # omega x r, Y component; in row 0 the pitch, vy and sv are 0 (as bp_vy_k)
-        vwy = m.state(f"vwy_{c}", -(d["init_p"] * rz),
-                      m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz + sv_prev * ez_y,
+        vwy = m.state(f"vwy_{c}", -(d["init_p"] * rz), vel[1],
                       "m/s", f"Wheel centre {c} velocity, ground Y (tyre friction)")
         wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwy=vwy, vwz=vwz, sv_prev=sv_prev)
 
@@ -180,14 +189,12 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
-    omega = (m.state("omega_x", d["init_p"], p_prev * cp, "rad/s", "Angular velocity (previous row's rates), ground X"),
-             m.state("omega_y", -d["init_q"], -q_prev, "rad/s", "Angular velocity (previous row's rates), ground Y"),
-             m.state("omega_z", 0, p_prev * sp, "rad/s", "Angular velocity (previous row's rates), ground Z"))
     fric = {c: friction.tyre_friction(m, c, contact[c]["fz"], contact[c]["slope"], contact[c]["surface"], wheel[c], z,
-                                      omega, (cp, 0.0, sp)) for c in CORNERS}
+                                      omega, e_x) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
-    arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
-    ground = [ext.body_ground(m, k, x, y, z, sr, cr, sp, cp, p_prev, q_prev, d["init_p"], d["init_q"])
+    att = (sr, cr, sp, cp, sy, cy)
+    arm = {c: ext.arm_contact(m, c, x, y, z, att, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
+    ground = [ext.body_ground(m, k, x, y, z, att, p_prev, q_prev, omega, d["init_p"], d["init_q"])
               for k in range(1, n_body_points + 1)]
     # through the parts they act on (docs/model.md §10): along the suspension path a force
     # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
@@ -245,8 +252,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                                      + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
-    roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
-    pitch_acc = m.col("pitch_acc", -m_y / P("I_pitch_body"), "rad/s^2", "Pitch acceleration (+ nose up)")
+    # the paper's: roll about the pitched body x axis (cos pitch, 0, sin pitch), pitch about
+    # -Y; with yaw_on Euler's equations for all three (model/yaw.py)
+    roll_acc, pitch_acc, yaw_acc, alpha_b = yaw_dof.dynamics(
+        m, (m_x, m_y, m_z), (e_x, e_y, ez), sr, cr, sp, cp,
+        (m_x * cp + m_z * sp) / P("I_roll_body"), -m_y / P("I_pitch_body"))
     body_axial_acc = m.col("body_axial_acc", f_axial / P("m_body"), "m/s^2",
                            "Body acceleration along its own axis, less gravity's part")
     sa = {}
@@ -255,10 +265,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # attachment point acceleration along the axis from rotation: (alpha x r) . e_z,
         # alpha = (roll_acc cos(pitch), -pitch_acc, roll_acc sin(pitch)) (rate products
         # neglected); gravity cancels between wheel and body
-        rot = m.col(f"rot_acc_{c}",
-                    (-(pitch_acc * w["rz"]) - roll_acc * sp * w["ry"]) * ez_x
-                    + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
-                    + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z,
+        # with yaw_on: (alpha_b x r_b) . z_b in body axes, r_b = (bx, by, .)
+        rot = m.col(f"rot_acc_{c}", If(yaw_dof.on(), alpha_b[0] * d[f"by_{c}"] - alpha_b[1] * d[f"bx_{c}"],
+                                       (-(pitch_acc * w["rz"]) - roll_acc * sp * w["ry"]) * ez_x
+                                       + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
+                                       + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z),
                     "m/s^2", f"Acceleration of corner {c}'s mount along the axis from roll and pitch")
         m_w = P(f"m_wheel_{axle}")
         sa[c] = m.col(f"sa_{c}", If(ext.at_wheels(), (contact[c]["fa"] + along[c] - susp[c]) / m_w - body_axial_acc - rot,
@@ -273,6 +284,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     roll_rate = m.state("roll_rate", d["init_p"], m_prev("roll_rate") + roll_acc * P("dt"), "rad/s", "Roll rate")
     pitch_rate = m.state("pitch_rate", d["init_q"], m_prev("pitch_rate") + pitch_acc * P("dt"), "rad/s",
                          "Pitch rate (+ nose up)")
+    yaw_rate = m.state("yaw_rate", 0, m_prev("yaw_rate") + yaw_acc * P("dt"), "rad/s",
+                       "Yaw rate (the yaw angle's, + nose left; extension yaw_on)")
     sv = {}
     for c in CORNERS:
         sv[c] = m.state(f"sv_{c}", 0, m_prev(f"sv_{c}") + sa[c] * P("dt"), "m/s",
@@ -282,6 +295,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     m.col("pitch_deg", pitch * deg, "deg", "Pitch angle")
     roll_rate_deg = m.col("roll_rate_deg", roll_rate * deg, "deg/s", "Roll rate")
     m.col("pitch_rate_deg", pitch_rate * deg, "deg/s", "Pitch rate")
+    m.col("yaw_deg", Col("yaw") * deg, "deg", "Yaw angle (+ nose left)")
+    m.col("yaw_rate_deg", yaw_rate * deg, "deg/s", "Yaw rate")
     m.col("az_g", az / P("g"), "g", "c.g. vertical acceleration in g")
 
     # -- step 7: outputs and events (ours) ---------------------------------------------
@@ -292,7 +307,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         by = TableAt("rear_points", "y", k)
         bz = TableAt("rear_points", "z", k)
         z1 = by * sr + bz * cr
-        m.col(f"rear_y_{k}", y + (by * cr - bz * sr), "m", f"Rear point {k}, ground Y (cross-section)")
+        m.col(f"rear_y_{k}", If(yaw_dof.on(), y + yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)[1],
+                                y + (by * cr - bz * sr)), "m", f"Rear point {k}, ground Y (cross-section)")
         heights.append(m.col(f"rear_z_{k}", z + (bx * sp + z1 * cp), "m", f"Rear point {k} height"))
     lowest_z = m.col("rear_min_z", Min(*heights), "m", "Lowest rear point height")
     lowest = 1.0 * n_rear_points

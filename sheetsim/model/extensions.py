@@ -7,6 +7,7 @@ paper's columns compute exactly what they computed before the extension existed.
 from __future__ import annotations
 
 from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
+from . import yaw as yaw_dof
 
 P = Param
 
@@ -109,17 +110,19 @@ def m_prev(name):
     return Col(name, 1)
 
 
-def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
+def arm_contact(m, c: str, x, y, z, att, bx, by):
     """Suspension-arm/ramp contact: a body point per front corner (the lower arm, inboard of
     and below the wheel centre) meets the ramp surface with its own stiffness; the force,
     along the surface normal, goes into the body.  Returns (Fx, Fz, rx, ry, rz)."""
+    sr, cr, sp, cp, sy, cy = att
     inward = -1.0 if c[1] == "l" else 1.0
     bx = bx + P("arm_dx")
     by = by + inward * P("arm_inset")
     bz = P("arm_dz") - P("h_cg")
     z1 = by * sr + bz * cr
-    rx = m.col(f"arm_rx_{c}", bx * cp - z1 * sp, "m", f"Lower-arm point {c} from c.g., ground X (arm extension)")
-    ry = m.col(f"arm_ry_{c}", by * cr - bz * sr, "m", f"Lower-arm point {c} from c.g., ground Y")
+    x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+    rx = m.col(f"arm_rx_{c}", x0, "m", f"Lower-arm point {c} from c.g., ground X (arm extension)")
+    ry = m.col(f"arm_ry_{c}", y0, "m", f"Lower-arm point {c} from c.g., ground Y")
     rz = m.col(f"arm_rz_{c}", bx * sp + z1 * cp, "m", f"Lower-arm point {c} from c.g., ground Z")
     ax_, ay_, az_ = x + rx, y + ry, z + rz
     on = m.col(f"arm_on_ramp_{c}", If(And(ax_ >= 0, ax_ <= P("ramp_length"), Abs(ay_ - P("ramp_y")) <= P("ramp_half_width")),
@@ -137,22 +140,24 @@ def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
     return fx, fz, rx, ry, rz
 
 
-def body_ground(m, k: int, x, y, z, sr, cr, sp, cp, p_prev, q_prev, init_p, init_q):
+def body_ground(m, k: int, x, y, z, att, p_prev, q_prev, omega, init_p, init_q):
     """Ground/sliding phase: body point k (table body_points) against the ground, with
     stiffness, damping (in compression) and Coulomb friction, regularised below
     slide_v_eps so that the car can come to rest.  Returns (rx, ry, rz, Fx, Fy, N)."""
+    sr, cr, sp, cp, sy, cy = att
     bx, by, bz = (TableAt("body_points", f, float(k)) for f in ("x", "y", "z"))
     z1 = by * sr + bz * cr
-    rx = m.col(f"bp_rx_{k}", bx * cp - z1 * sp, "m", f"Body point {k} from c.g., ground X (slide extension)")
-    ry = m.col(f"bp_ry_{k}", by * cr - bz * sr, "m", f"Body point {k} from c.g., ground Y")
+    x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+    rx = m.col(f"bp_rx_{k}", x0, "m", f"Body point {k} from c.g., ground X (slide extension)")
+    ry = m.col(f"bp_ry_{k}", y0, "m", f"Body point {k} from c.g., ground Y")
     rz = m.col(f"bp_rz_{k}", bx * sp + z1 * cp, "m", f"Body point {k} from c.g., ground Z")
     # velocity = v + omega x r, omega = (p cos(pitch), -q, p sin(pitch))
-    vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, m_prev("vx") - q_prev * rz - p_prev * sp * ry, "m/s",
-                 f"Body point {k} velocity, ground X")
-    vy = m.state(f"bp_vy_{k}", -(init_p * rz), m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz, "m/s",
-                 f"Body point {k} velocity, ground Y")
-    vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, m_prev("vz") + p_prev * cp * ry + q_prev * rx, "m/s",
-                 f"Body point {k} velocity, vertical")
+    vel = yaw_dof.velocity((m_prev("vx"), m_prev("vy"), m_prev("vz")), omega, (rx, ry, rz),
+                           (m_prev("vx") - q_prev * rz - p_prev * sp * ry, m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz,
+                            m_prev("vz") + p_prev * cp * ry + q_prev * rx))
+    vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, vel[0], "m/s", f"Body point {k} velocity, ground X")
+    vy = m.state(f"bp_vy_{k}", -(init_p * rz), vel[1], "m/s", f"Body point {k} velocity, ground Y")
+    vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, vel[2], "m/s", f"Body point {k} velocity, vertical")
     pen = m.col(f"bp_pen_{k}", -(z + rz), "m", f"Body point {k} depth below the ground (+ inside)")
     n = m.col(f"bp_n_{k}", If(And(P("slide_on") > 0, pen > 0), Max(0, P("k_body") * pen - P("c_body") * vz), 0), "N",
               f"Ground normal force on body point {k} (extension slide_on)")

@@ -41,6 +41,7 @@ PARAMS: list[ParamSpec] = [
     _p("mass", "kg", "Vehicle mass, whole vehicle in test condition"),
     _p("I_roll", "kg m^2", "Moment of inertia in roll about the c.g., whole vehicle"),
     _p("I_pitch", "kg m^2", "Moment of inertia in pitch about the c.g., whole vehicle"),
+    _p("I_yaw", "kg m^2", "Moment of inertia in yaw about the c.g., whole vehicle (used with yaw_on)"),
     _p("h_cg", "m", "Height of the c.g. above the axles (wheel centres) at ride height"),
     _p("a_cg", "m", "Distance of the c.g. behind the front axle"),
     # geometry
@@ -108,6 +109,8 @@ PARAMS: list[ParamSpec] = [
        "(1 on, 0 off)", "switch"),
     _p("mu_tyre", "-", "Tyre/surface friction coefficient, ramp and ground (friction extension)", "nonnegative"),
     _p("tyre_v_eps", "m/s", "Lateral slip speed below which tyre friction is proportional to it (friction extension)"),
+    _p("yaw_on", "-", "Extension: yaw as a degree of freedom, Euler's rigid-body equations for roll, pitch and "
+       "yaw (1 on, 0 off)", "switch"),
     _p("arm_on", "-", "Extension: front lower-arm/ramp contact (1 on, 0 off)", "switch"),
     _p("arm_dx", "m", "Lower-arm contact point ahead of the front axle (arm extension)", "finite"),
     _p("arm_inset", "m", "Lower-arm contact point inboard of the wheel centre (arm extension)", "finite"),

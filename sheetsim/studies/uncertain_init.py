@@ -18,6 +18,8 @@ DEFAULT_SPREADS = (
     ("mass", 3, "a kerb mass plus instrumentation is known to a few percent"),
     ("I_roll", 15, "inertias estimated from regressions scatter by 10-20 % (the paper varied I_pitch by +-15 %)"),
     ("I_pitch", 15, "inertias estimated from regressions scatter by 10-20 % (the paper varied it by +-15 %)"),
+    ("I_yaw", 20, "a fleet-median yaw radius of gyration (NHTSA LVIPD, 0.51 wheelbases) scatters by about 10 %, "
+     "so the inertia by about 20 %"),
     ("h_cg", 10, "a c.g. height estimated from class data is good to about 10 %"),
     ("a_cg", 3, "a weight split estimated from class data is good to a few percent"),
     ("wheelbase", 1, "published dimensions of a similar car"),
@@ -38,7 +40,7 @@ DEFAULT_SPREADS = (
 ABSOLUTE = {"ramp_offset_y": (0.05, "the strip's lateral placement is not published: +-50 mm")}
 # extension parameters matter only with their switch on
 _SWITCH_OF = {"air_density": "aero_on", "frontal_area": "aero_on", "arch_clearance_f": "arch_on",
-              "arch_clearance_r": "arch_on", "k_arch": "arch_on", "c_arch": "arch_on", "mu_tyre": "friction_on",
+              "arch_clearance_r": "arch_on", "k_arch": "arch_on", "c_arch": "arch_on", "mu_tyre": "friction_on", "I_yaw": "yaw_on",
               "arm_dx": "arm_on", "arm_inset": "arm_on", "arm_dz": "arm_on", "k_arm": "arm_on",
               "k_body": "slide_on", "c_body": "slide_on", "mu_slide": "slide_on",
               "k_rim_f": "tyre_limit", "k_rim_r": "tyre_limit"}
