@@ -102,7 +102,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx, vel[2], "m/s",
                       f"Wheel centre {c} velocity, vertical")
         # omega x r, Y component; in row 0 the pitch, vy and sv are 0 (as bp_vy_k)
-        vwy = m.state(f"vwy_{c}", -(d["init_p"] * rz), vel[1],
+        vwy = m.state(f"vwy_{c}", If(Abs(P("initial_vy")) > 0, P("initial_vy") - d["init_p"] * rz, -(d["init_p"] * rz)),
+                      vel[1],
                       "m/s", f"Wheel centre {c} velocity, ground Y (tyre friction)")
         wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwy=vwy, vwz=vwz, sv_prev=sv_prev)
 
@@ -279,7 +280,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # -- step 6: new velocities, angles and rates ------------------------------------
     m.step = 6
     m.state("vx", P("speed_ms"), m_prev("vx") + ax * P("dt"), "m/s", "c.g. velocity, X")
-    m.state("vy", 0, m_prev("vy") + ay * P("dt"), "m/s", "c.g. velocity, Y")
+    m.state("vy", P("initial_vy"), m_prev("vy") + ay * P("dt"), "m/s", "c.g. velocity, Y")
     m.state("vz", 0, m_prev("vz") + az * P("dt"), "m/s", "c.g. velocity, vertical")
     roll_rate = m.state("roll_rate", d["init_p"], m_prev("roll_rate") + roll_acc * P("dt"), "rad/s", "Roll rate")
     pitch_rate = m.state("pitch_rate", d["init_q"], m_prev("pitch_rate") + pitch_acc * P("dt"), "rad/s",

@@ -156,7 +156,7 @@ def body_ground(m, k: int, x, y, z, att, p_prev, q_prev, omega, init_p, init_q):
                            (m_prev("vx") - q_prev * rz - p_prev * sp * ry, m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz,
                             m_prev("vz") + p_prev * cp * ry + q_prev * rx))
     vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, vel[0], "m/s", f"Body point {k} velocity, ground X")
-    vy = m.state(f"bp_vy_{k}", -(init_p * rz), vel[1], "m/s", f"Body point {k} velocity, ground Y")
+    vy = m.state(f"bp_vy_{k}", If(Abs(P("initial_vy")) > 0, P("initial_vy") - init_p * rz, -(init_p * rz)), vel[1], "m/s", f"Body point {k} velocity, ground Y")
     vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, vel[2], "m/s", f"Body point {k} velocity, vertical")
     pen = m.col(f"bp_pen_{k}", -(z + rz), "m", f"Body point {k} depth below the ground (+ inside)")
     n = m.col(f"bp_n_{k}", If(And(P("slide_on") > 0, pen > 0), Max(0, P("k_body") * pen - P("c_body") * vz), 0), "N",

@@ -127,6 +127,7 @@ PARAMS: list[ParamSpec] = [
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
     _p("initial_pitch_rate", "deg/s", "Pitch rate at t = 0", "finite"),
+    _p("initial_vy", "m/s", "Lateral c.g. velocity at t = 0 (+ left; e.g. a car sliding sideways)", "finite"),
 ]
 
 TABLES: list[TableSpec] = [
