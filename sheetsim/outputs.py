@@ -8,6 +8,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+
+from .csvtext import table_text
 from .errors import SheetsimError
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")          # report.plots.save (matplotlib) writes these
@@ -80,5 +82,10 @@ def number_text(value) -> str:
 
 def write_table(path, table) -> Path:
     """A table as CSV, atomically, every float as ``number_text`` (an empty field for a missing
-    value, as pandas reads it back)."""
-    return atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format=number_text))
+    value, as pandas reads it back): the text pandas' ``to_csv(float_format=number_text)``
+    gives, to the byte, a column at a time (pandas called number_text once a value: 2.3 s
+    for a 32768-sample study's results, this a fraction of it; csvtext)."""
+    text = table_text(table)
+    if text is None:                      # a column kind the fast path does not know: pandas
+        return atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format=number_text))
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8", newline=""))

@@ -165,3 +165,45 @@ def test_a_template_with_an_estimate_never_says_it_has_none(vehicle):
     if estimated:
         assert not NONE_ESTIMATED.search(description), (vehicle, description, estimated)
         assert ESTIMATE.search(description), f"{vehicle}: {description!r} hides the estimates of {estimated}"
+
+
+def _pandas_table_text(table) -> str:
+    """The writer before it was made fast: pandas calling number_text once a value."""
+    import io
+
+    out = io.StringIO()
+    table.to_csv(out, index=False, float_format=number_text)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("arrow", [True, False])
+def test_write_table_is_pandas_text_to_the_byte_and_reads_back_exactly(tmp_path, monkeypatch, arrow):
+    from sheetsim import csvtext
+    from sheetsim.outputs import write_table
+
+    if arrow and not csvtext.HAS_ARROW:
+        pytest.skip("pyarrow is not installed")
+    monkeypatch.setattr(csvtext, "HAS_ARROW", arrow)
+
+    rng = np.random.default_rng(7)
+    bits = rng.integers(0, 2 ** 63, 20000, dtype=np.uint64) * np.uint64(2) + rng.integers(0, 2, 20000, dtype=np.uint64)
+    special = [-0.0, 0.0, 1e-300, -1e-300, 5e-324, -5e-324, 2.2250738585072014e-308, 2.225073858507201e-308,
+               1e16, 9999999999999998.0, -9999999999999998.0, 1e15, 0.52, 1 / 3, 1e300, -1e300, 123.0, -5.0,
+               float("inf"), -float("inf"), float("nan"), 2.0 ** 53, 2.0 ** 53 + 2, 1.7976931348623157e308]
+    x = np.concatenate([bits.view(np.float64), rng.normal(0, 1e3, 5000), np.round(rng.normal(0, 1e4, 5000)),
+                        np.array(special * 10)])
+    rng.shuffle(x)
+    n = x.size
+    with np.errstate(over="ignore", invalid="ignore"):
+        f32 = x.astype(np.float32)
+    table = pd.DataFrame({"sample": np.arange(n), "refused": (x > 1e200).astype(np.int64),
+                          "refused_reason": np.where(x > 1e200, 'too "big", really\nno', ""), "x": x,
+                          "f32": f32, "ok": x > 0, "mixed": [1.5, "s", None, 3] * (n // 4)})
+    path = write_table(tmp_path / "t.csv", table)
+    assert path.read_text() == _pandas_table_text(table)
+    back = pd.read_csv(path, keep_default_na=False, na_values=[""])["x"].to_numpy(dtype=float)
+    same = (back == x) | (np.isnan(back) & np.isnan(x))
+    assert same.all() and ((np.signbit(back) == np.signbit(x)) | (x == 0) | np.isnan(x)).all()   # -0.0 is written 0
+    for one in (pd.DataFrame({"z": [np.nan, 1.0]}), pd.DataFrame({"z": ["", "a"]}), pd.DataFrame({"a": []}),
+                pd.DataFrame({"d": pd.to_datetime(["2020-01-01"]), "v": [0.1]})):     # the last by pandas
+        assert write_table(tmp_path / "o.csv", one).read_text() == _pandas_table_text(one)
