@@ -79,12 +79,12 @@ def test_ctrl_c_ends_the_study_with_130_and_keeps_its_chunks(tmp_path, workers):
     proc = _study(tmp_path, workers)
     try:
         parts = tmp_path / "r.csv.parts"
-        assert _wait(lambda: list(parts.glob("chunk_*.csv")) or proc.poll() is not None, 120)
+        assert _wait(lambda: list(parts.glob("chunk_*.npz")) or proc.poll() is not None, 120)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=60)
     finally:
         proc.kill()
-    kept = sorted(parts.glob("chunk_*.csv"))
+    kept = sorted(parts.glob("chunk_*.npz"))
     assert proc.returncode == 130, err
     assert err.count("\n") == 1 and "Traceback" not in err and "SystemError" not in err, err
     assert err.startswith(f"sheetsim: interrupted; {len(kept)} of 1024 chunks kept in r.csv.parts, rerun the same "
@@ -133,7 +133,7 @@ def test_resume_removes_the_temporary_files_a_kill_left(tmp_path, monkeypatch, c
     assert main(argv) == 130
     assert "1 of 2 chunks kept in r.csv.parts, rerun the same command with --resume" in capsys.readouterr().err
     left = [tmp_path / ".r.k3j_x9aq.csv.tmp", tmp_path / ".r.meta.a1b2c3d4.json.tmp",
-            tmp_path / "r.csv.parts" / ".chunk_000001.zz9zz9zz.csv.tmp"]
+            tmp_path / "r.csv.parts" / ".chunk_000001.zz9zz9zz.npz.tmp"]
     for p in left:
         p.write_text("half a file")
     mine = tmp_path / ".r.notmine.csv.tmp"                     # not a name atomic_write makes: kept
@@ -144,3 +144,31 @@ def test_resume_removes_the_temporary_files_a_kill_left(tmp_path, monkeypatch, c
     assert len((tmp_path / "r.csv").read_text().splitlines()) == 9
     with pytest.raises(Interrupted):
         raise Interrupted("x")
+
+
+def test_a_study_killed_three_times_resumes_to_the_same_bytes(tmp_path):
+    """SIGKILL (no handler runs) at three points, each after more chunks are kept, then
+    --resume to the end: the results equal an uninterrupted run's to the byte."""
+    (tmp_path / "u.toml").write_text("[uncertain]\nmass = { pct = 5 }\nh_cg = { pct = 10 }\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    argv = [console_script(), "uq", "--uncertain", "u.toml", "--samples", "8192", "--chunk", "64", "--workers", "1",
+            "--band-samples", "0"]
+    subprocess.run(argv + ["-o", "whole.csv"], cwd=tmp_path, env=env, check=True, capture_output=True, timeout=300)
+    parts = tmp_path / "r.csv.parts"
+    for kill in range(3):
+        before = len(list(parts.glob("chunk_*.npz")))
+        proc = subprocess.Popen(argv + ["-o", "r.csv"] + (["--resume"] if kill else []), cwd=tmp_path, env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        try:
+            assert _wait(lambda: len(list(parts.glob("chunk_*.npz"))) > before + 2 or proc.poll() is not None, 120)
+            assert proc.poll() is None, "the study ended before it was killed"
+            proc.kill()
+            proc.wait()
+        finally:
+            proc.kill()
+            proc.communicate()
+    assert 3 <= len(list(parts.glob("chunk_*.npz"))) < 128 and not (tmp_path / "r.csv").exists()
+    subprocess.run(argv + ["-o", "r.csv", "--resume"], cwd=tmp_path, env=env, check=True, capture_output=True,
+                   timeout=300)
+    assert (tmp_path / "r.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()
+    assert not parts.exists()

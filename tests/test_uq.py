@@ -155,7 +155,7 @@ def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, 
     monkeypatch.setattr(executors, "_chunk_task", stopping)
     with pytest.raises(SheetsimError, match=r"interrupted; 2 of 5 chunks kept in .*rerun the same command with --resume"):
         run_variants(short, rows, workers=1, chunk=4, parts=parts, progress=False)
-    assert sorted(p.name for p in parts.glob("chunk_*.csv")) == ["chunk_000000.csv", "chunk_000001.csv"]
+    assert sorted(p.name for p in parts.glob("chunk_*.npz")) == ["chunk_000000.npz", "chunk_000001.npz"]
     with pytest.raises(SheetsimError, match="--resume to continue it, or --force"):
         run_variants(short, rows, workers=1, chunk=4, parts=parts, progress=False)
     calls.clear()
@@ -190,12 +190,12 @@ def test_uq_command_resumes_an_interrupted_study_with_two_workers(tmp_path, caps
     err = capsys.readouterr().err
     assert "interrupted; 2 of 4 chunks kept in" in err and "with --resume" in err and err.count("\n") == 1
     parts = tmp_path / "res.csv.parts"
-    kept = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in parts.glob("chunk_*.csv")}
-    assert sorted(kept) == ["chunk_000000.csv", "chunk_000001.csv"]
+    kept = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in parts.glob("chunk_*.npz")}
+    assert sorted(kept) == ["chunk_000000.npz", "chunk_000001.npz"]
     monkeypatch.setattr(executors, "_chunk_task", real)
     seen = {}
     monkeypatch.setattr(shutil, "rmtree", lambda path, **kw: seen.setdefault("kept", {
-        p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in Path(path).glob("chunk_*.csv")}))
+        p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in Path(path).glob("chunk_*.npz")}))
     assert main(base + ["--workers", "2", "-o", str(out), "--resume"]) == 0
     assert json.loads(capsys.readouterr().out) == whole
     assert len(seen["kept"]) == 4 and all(seen["kept"][name] == kept[name] for name in kept)   # not redone
@@ -375,3 +375,22 @@ def test_a_study_is_cut_into_enough_chunks_to_share():
         size = chunk_size(runs)
         tasks = -(-runs // size)
         assert 64 <= size <= 1000 and tasks >= min(16, -(-runs // 64))
+
+
+def test_a_study_kept_in_csv_chunks_before_resumes(tmp_path, short, monkeypatch):
+    """A folder an older sheetsim kept (each chunk a CSV, floats as %.17g) resumes: its
+    chunks are read, not run again, and the results are the same to the bit."""
+    rows = [{"I_pitch": 1800.0 + 15 * i} for i in range(12)]
+    whole = run_variants(short, rows, workers=1, chunk=4, progress=False)
+    parts = tmp_path / "old.csv.parts"
+    run_variants(short, rows, workers=1, chunk=4, parts=parts, progress=False)
+    for i, kept in enumerate(sorted(parts.glob("chunk_*.npz"))[:2]):       # as the older release wrote them
+        table = whole.iloc[4 * i:4 * i + 4]
+        table.to_csv(kept.with_suffix(".csv"), index=False, float_format="%.17g", na_rep="nan")
+    for kept in parts.glob("chunk_*.npz"):
+        kept.unlink()
+    real, calls = executors._chunk_task, []
+    monkeypatch.setattr(executors, "_chunk_task", lambda *a: calls.append(a[2]) or real(*a))
+    resumed = run_variants(short, rows, workers=1, chunk=4, parts=parts, resume=True, progress=False)
+    assert calls == [8]
+    pd.testing.assert_frame_equal(whole, resumed, check_exact=True)

@@ -14,6 +14,7 @@ the single run's.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from numbers import Real
 
 import numpy as np
@@ -39,18 +40,46 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     as on_invalid).  A breakdown after the model's window is no refusal: its summary stands.
     first_index numbers the variants in messages (a chunk of a larger study); varied names
     parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
+    return summary_arrays(base, overrides, engine=engine, on_invalid=on_invalid, first_index=first_index,
+                          varied=varied, on_breakdown=on_breakdown).frame()
+
+
+@dataclass
+class SummaryArrays:
+    """``kernel_summaries``' numbers before they are a table: the items' values (variants x
+    items), refused (0/1) and the reasons; what a study's chunk sends back and keeps."""
+
+    keys: tuple
+    values: np.ndarray
+    refused: np.ndarray
+    reasons: list
+
+    def frame(self) -> pd.DataFrame:
+        # one table at once (adding columns one by one took as long as a small chunk's runs)
+        columns = {key: self.values[:, k] for k, key in enumerate(self.keys)}
+        columns["refused"] = self.refused
+        columns["refused_reason"] = self.reasons
+        return pd.DataFrame(columns)
+
+    @staticmethod
+    def joined(parts: list) -> "SummaryArrays":
+        """The parts one after the other (a study's chunks, in order)."""
+        return SummaryArrays(parts[0].keys, np.concatenate([p.values for p in parts]),
+                             np.concatenate([p.refused for p in parts]), [r for p in parts for r in p.reasons])
+
+
+def summary_arrays(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
+                   first_index: int = 0, varied=(), on_breakdown: str | None = None) -> SummaryArrays:
+    """``kernel_summaries`` as arrays."""
     _check_choice(on_invalid, on_breakdown)
     job = _Job(base, overrides, on_invalid, first_index, varied, on_breakdown)
-    keys = [item.key for item in job.model.summary]
+    keys = tuple(item.key for item in job.model.summary)
     out = np.full((len(overrides), len(keys)), math.nan)
     if job.ran.size:
         S, _ = job.run(engine)
         out[job.ran] = S
-    # one table at once (adding columns one by one took as long as a small chunk's runs)
-    columns = {key: out[:, k] for k, key in enumerate(keys)}
-    columns["refused"] = np.array([1 if r else 0 for r in job.reasons], dtype=np.int64)
-    columns["refused_reason"] = job.reasons
-    return pd.DataFrame(columns)
+    refused = np.array([1 if r else 0 for r in job.reasons], dtype=np.int64)
+    return SummaryArrays(keys, out, refused, list(job.reasons))
 
 
 def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto",

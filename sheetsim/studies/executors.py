@@ -20,9 +20,11 @@ from concurrent.futures import ProcessPoolExecutor
 from itertools import accumulate
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
-from ..engine import kernel_summaries, loops_of, n_rows, resolve
+from ..engine import loops_of, n_rows, resolve
+from ..engine.kernel import SummaryArrays, summary_arrays
 from ..errors import Interrupted, SheetsimError
 from ..outputs import atomic_write
 from ..params import ParamSet
@@ -96,7 +98,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
             bar.close()
     if not chunks:
         raise SheetsimError("the study has no samples")
-    return pd.concat([done[i] for i in range(len(chunks))], ignore_index=True)
+    return SummaryArrays.joined([done[i] for i in range(len(chunks))]).frame()
 
 
 def dask_client(address: str | None):
@@ -136,8 +138,10 @@ def chunk_size(runs: int) -> int:
     return max(64, min(CHUNK, -(-runs // 16)))
 
 
-def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> pd.DataFrame:
-    return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
+def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> SummaryArrays:
+    """A chunk's summaries as arrays (``kernel_summaries``' numbers, no DataFrame): what a
+    worker sends back and the folder keeps, small to pickle and to save."""
+    return summary_arrays(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
 def _help(futures: dict, todo: list[int], run_here, done: dict, store, bar, stops):
@@ -186,6 +190,11 @@ def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
             p.terminate()
     for p in processes:
         p.join(5)
+    # the pool's own thread closes its wake-up pipe as it ends; ended before this process
+    # exits, or Python's exit hook may write to the pipe as it closes (EBADF, on stderr)
+    thread = getattr(pool, "_executor_manager_thread", None)
+    if thread is not None:
+        thread.join(5)
 
 
 def _warm(base: ParamSet, engine: str, varied=(), parent: int | None = None):
@@ -209,7 +218,7 @@ def _finish(store, i, table, bar):
     if store is not None:
         store.save(i, table)
     if bar is not None:
-        bar.update(len(table))
+        bar.update(len(table.refused))
     return table
 
 
@@ -232,8 +241,12 @@ def _fingerprint(base: ParamSet, rows: list[dict], sizes: list[int]) -> str:
 
 
 class _Parts:
-    """Finished chunks on disk, one CSV each (floats written exactly), beside a manifest
-    naming the study they belong to."""
+    """Finished chunks on disk beside a manifest naming the study they belong to: one
+    ``chunk_NNNNNN.npz`` each (numpy's zip, each array with its CRC-32, checked as it is
+    read), written to a temporary name and renamed, so a chunk is there whole or not at all
+    whenever the study is killed.  Saving a chunk costs about a millisecond (its CSV, as
+    before, 40 ms: 1.6 s of a 32768-sample study).  A folder of an older study, its chunks
+    as ``chunk_NNNNNN.csv`` (floats written exactly), still resumes: those are read as CSV."""
 
     def __init__(self, folder: Path, fingerprint: str, resume: bool):
         self.folder = Path(folder)
@@ -254,16 +267,32 @@ class _Parts:
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest.write_text(json.dumps({"fingerprint": fingerprint}) + "\n")
 
-    def _path(self, i: int) -> Path:
-        return self.folder / f"chunk_{i:06d}.csv"
+    def _path(self, i: int, suffix: str = ".npz") -> Path:
+        return self.folder / f"chunk_{i:06d}{suffix}"
 
     def has(self, i: int) -> bool:
-        return self._path(i).is_file()
+        return self._path(i).is_file() or self._path(i, ".csv").is_file()
 
-    def load(self, i: int) -> pd.DataFrame:
-        table = pd.read_csv(self._path(i), keep_default_na=False, na_values=["nan", "NaN"])
-        table["refused_reason"] = table["refused_reason"].astype(str)
-        return table
+    def load(self, i: int) -> SummaryArrays:
+        if not self._path(i).is_file():
+            return self._load_csv(i)
+        try:
+            with np.load(self._path(i), allow_pickle=False) as kept:
+                return SummaryArrays(tuple(kept["keys"].tolist()), kept["values"], kept["refused"],
+                                     kept["reasons"].tolist())
+        except (OSError, ValueError, KeyError) as exc:       # zipfile's BadZipFile is an OSError
+            raise SheetsimError(f"{self._path(i)}: damaged ({exc}); delete it and --resume, the chunk runs "
+                                "again") from None
 
-    def save(self, i: int, table: pd.DataFrame):
-        atomic_write(self._path(i), lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g", na_rep="nan"))
+    def _load_csv(self, i: int) -> SummaryArrays:
+        table = pd.read_csv(self._path(i, ".csv"), keep_default_na=False, na_values=["nan", "NaN"])
+        keys = tuple(c for c in table.columns if c not in ("refused", "refused_reason"))
+        return SummaryArrays(keys, table[list(keys)].to_numpy(dtype=float), table["refused"].to_numpy(dtype=np.int64),
+                             table["refused_reason"].astype(str).tolist())
+
+    def save(self, i: int, chunk: SummaryArrays):
+        def write(tmp):
+            with open(tmp, "wb") as f:                   # a file, not a name: savez would add .npz
+                np.savez(f, keys=np.array(chunk.keys), values=chunk.values, refused=chunk.refused,
+                         reasons=np.array(chunk.reasons, dtype=str))
+        atomic_write(self._path(i), write)
