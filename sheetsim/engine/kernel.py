@@ -28,6 +28,7 @@ from ..params.paramset import parse_value, unknown_message
 from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
 from .loops import loops_of
 from .run import n_rows, rows_of, run_rows
+from .variants import ColumnRows
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
@@ -112,7 +113,8 @@ class _Job:
     that runs), the inputs of those that run (``ran``) one row each, their rows, the tables."""
 
     def __init__(self, base, overrides, on_invalid, first_index, varied, on_breakdown=None):
-        for i, row in enumerate(overrides):
+        columnar = isinstance(overrides, ColumnRows)          # dicts by construction
+        for i, row in enumerate(() if columnar else overrides):
             if not isinstance(row, dict):
                 raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got "
                                     f"{type(row).__name__}")
@@ -121,7 +123,7 @@ class _Job:
         self.model = model_of(base)
         self.on_invalid, self.first_index = on_invalid, first_index
         self.on_breakdown = on_breakdown or on_invalid
-        names = list(dict.fromkeys(k for row in overrides for k in row))
+        names = overrides.names() if columnar else list(dict.fromkeys(k for row in overrides for k in row))
         # the kernel is specialised on the base's switches, less any a variant sets
         self.loops = loops = loops_of(base, self.model, varied=set(varied) | set(names))
         self.reasons = [""] * len(overrides)
@@ -190,6 +192,8 @@ def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[d
     string, a bool), an unknown name or a table leaves its variant to be checked alone."""
     ok = np.ones(len(overrides), dtype=bool)
     columns = {}
+    if isinstance(overrides, ColumnRows):
+        return _given_columns(overrides, ok)
     for name in names:
         has = np.array([name in row for row in overrides])
         spec = PARAM_BY_NAME.get(name)
@@ -212,6 +216,20 @@ def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[d
                 pass
         ok &= plain & (rule_ok(spec, values) | ~has)
         columns[name] = values
+    return columns, ok
+
+
+def _given_columns(overrides: ColumnRows, ok: np.ndarray) -> tuple[dict, np.ndarray]:
+    """``_columns`` of variants given as columns: every value a float already, set by every
+    variant (the list path's arrays, without reading each value back)."""
+    columns = {}
+    for name, values in overrides.columns.items():
+        spec = PARAM_BY_NAME.get(name)
+        if spec is None or name in TABLE_BY_NAME:
+            ok[:] = False
+            continue
+        ok &= rule_ok(spec, values)
+        columns[name] = values.copy()          # the caller fills in the values of variants checked alone
     return columns, ok
 
 

@@ -25,6 +25,7 @@ import pandas as pd
 
 from ..engine import loops_of, n_rows, resolve
 from ..engine.kernel import SummaryArrays, summary_arrays
+from ..engine.variants import ColumnRows
 from ..errors import Interrupted, SheetsimError
 from ..outputs import atomic_write
 from ..params import ParamSet
@@ -50,10 +51,12 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     sizes = chunk_sizes(len(rows), chunk)
     starts = [0, *accumulate(sizes)][:-1]
     chunks = [(start, rows[start:start + size]) for start, size in zip(starts, sizes)]
-    store = _Parts(parts, _fingerprint(base, rows, sizes), resume) if parts is not None else None
+    store = _Parts(parts, _fingerprint(base, rows, sizes), resume,
+                   lambda: _fingerprint(base, list(rows), sizes)) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
     todo = [i for i in range(len(chunks)) if i not in done]
-    varied = tuple(sorted({k for row in rows for k in row}))      # the kernel keeps these as parameters
+    # the kernel keeps these as parameters
+    varied = tuple(sorted(rows.names() if isinstance(rows, ColumnRows) else {k for row in rows for k in row}))
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
     own, stops, futures = None, Stops(), {}
@@ -230,12 +233,15 @@ def _bar(total, progress, initial=0):
     return tqdm(total=total, initial=initial, unit="run", file=sys.stderr, leave=False)
 
 
-def _fingerprint(base: ParamSet, rows: list[dict], sizes: list[int]) -> str:
+def _fingerprint(base: ParamSet, rows, sizes: list[int]) -> str:
     """What the kept chunks belong to: the base values and tables, the samples, the chunking
-    (even chunks as their one size, the form studies were kept in before the small last ones)."""
+    (even chunks as their one size, the form studies were kept in before the small last ones).
+    Samples as columns: their bits hashed (their JSON took 1.4 s at 32768 samples); as a
+    list of dicts, and as an older release kept a study of columns: their JSON."""
     even = len(set(sizes[:-1])) <= 1 and (not sizes or sizes[-1] <= sizes[0])
     chunk = (sizes[0] if sizes else 0) if even else sizes
-    text = json.dumps({"values": base.values, "tables": base.tables, "rows": rows, "chunk": chunk}, sort_keys=True,
+    samples = {"samples": rows.digest()} if isinstance(rows, ColumnRows) else {"rows": rows}
+    text = json.dumps({"values": base.values, "tables": base.tables, **samples, "chunk": chunk}, sort_keys=True,
                       default=float)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -248,7 +254,7 @@ class _Parts:
     before, 40 ms: 1.6 s of a 32768-sample study).  A folder of an older study, its chunks
     as ``chunk_NNNNNN.csv`` (floats written exactly), still resumes: those are read as CSV."""
 
-    def __init__(self, folder: Path, fingerprint: str, resume: bool):
+    def __init__(self, folder: Path, fingerprint: str, resume: bool, older=None):
         self.folder = Path(folder)
         manifest = self.folder / "manifest.json"
         if self.folder.exists() and any(self.folder.iterdir()):
@@ -259,7 +265,7 @@ class _Parts:
                 kept = json.loads(manifest.read_text())["fingerprint"]
             except (OSError, ValueError, KeyError):
                 raise SheetsimError(f"{manifest}: missing or unreadable; not a sheetsim study folder") from None
-            if kept != fingerprint:
+            if kept != fingerprint and (older is None or kept != older()):     # older: the JSON form
                 raise SheetsimError(f"{self.folder} holds chunks of another study (other samples, base or chunk "
                                     "size); --force to start over")
             for tmp in self.folder.glob(".*.tmp"):       # a chunk being written when the study was killed

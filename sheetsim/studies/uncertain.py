@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..engine.variants import ColumnRows
 from ..errors import SheetsimError
 from ..params import PARAM_BY_NAME, ParamSet
 from ..params.paramset import unknown_message
@@ -191,7 +192,7 @@ def _check_physical(u: Uncertain, rule: str, where: str):
                             f"{'>= 0' if rule == 'nonnegative' else '> 0'} ({PARAM_BY_NAME[u.name].unit}){hint}")
 
 
-def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | None = 0) -> list[dict]:
+def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | None = 0) -> ColumnRows:
     """``n`` samples (dicts name -> value): independent marginals, and each joint entry with its
     correlation, all from one quasi-random design."""
     from scipy.stats import qmc
@@ -213,8 +214,6 @@ def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | 
     return as_rows(transform(entries, u), columns_of(entries))
 
 
-def as_rows(values: dict[str, np.ndarray], names) -> list[dict]:
-    """One dict of Python floats per sample (a study's overrides), from a column each."""
-    names = list(names)
-    columns = [np.asarray(values[name], dtype=float).tolist() for name in names]
-    return [dict(zip(names, row)) for row in zip(*columns)]
+def as_rows(values: dict[str, np.ndarray], names) -> ColumnRows:
+    """The samples as a study's overrides: a column each, read as one dict of floats a sample."""
+    return ColumnRows({name: np.asarray(values[name], dtype=float) for name in names})

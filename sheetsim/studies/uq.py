@@ -57,14 +57,14 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], {}
 
     def meanwhile():
-        early["inputs"] = pd.DataFrame(rows, columns=columns_of(entries))
+        early["inputs"] = _inputs(rows, entries)
         if head:
             early["series"] = series = kernel_series(base, head, _band_record(), on_invalid="refuse")
             early["chosen"] = chosen = np.flatnonzero(~np.isnan(series[:, 0, -1]))[:band_samples]
             if chosen.size == band_samples or len(head) == len(rows):
                 early["bands"] = bands_table(base, [head[i] for i in chosen], series[chosen])
     table = run_variants(base, rows, meanwhile=meanwhile, **run)
-    inputs = early["inputs"] if "inputs" in early else pd.DataFrame(rows, columns=columns_of(entries))
+    inputs = early["inputs"] if "inputs" in early else _inputs(rows, entries)
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
                          inputs, table[list(outputs)]], axis=1)
@@ -89,6 +89,10 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
     meta["sheetsim_version"] = __version__
     return UQResult(results, stats, bands, meta)
+
+
+def _inputs(rows, entries) -> pd.DataFrame:
+    return pd.DataFrame({name: rows.columns[name] for name in columns_of(entries)})
 
 
 def describe(values) -> dict:
