@@ -16,21 +16,28 @@
   physical limit measured just before it: the runs over the cores' rates, one compiled run's
   cost measured on each core (this machine's speed drifts by a third, and its two cores
   differ); peak memory.
-Run:  .venv/bin/python benchmarks/bench_uq.py
+- first, ``sheetsim uq`` end to end as a user runs it (``cli``: start-up and writing
+  included) against ``simulate_batch`` alone in the same run, and its ratios.
+Run:  .venv/bin/python benchmarks/bench_uq.py  (--cli: that part alone)
 """
 from __future__ import annotations
 
 import os
 import resource
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 import sheetsim
-from sheetsim.engine import loops_of
+from sheetsim.engine import loops_of, simulate_batch
 from sheetsim.studies.executors import run_variants
 from sheetsim.studies.global_sensitivity import analyse, model_evaluator
-from sheetsim.studies.uncertain import parse_entry
+from sheetsim.studies.uncertain import load_uncertain, parse_entry, sample
 from sheetsim.studies.uq import run_uq
 
 PARAMS_10 = ("mass", "I_roll", "I_pitch", "h_cg", "a_cg", "k_s_f", "k_t_f", "k_t_r", "c_t_f", "d_t_f")
@@ -196,5 +203,69 @@ def main():
                                                                    for n, v in top))
 
 
+def _cli_time(argv, env) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=900)
+    return time.perf_counter() - t0
+
+
+def cli(repeats: int = 3):
+    """The command as a user runs it, end to end (start-up, sampling, the runs, the bands,
+    writing RESULTS.csv): ``sheetsim uq`` over ``uq --init``'s 27 estimates, at 4096 and
+    32768 samples, on 1 and 2 local workers and a 2-process Dask LocalCluster, each config
+    in turn ``repeats`` times (interleaved: the machine's speed drifts), beside
+    ``simulate_batch`` alone over 8192 of the same samples in this process, measured
+    between them.  Ratios: the marginal cost a sample on 1 worker (32768 less 4096) over the
+    kernel's cost a run (goal <= 1.3); 2 workers against 1 at 32768 (goal >= 1.7); Dask
+    against 2 local workers (goal <= 1.15)."""
+    from dask.distributed import Client, LocalCluster
+
+    script = str(Path(sys.executable).with_name("sheetsim"))
+    env = dict(os.environ, SHEETSIM_PROGRESS="0")
+    base = sheetsim.load_params("convertible")
+    with tempfile.TemporaryDirectory() as tmp:
+        u = Path(tmp) / "U.toml"
+        subprocess.run([script, "uq", "--init", "-o", str(u)], env=env, check=True, capture_output=True)
+        entries = load_uncertain(u, base)
+        rows = sample(entries, 8192, "sobol", 0)
+        simulate_batch(rows[:64], base)                          # the kernel loaded
+        # 2 workers, each with a thread: the CLI's local runs are 2 processes of one thread
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                          host="127.0.0.1") as cluster, Client(cluster) as client:
+            configs = {(n, w): [script, "uq", "--uncertain", str(u), "--samples", str(n), "--workers", str(w),
+                                "-o", str(Path(tmp) / f"r{n}_{w}.csv"), "--force"]
+                       for n in (4096, 32768) for w in (1, 2)}
+            configs[(32768, "dask")] = configs[(32768, 2)][:-3] + [
+                "--scheduler", cluster.scheduler_address, "-o", str(Path(tmp) / "rdask.csv"), "--force"]
+            times = {key: [] for key in configs}
+            kernel = []
+            for _ in range(repeats):
+                for key, argv in configs.items():
+                    times[key].append(_cli_time(argv, env))
+                t0 = time.perf_counter()
+                simulate_batch(rows, base)
+                kernel.append((time.perf_counter() - t0) / len(rows))
+        same = (Path(tmp) / "r32768_1.csv").read_bytes() == (Path(tmp) / "r32768_2.csv").read_bytes() == (
+            Path(tmp) / "rdask.csv").read_bytes()
+    print(f"sheetsim uq end to end (writing results), each {repeats} times interleaved; simulate_batch over 8192 "
+          f"samples in this process between them: {' '.join(f'{k * 1e3:.3f}' for k in kernel)} ms a run")
+    for key, ts in times.items():
+        print(f"  {key[0]:>6} samples, {key[1]} workers: {' '.join(f'{t:5.2f}' for t in ts)} s")
+    marginal = [(b - a) / (32768 - 4096) for a, b in zip(times[(4096, 1)], times[(32768, 1)])]
+    ratios = [m / k for m, k in zip(marginal, kernel)]
+    print(f"  1 worker, marginal cost a sample / the kernel's a run: {' '.join(f'{r:.2f}' for r in ratios)} "
+          f"(median {statistics.median(ratios):.2f}; goal <= 1.3)")
+    print(f"  1 worker at 4096, the whole command / its runs in the kernel: "
+          f"{' '.join(f'{a / (4096 * k):.2f}' for a, k in zip(times[(4096, 1)], kernel))}")
+    two = [a / b for a, b in zip(times[(32768, 1)], times[(32768, 2)])]
+    print(f"  32768: 2 workers / 1: {' '.join(f'{r:.2f}x' for r in two)} (median {statistics.median(two):.2f}x; "
+          "goal >= 1.7)")
+    dask = [a / b for a, b in zip(times[(32768, "dask")], times[(32768, 2)])]
+    print(f"  32768: Dask 2 processes / 2 local workers: {' '.join(f'{r:.2f}' for r in dask)} "
+          f"(median {statistics.median(dask):.2f}; goal <= 1.15); results the same bytes: {same}")
+
+
 if __name__ == "__main__":
-    main()
+    cli()
+    if "--cli" not in sys.argv:
+        main()
