@@ -69,8 +69,10 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
             if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
                 own = executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)) - 1, initializer=_warm,
                                                       initargs=(base, engine, varied, os.getpid()))
+            submit = executor.submit if executor is not None else None
             if todo and executor is not None and hasattr(executor, "scheduler_info"):
                 executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
+                submit = _dask_submit(executor, base)
             if executor is None:
                 if meanwhile is not None:
                     meanwhile()
@@ -78,8 +80,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                     _stop_if_asked(stops)
                     done[i] = _finish(store, i, run_here(i), bar)
             else:
-                futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied)
-                           for i in todo}
+                futures = {i: submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied) for i in todo}
                 if meanwhile is not None:
                     meanwhile()
                 if own is not None:
@@ -117,6 +118,16 @@ def dask_client(address: str | None):
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+
+
+def _dask_submit(client, base: ParamSet):
+    """``client.submit`` for a study's chunks: the base sent to every worker once (not with
+    each task), no key made by hashing each task's samples (every chunk differs anyway)."""
+    shared = client.scatter(base, broadcast=True, hash=False)
+
+    def submit(fn, base_, *args):
+        return client.submit(fn, shared, *args, pure=False)
+    return submit
 
 
 def chunk_sizes(runs: int, chunk: int | None = None) -> list[int]:
