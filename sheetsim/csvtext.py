@@ -15,6 +15,7 @@ import importlib.util
 import numpy as np
 
 HAS_ARROW = importlib.util.find_spec("pyarrow") is not None
+ARROW_FROM = 20_000                        # values in a table, for pyarrow to pay
 SPECIAL = (",", '"', "\n", "\r")           # a field holding one is quoted (csv.QUOTE_MINIMAL)
 
 
@@ -25,9 +26,11 @@ def table_text(table) -> str | None:
 
     if isinstance(table.columns, pd.MultiIndex) or table.shape[1] == 0:
         return None
+    # pyarrow only for a large table: importing it (0.1-0.2 s) costs more than repr of a small one
+    arrow = HAS_ARROW and len(table) * table.shape[1] >= ARROW_FROM
     columns = []
     for k in range(table.shape[1]):
-        texts = _texts(table.iloc[:, k], pd)
+        texts = _texts(table.iloc[:, k], pd, arrow)
         if texts is None:
             return None
         columns.append(texts)
@@ -37,7 +40,7 @@ def table_text(table) -> str | None:
         columns = [['""' if t == "" else t for t in _listed(columns[0])]]
     if not len(table):
         rows = []
-    elif HAS_ARROW:                        # the lines joined in Arrow, not a Python call a line
+    elif arrow:                            # the lines joined in Arrow, not a Python call a line
         import pyarrow as pa
         import pyarrow.compute as pc
 
@@ -66,7 +69,7 @@ def _number_texts(values, arrow=None):
     with np.errstate(invalid="ignore"):
         whole = (np.abs(v) < 1e16) & (v == np.trunc(v))
     nan = np.isnan(v)
-    if not (arrow and v.size > 64):
+    if not arrow:
         out = np.array(list(map(float.__repr__, v.tolist())), dtype=object)
         where = np.flatnonzero(whole)
         out[where] = list(map(str, v[where].astype(np.int64).tolist()))
@@ -92,13 +95,13 @@ def _number_texts(values, arrow=None):
     return pc.replace_with_mask(texts, pa.array(replace), pa.array(fix[replace].tolist(), pa.string()))
 
 
-def _texts(column, pd) -> list[str] | None:
+def _texts(column, pd, arrow: bool) -> list[str] | None:
     """A column's fields: floats by ``number_texts``, ints and bools by str, anything else
     in an object column by str (quoted where it must be), a missing value empty."""
     dtype = column.dtype
     plain = isinstance(dtype, np.dtype)
     if plain and dtype.kind == "f":
-        return _number_texts(column.to_numpy())
+        return _number_texts(column.to_numpy(), arrow)
     if plain and dtype.kind in "iub":
         return list(map(str, column.to_numpy().tolist()))
     if (plain and dtype.kind == "O") or isinstance(dtype, pd.StringDtype):
