@@ -40,6 +40,8 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
     row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
     want = event_times(want, model_of(ps), ps["dt"], row_events)
     got = json.loads(proc.stdout)
+    # the timestep parts (runs at dt/2, dt/4) came from the Python kernel: nothing compiled above
+    assert got.pop("timestep")["roll_at_contact_deg"]["value"] == want["roll_at_contact_deg"]
     assert got == json.loads(json.dumps({k: v for k, v in want.items() if not k.startswith("stop_time_")}))
     frame_py = sheetsim.simulate(ps, engine="python").to_numpy()
     assert np.array_equal(frame_py, sheetsim.simulate(ps, engine="compiled").to_numpy())
