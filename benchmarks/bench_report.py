@@ -23,7 +23,7 @@ from sheetsim.report import read_uq
 from sheetsim.report.animate import Animation
 from sheetsim.report.html import build_report, write_pdf
 from sheetsim.report.uq import OUTPUTS
-from sheetsim.compare import load_test_data
+from sheetsim.lab import load_test_data
 
 REPEAT = 3
 

@@ -119,8 +119,10 @@ def test_rooms_stay_small():
 # modules that only re-exported another, and the lab's moved names: each name has one home
 REMOVED = ("sheetsim.batch", "sheetsim.evaluator", "sheetsim.plots", "sheetsim.plots_uq", "sheetsim.summaries",
            "sheetsim.testdata", "sheetsim.verify", "sheetsim.studies.tune_fit", "sheetsim.studies.tune_output",
-           "sheetsim.studies.tune_problem", "sheetsim.studies.tune_stats")
-REMOVED_NAMES = {"sheetsim.lab": {"load_test", "prepare"}}         # now in sheetsim.compare
+           "sheetsim.studies.tune_problem", "sheetsim.studies.tune_stats", "sheetsim.compare.testcsv")
+REMOVED_NAMES = {"sheetsim.lab": {"load_test", "prepare"},          # now in sheetsim.compare
+                 "sheetsim.compare": {"load_test_data", "parse_frame"},   # now in sheetsim.lab (the reader table)
+                 "sheetsim.lab.load": {"read_test", "source_kind"}}      # now sheetsim.lab.readers
 # where code that imports sheetsim lives (lint-imports sees sheetsim/ alone, and it refuses a
 # forbidden contract on a module that does not exist, so this test looks itself)
 SOURCES = ("sheetsim", "tests", "notebooks", "benchmarks", "examples", "docs")

@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 from helpers import console_script
 
-from sheetsim.compare import load_test, load_test_data
+from sheetsim.compare import load_test
+from sheetsim.lab import load_test_data
 from sheetsim.errors import SheetsimError
 from sheetsim.lab import read_test
 from sheetsim.model import model_of

@@ -27,7 +27,8 @@ from sheetsim.params import PARAMS
 from sheetsim.report import build_report, read_uq
 from sheetsim.report import html as report_html
 from sheetsim.report.uq import OUTPUTS, sidecar
-from sheetsim.compare import errors, load_test_data
+from sheetsim.compare import errors
+from sheetsim.lab import load_test_data
 from sheetsim.workbook.layout import SCHEMA_VERSION
 
 DATE = "2026-03-04"

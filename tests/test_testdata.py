@@ -11,7 +11,8 @@ import pytest
 import sheetsim
 from sheetsim.cli import main
 from sheetsim.recalc import recalculate
-from sheetsim.compare import errors, load_test_data
+from sheetsim.compare import errors
+from sheetsim.lab import load_test_data
 from sheetsim.workbook import write_workbook
 
 

@@ -1,6 +1,5 @@
 """A test against a run: a lab test (or a CSV of Simulation columns) put onto the run's time
-base with the provenance of every column (``onrun``), the TestData CSV reader (``testcsv``),
-and the interpolation and RMS/peak errors the workbook's TestData sheet computes too
+base with the provenance of every column (``onrun``), and the interpolation and RMS/peak errors the workbook's TestData sheet computes too
 (``metrics``), over the window compared (``window``: by default while the model applies).
 Above the engine and the lab room, below the workbook.
 
@@ -9,8 +8,7 @@ Above the engine and the lab room, below the workbook.
 """
 from .metrics import errors, interpolate, model_values
 from .onrun import load_test, prepare
-from .testcsv import load_test_data, parse_frame
 from .window import ALL, Window, compared, parse_window
 
-__all__ = ["ALL", "Window", "compared", "errors", "interpolate", "load_test", "load_test_data", "model_values",
-           "parse_frame", "parse_window", "prepare"]
+__all__ = ["ALL", "Window", "compared", "errors", "interpolate", "load_test", "model_values", "parse_window",
+           "prepare"]

@@ -1,6 +1,6 @@
-"""A test put onto a run's time base: ``load_test(path, params, ...)`` takes an ISO-MME test
-(folder, .mme, .zip), a CSV of lab channels (columns named by channel code) or a CSV of
-Simulation columns, and returns a DataFrame: ``t`` (model time from the ramp toe, every
+"""A test put onto a run's time base: ``load_test(path, params, ...)`` takes any test file the
+lab's table of readers recognises (sheetsim.lab.readers: an ISO-MME test, a CSV of lab channels
+or of Simulation columns, ...), read once there, and returns a DataFrame: ``t`` (model time from the ramp toe, every
 ``dt``) then one column per measured model column.  ``frame.attrs`` holds ``provenance`` (one
 dict per column), ``notes`` (channels left out and why), ``source``, ``t0``, ``cfc``,
 ``cfc_standard`` and ``cfc_model``.
@@ -18,16 +18,15 @@ import pandas as pd
 
 from ..errors import SheetsimError
 from ..lab.cfc import check_cfc
-from ..lab.codes import ChannelCode
 from ..lab.isomme import LabTest
-from ..lab.labcsv import read_csv_header
-from ..lab.load import process, read_test, source_kind, standard_key
+from ..lab.load import process, standard_key
 from ..lab.mapping import Mapping, load_mapping
+from ..lab.readers import Known, read_test
+from ..lab.simcsv import SimulationTest
 from ..lab.timezero import parse_t0
 from ..model import model_of
 from ..params import load_params
 from .csvclass import class_notes, refilter, stated_model_class, stated_text
-from .testcsv import load_test_data
 
 
 def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model="same",
@@ -45,28 +44,37 @@ def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J2
         cfc_model = check_cfc(cfc_model, params["dt"], standard, what=f"the model's outputs (dt {params['dt'] * 1000:g} ms)")
     path = Path(path)
     mapping = load_mapping(channels, columns)
-    if source_kind(path) == "CSV" and path.is_file() and _plain_csv(path, columns, mapping):
-        for name, value in (("--channels", channels), ("--t0-from", t0_from)):
-            if value is not None:
-                raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
-                                    "codes); this CSV's columns are already Simulation columns")
-        test = load_test_data(path, columns, {c.name: c.unit for c in model_of(params).columns})
-        stated, notes = test.attrs.pop("stated"), test.attrs["notes"]
-        said = stated_text(stated)
-        if cfc is not None:                     # the class asked for wins (sheetsim.compare.csvclass)
-            said = refilter(test, path, stated, cfc, standard)
-        elif _is_same(asked):
-            cfc_model = stated_model_class(stated, params["dt"], standard, notes)
-        notes += class_notes(stated, said, cfc, cfc_model, standard)
-        if t0 is not None:
-            test["t"] = test["t"] - parse_t0(t0)
-        test.attrs.update(source=str(path), kind="Simulation CSV", t0=None if t0 is None else parse_t0(t0),
-                          t0_how="--t0" if t0 is not None else "", cfc=cfc if cfc is not None else stated.cfc or None,
-                          cfc_standard=standard, cfc_model=cfc_model, provenance=[])
-        return test
-    lab = read_test(path)
-    return prepare(lab, params, mapping=mapping, cfc=cfc, standard=standard,
+    units_of = {c.name: c.unit for c in model_of(params).columns}
+    test = read_test(path, Known(tuple(columns), units_of, mapping))      # the one door (sheetsim.lab.readers)
+    if isinstance(test, SimulationTest):
+        return _simulation_on_run(test, params, channels=channels, cfc=cfc, standard=standard, asked=asked,
+                                  cfc_model=cfc_model, t0=t0, t0_from=t0_from)
+    return prepare(test, params, mapping=mapping, cfc=cfc, standard=standard,
                    cfc_model=asked, t0=t0, t0_from=t0_from)
+
+
+def _simulation_on_run(sim: SimulationTest, params, *, channels, cfc, standard, asked, cfc_model, t0,
+                       t0_from) -> pd.DataFrame:
+    """A CSV of Simulation columns, already the model's columns and units: its filter class
+    (sheetsim.compare.csvclass) and --t0, nothing else."""
+    path = sim.path
+    for name, value in (("--channels", channels), ("--t0-from", t0_from)):
+        if value is not None:
+            raise SheetsimError(f"{path}: {name} applies to lab channels (ISO-MME tests and CSVs of channel "
+                                "codes); this CSV's columns are already Simulation columns")
+    test, stated, notes = sim.frame, sim.stated, sim.notes
+    said = stated_text(stated)
+    if cfc is not None:                     # the class asked for wins (sheetsim.compare.csvclass)
+        said = refilter(test, path, stated, cfc, standard)
+    elif _is_same(asked):
+        cfc_model = stated_model_class(stated, params["dt"], standard, notes)
+    notes += class_notes(stated, said, cfc, cfc_model, standard)
+    if t0 is not None:
+        test["t"] = test["t"] - parse_t0(t0)
+    test.attrs.update(source=str(path), kind=sim.kind, t0=None if t0 is None else parse_t0(t0),
+                      t0_how="--t0" if t0 is not None else "", cfc=cfc if cfc is not None else stated.cfc or None,
+                      cfc_standard=standard, cfc_model=cfc_model, notes=notes, provenance=[])
+    return test
 
 
 def _is_same(cfc_model) -> bool:
@@ -115,17 +123,6 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
                        cfc_standard=done.standard, cfc_model=cfc_model, notes=notes,
                        provenance=[p.provenance for p in done.channels])
     return frame
-
-
-def _plain_csv(path: Path, columns, mapping: Mapping) -> bool:
-    """True when every column after t is a Simulation column (or the header is not one of
-    lab channels at all, no code and no name the mapping knows: then the CSV reader names the
-    bad column)."""
-    header = read_csv_header(path)
-    rest = [h for h in header[1:] if h]
-    if all(h in columns for h in rest):
-        return True
-    return not any(ChannelCode.parse(h) or mapping.resolve(h) for h in rest)
 
 
 def _resample(processed, t0, dt, lab) -> pd.DataFrame:

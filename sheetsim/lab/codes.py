@@ -66,6 +66,24 @@ TRANSLATIONS = {"AC", "DS", "DV", "VE", "VA", "VD", "FO"}       # along an axis
 _J211_TO_SHEETSIM = {"rotation": {"X": 1, "Y": 1, "Z": -1}, "translation": {"X": 1, "Y": -1, "Z": -1}}
 
 
+def j211_sign(dimension: str, axis: str | None, *, flipped: bool = False, label: str = "") -> tuple[int, str]:
+    """(sign, reason): a J211-signed component of ``dimension`` (ISO's two letters: AV, AC,
+    ...) along or about ``axis`` (X, Y, Z) in sheetsim's signs; the one rule every format's
+    axes go through (ISO codes here, NHTSA's records in sheetsim.lab.nhtsa_codes)."""
+    kind = "rotation" if dimension in ROTATIONS else "translation" if dimension in TRANSLATIONS else None
+    if axis is None or kind is None:
+        return 1, "no axis"
+    sign = _J211_TO_SHEETSIM[kind][axis]
+    if flipped:
+        sign = -sign
+    what = {("rotation", "X"): "roll about x forward", ("rotation", "Y"): "pitch about y right, + nose up",
+            ("rotation", "Z"): "about z down (sheetsim Z is up)", ("translation", "X"): "x forward",
+            ("translation", "Y"): "y right (sheetsim Y is left)",
+            ("translation", "Z"): "z down (sheetsim Z is up)"}[(kind, axis)]
+    origin = f"{label}: J211 sign reversed, " if flipped else f"{label} J211 " if label else "J211 "
+    return sign, f"{origin}{what}: x{sign:+d}"
+
+
 @dataclass(frozen=True)
 class ChannelCode:
     code: str
@@ -112,20 +130,8 @@ class ChannelCode:
     def sign_to_sheetsim(self) -> tuple[int, str]:
         """(sign, reason): the factor that turns this channel's J211-signed component into
         sheetsim's sign convention. 1 for quantities without a direction."""
-        axis, dim = self.axis, self.dimension
-        kind = "rotation" if dim in ROTATIONS else "translation" if dim in TRANSLATIONS else None
-        if axis is None or kind is None:
-            return 1, "no axis"
-        sign = _J211_TO_SHEETSIM[kind][axis]
         flipped = self.direction in "123"
-        if flipped:
-            sign = -sign
-        what = {("rotation", "X"): "roll about x forward", ("rotation", "Y"): "pitch about y right, + nose up",
-                ("rotation", "Z"): "about z down (sheetsim Z is up)", ("translation", "X"): "x forward",
-                ("translation", "Y"): "y right (sheetsim Y is left)",
-                ("translation", "Z"): "z down (sheetsim Z is up)"}[(kind, axis)]
-        origin = f"direction {self.direction}: J211 sign reversed, " if flipped else "J211 "
-        return sign, f"{origin}{what}: x{sign:+d}"
+        return j211_sign(self.dimension, self.axis, flipped=flipped, label=f"direction {self.direction}" if flipped else "")
 
     def describe(self) -> str:
         fl = [FINE_LOCATIONS.get(f, f) for f in self.fine_locations[:2] if f != "00"]

@@ -1,5 +1,5 @@
 """CSV files as lab software exports them: the dialect detected, so that one reader takes them
-all (a CSV of lab channels here, a CSV of Simulation columns in sheetsim.compare.testcsv).
+all (a CSV of lab channels here, a CSV of Simulation columns in sheetsim.lab.simcsv).
 
 - Text: UTF-8 (a BOM dropped), else Windows-1252 (what Windows tools write), else ISO-8859-1.
 - Separator: a tab if the header line has one, else ``;`` if it has one, else ``,``; the first

@@ -6,7 +6,6 @@ time zero found (the ramp toe).  Putting them onto a run's time base, and compar
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -14,11 +13,7 @@ from ..errors import SheetsimError
 from . import units
 from .cfc import STANDARDS, check_cfc, cfc_filter
 from .filterclass import FilterClass, filter_class, plan
-from .isomme import Channel, LabTest, looks_like_isomme, read_isomme
-from .labcsv import read_lab_csv
-from .mdf import read_mdf
-from .pieces import is_piece, whole_test
-from .tdms import read_tdms
+from .isomme import Channel, LabTest
 from .mapping import Mapping
 from .timezero import first_crossing, parse_t0, parse_t0_from
 
@@ -45,31 +40,6 @@ class ProcessedTest:
     t0_how: str
     cfc: float | None                  # the class the channels were filtered to, if any
     standard: str                      # J211 or ISO6487
-
-
-def source_kind(path) -> str:
-    """What ``read_test`` reads ``path`` as: "ISO-MME" (a folder, .mme, .zip, or a channel file
-    or .chn of a test), "TDMS", "MDF" or "CSV" (any other file)."""
-    path = Path(path)
-    if looks_like_isomme(path) or is_piece(path):
-        return "ISO-MME"
-    return {".tdms": "TDMS", ".mf4": "MDF", ".mf3": "MDF", ".mdf": "MDF"}.get(path.suffix.lower(), "CSV")
-
-
-def read_test(path) -> LabTest:
-    """An ISO-MME test (or any piece of one), a TDMS or MDF file, or a CSV of lab channels,
-    unmapped and unfiltered."""
-    path = Path(path)
-    if not path.exists():
-        raise SheetsimError(f"{path}: no such file or folder")
-    kind = source_kind(path)
-    if kind == "ISO-MME" and is_piece(path):
-        mme, note = whole_test(path)
-        test = read_isomme(mme)
-        test.notes.insert(0, note)
-        return test
-    readers = {"ISO-MME": read_isomme, "TDMS": read_tdms, "MDF": read_mdf, "CSV": read_lab_csv}
-    return readers[kind](path)
 
 
 def standard_key(standard) -> str:

@@ -13,9 +13,9 @@ import pandas as pd
 from xlsxwriter.utility import xl_col_to_name
 
 from ..compare.metrics import interpolate
-from ..compare.testcsv import parse_frame
 from ..compare.window import compared
 from ..errors import SheetsimError
+from ..lab.simcsv import parse_frame
 from . import layout as L
 from .cfc_formulas import write_cfc_block
 

@@ -1,17 +1,51 @@
 """A CSV of Simulation columns (``t`` then any column names) as a test, and the row parser
 the workbook's TestData sheet shares: every problem names the file (or sheet), line and column.
+The lab knows no model: the caller passes the column names (and units) it knows, and
+``is_simulation_csv`` tells such a CSV from one of lab channels by them.
 """
 from __future__ import annotations
 
 import difflib
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
 from ..errors import SheetsimError
-from ..lab import units
-from ..lab.dialect import read_table
+from . import units
+from .codes import ChannelCode
+from .csvheader import Stated
+from .dialect import read_table
+from .labcsv import read_csv_header
+
+
+@dataclass
+class SimulationTest:
+    """A CSV of Simulation columns as read: already the model's columns, units and signs."""
+
+    path: Path
+    frame: pd.DataFrame              # t then the columns, in the columns' units
+    stated: Stated                   # its '# cfc = N' line
+    notes: list
+    kind: str = "Simulation CSV"
+
+
+def is_simulation_csv(path, columns, mapping) -> bool:
+    """True when every column after t is a Simulation column (or the header is not one of lab
+    channels at all, no code and no name ``mapping`` resolves: then the reader names the bad
+    column)."""
+    header = read_csv_header(path)
+    rest = [h for h in header[1:] if h]
+    if all(h in columns for h in rest):
+        return True
+    return not any(ChannelCode.parse(h) or (mapping is not None and mapping.resolve(h)) for h in rest)
+
+
+def read_simulation_csv(path, columns, units_of=None) -> SimulationTest:
+    """``load_test_data`` as a test of the reader table (sheetsim.lab.readers)."""
+    frame = load_test_data(path, columns, units_of)
+    return SimulationTest(Path(path), frame, frame.attrs.pop("stated"), frame.attrs["notes"])
 
 
 def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
