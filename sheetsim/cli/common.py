@@ -155,7 +155,8 @@ def add_test_data_args(p, required: bool = False, model_filter: bool = True):
     p.add_argument("--test-data", type=Path, required=required, metavar="TEST", action=_TestDataAction,
                    help="measurements: a CSV (t plus Simulation columns, or t plus channel codes or names; "
                         "';', tab and decimal commas read), an ISO-MME test (folder, .mme, .zip, or any channel "
-                        "file or .chn of it), a TDMS or MDF file (see docs/lab.md)")
+                        "file or .chn of it), an NHTSA test (EV5 zip, folder or .EV5; UDS-1992 files), a TDMS or MDF "
+                        "file (see docs/lab.md)")
     p.add_argument("--channels", dest="lab_channels", type=Path, metavar="MAP.toml", action=_TestDataAction,
                    help="channel code or pattern -> model column mapping (scale, offset, sign, unit); "
                         "in front of the built-in mapping")

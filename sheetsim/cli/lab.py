@@ -1,5 +1,5 @@
-"""Crash-lab test data: ``sheetsim lab info TEST`` lists an ISO-MME test's channels (or a
-CSV of lab channels) and the model column each maps to."""
+"""Crash-lab test data: ``sheetsim lab info TEST`` lists a test's channels (ISO-MME, NHTSA's
+EV5 or UDS-1992, a CSV of lab channels, ...) and the model column each maps to."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -8,12 +8,18 @@ from ..errors import SheetsimError
 from .common import EXIT_OK, Parser, json_text
 
 
+# NHTSA's fields that say what kind of test it is (sheetsim.lab.ev5): shown beside the test type
+ROLLOVER_FIELDS = (("test configuration", "configuration"), ("impact angle IMPANG (deg)", "IMPANG (deg)"),
+                   ("cart angle CARANG (deg)", "CARANG (deg)"), ("orientation on cart VEHOR (deg)", "VEHOR (deg)"))
+
+
 def register(sub):
     p = sub.add_parser("lab", help="crash-lab test data (ISO-MME): channels, codes, mapping")
     lab_sub = p.add_subparsers(dest="lab_command", required=True, parser_class=Parser, metavar="info")
     q = lab_sub.add_parser("info", help="list a test's channels and the model column each maps to")
     q.add_argument("test", type=Path, help="ISO-MME test (folder, .mme, .zip, or any channel file or .chn of it); "
-                   "a CSV of lab channels; a TDMS or MDF file")
+                   "an NHTSA test (EV5 zip, folder or .EV5 file; UDS-1992 files); a CSV of lab channels; "
+                   "a TDMS or MDF file")
     q.add_argument("--channels", type=Path, metavar="MAP.toml", help="mapping file in front of the built-in mapping")
     q.add_argument("--json", action="store_true", help="one JSON object per channel")
     q.set_defaults(func=cmd_info)
@@ -76,7 +82,8 @@ def cmd_info(args) -> int:
         print(json_text({"test": str(args.test), "kind": test.kind, "name": test.name, "header": test.header,
                           "notes": test.notes, "channels": rows}, indent=2, default=str))
         return EXIT_OK
-    about = "; ".join(str(test.header[k]) for k in ("test type", "test date") if test.header.get(k))
+    about = "; ".join([str(test.header[k]) for k in ("test type", "test date") if test.header.get(k)] +
+                      [f"{label} {test.header[k]}" for k, label in ROLLOVER_FIELDS if test.header.get(k)])
     print(f"{args.test}: {test.kind} test {test.name!r}, {len(test.channels)} channels" + (f" ({about})" if about else ""))
     cols = (("no", 3), ("code", 16), ("name", 30), ("unit", 6), ("samples", 7), ("interval s", 10),
             ("from s", 7), ("filter", 10), ("maps to", 0))

@@ -29,6 +29,7 @@ class Channel:
     data_line: int = 0
     missing: int = 0
     error: str | None = None          # why it cannot be read (timing, values): left out unless mapped
+    decoded: object | None = None     # what the code says, when a reader decodes it (NHTSA's records)
 
     @property
     def ok(self) -> bool:
@@ -36,7 +37,9 @@ class Channel:
 
     @property
     def iso(self) -> ChannelCode | None:
-        return ChannelCode.parse(self.code)
+        """The decoded code (dimension, direction -> sheetsim sign, describe): an ISO code's, or
+        what the reader decoded (sheetsim.lab.nhtsa_codes.NhtsaCode has the same face)."""
+        return self.decoded if self.decoded is not None else ChannelCode.parse(self.code)
 
     @property
     def n_samples(self) -> int:

@@ -72,7 +72,7 @@ def split_header(line: str):
     return key, (None if value == "" or value.upper() == NOVALUE else value)
 
 
-class _Files:
+class TestFiles:
     """The files of a test: a folder or a zip, looked up case-insensitively."""
 
     def __init__(self, path: Path):
@@ -151,7 +151,7 @@ def read_isomme(path) -> LabTest:
     path = Path(path)
     if not path.exists():
         raise SheetsimError(f"{path}: no such file or folder")
-    files = _Files(path)
+    files = TestFiles(path)
     mme = _find_mme(files, path)
     mme_dir = PurePosixPath(mme).parent
     mme_lines = text_lines(files.read(mme), files.show(mme))
@@ -199,7 +199,7 @@ def read_isomme(path) -> LabTest:
     return test
 
 
-def _find_mme(files: _Files, path: Path) -> str:
+def _find_mme(files: TestFiles, path: Path) -> str:
     if path.is_file() and files.zip is None:
         if path.suffix.lower() != ".mme":
             raise SheetsimError(f"{path}: expected an ISO-MME test (a folder, its .mme file or a .zip)")
@@ -214,7 +214,7 @@ def _find_mme(files: _Files, path: Path) -> str:
     return top[0]
 
 
-def _find_chn(files: _Files, mme: str, mme_dir: PurePosixPath) -> str:
+def _find_chn(files: TestFiles, mme: str, mme_dir: PurePosixPath) -> str:
     prefix = (str(mme_dir / "channel") + "/").lower() if str(mme_dir) not in ("", ".") else "channel/"
     found = [n for n in files.names if n.lower().startswith(prefix) and n.lower().endswith(".chn")
              and "/" not in n[len(prefix):]]
@@ -273,7 +273,7 @@ def _float(text, where, line, what) -> float:
     return value
 
 
-def _read_channel(files: _Files, name: str, number: int, chn_code: str) -> Channel:
+def _read_channel(files: TestFiles, name: str, number: int, chn_code: str) -> Channel:
     where = files.show(name)
     stream = files.open(name, MAX_HEADER_BYTES, f"a channel holds at most {MAX_SAMPLES:,} samples of at most "
                         f"{MAX_LINE_BYTES} bytes a line; a zip bomb?", declared=channel_limit(MAX_HEADER_BYTES, MAX_SAMPLES, where, 0))

@@ -30,6 +30,7 @@ from pathlib import Path
 from ..errors import SheetsimError
 from . import units
 from .codes import DEFAULT_MAPPING
+from .nhtsa_codes import DEFAULT_MAPPING as NHTSA_MAPPING
 
 KEYS = {"column", "scale", "offset", "sign", "unit", "axes"}
 
@@ -59,7 +60,7 @@ class Mapping:
 
     @classmethod
     def default(cls) -> "Mapping":
-        return cls([MapEntry(p, c, description=d) for p, c, d in DEFAULT_MAPPING])
+        return cls([MapEntry(p, c, description=d) for p, c, d in DEFAULT_MAPPING + NHTSA_MAPPING])
 
     def resolve(self, code: str) -> MapEntry | None:
         for entry in self.entries:

@@ -21,6 +21,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from .channels import LabTest
+from .ev5 import is_ev5, read_ev5
 from .isomme import looks_like_isomme, read_isomme
 from .labcsv import read_lab_csv
 from .mapping import Mapping
@@ -28,6 +29,7 @@ from .mdf import read_mdf
 from .pieces import is_piece, whole_test
 from .simcsv import SimulationTest, is_simulation_csv, read_simulation_csv
 from .tdms import read_tdms
+from .uds import is_uds, read_uds
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,12 @@ def _is_simulation_csv(path: Path, known) -> bool:
 READERS = (
     Reader("ISO-MME", lambda path, known: is_piece(path), _read_piece,
            "a channel file or .chn with no .mme beside its Channel folder, or several and none named like it"),
+    Reader("EV5", lambda path, known: is_ev5(path), lambda path, known: read_ev5(path),
+           "no '----- EV5 -----' or '----- END -----', no INSTRUMENTATION, a record not of 20 fields, a bad "
+           "CURNO/NFP/NLP, more than 110,000 points a curve, a signal file past its stated points, a zip bomb"),
+    Reader("UDS-1992", lambda path, known: is_uds(path), lambda path, known: read_uds(path),
+           "not whole 512-byte records, FILEVER not UDS-1992, a NUMFORM other than SUN or PC (VAX), FILEFORM not "
+           "CHANFORM, a record without its tag, NFP/NLP not the points the data records hold"),
     Reader("ISO-MME", lambda path, known: looks_like_isomme(path), lambda path, known: read_isomme(path),
            "no .mme or .chn, a malformed header line, a count or timing that disagrees, a channel file past "
            "its declared samples, a zip bomb, an encrypted or unreadable member, a link out of the folder"),
