@@ -92,3 +92,11 @@ def test_tune_fits_an_ev5_test_as_the_iso_mme_one(tests, capsys):
     ev5_fit, iso_fit = fits
     assert ev5_fit["success"] and ev5_fit["fitted"]["k_t_r"] == pytest.approx(iso_fit["fitted"]["k_t_r"], rel=1e-9)
     assert ev5_fit["fitted"]["k_t_r"] == pytest.approx(ps["k_t_r"], rel=0.05)               # the truth
+
+
+def test_the_workbook_takes_an_ev5_test(tests, tmp_path, capsys):
+    ps, ev5, _, _ = tests
+    out = tmp_path / "with_test.xlsx"
+    assert main(["workbook", "--set", f"t_end={T_END}", "--test-data", str(ev5), "--t0-from", EV5_T0, "--cfc", "60",
+                 "-o", str(out)]) == 0
+    assert out.is_file() and "not corkscrew ramps" in capsys.readouterr().err
