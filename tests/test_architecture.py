@@ -279,3 +279,22 @@ def test_start_up_loads_no_heavy_library():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == ""
+
+
+# the lab's readers: each a row of sheetsim.lab.readers.READERS, and only that table calls them
+READ_FUNCTIONS = ("read_isomme", "read_lab_csv", "read_tdms", "read_mdf", "read_ev5", "read_uds", "read_simulation_csv")
+
+
+def test_every_reader_is_a_row_of_the_one_table():
+    from sheetsim.lab.readers import READERS
+
+    assert [r.kind for r in READERS] == ["ISO-MME", "EV5", "UDS-1992", "ISO-MME", "TDMS", "MDF", "Simulation CSV", "CSV"]
+    assert all(r.refuses for r in READERS)
+    calls = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.relative_to(ROOT).as_posix() == "sheetsim/lab/readers.py":
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", "")) in READ_FUNCTIONS:
+                calls.append(f"{path.relative_to(ROOT)}:{node.lineno}")
+    assert calls == []          # a test file is recognised once: sheetsim.lab.read_test
