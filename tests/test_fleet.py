@@ -149,8 +149,10 @@ def test_vehicle_new_writes_a_partial_file_over_the_nearest_template_that_runs(b
     assert ps["I_roll"] == pytest.approx(pred.value("I_roll"), rel=1e-6)
     assert 0.07 < ps.spreads["I_roll"] < 0.11                                # about the cars' 9 %
     assert "n 52" in ps.notes["I_roll"] and "residual sd" in ps.notes["I_roll"]
-    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "a_cg"}   # h_cg was given
-    check_correlation(ps.correlated["fleet"]["correlation"], 3, "test")
+    # h_cg was given; I_yaw is a parameter since the yaw degree of freedom (issue 31)
+    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "I_yaw", "a_cg"}
+    assert ps["I_yaw"] == pytest.approx(pred.value("I_yaw"), rel=1e-6)
+    check_correlation(ps.correlated["fleet"]["correlation"], 4, "test")
     # the five nearest vehicles and where the car sits among them
     assert proc.stdout.count(" kg  track ") == 5 and "percentile" in proc.stdout and "leverage" in proc.stdout
     assert "I_yaw" in proc.stdout and "I_yaw" in path.read_text()
@@ -185,7 +187,7 @@ def test_uq_init_takes_the_fleets_spreads_as_one_joint_entry(beetle, tmp_path):
     assert proc.returncode == 0, proc.stderr
     u = tomllib.loads((tmp_path / "u.toml").read_text())["uncertain"]
     joint = u["fleet"]
-    assert joint["dist"] == "joint_lognormal" and set(joint["names"]) == {"I_roll", "I_pitch", "a_cg"}
+    assert joint["dist"] == "joint_lognormal" and set(joint["names"]) == {"I_roll", "I_pitch", "I_yaw", "a_cg"}
     from sheetsim.params.files import load_toml_params
 
     ps = load_toml_params(beetle[0])
@@ -205,11 +207,12 @@ def test_vehicle_new_for_a_fleet_car_recovers_its_measured_inertias(tmp_path):
     assert proc.returncode == 0, proc.stderr
     ps = load_toml_params(tmp_path / "m.toml")
     assert ps.vehicle == "midsize"
-    for name, measured in (("I_roll", mustang.I_roll), ("I_pitch", mustang.I_pitch), ("a_cg", mustang.a_cg),
+    for name, measured in (("I_roll", mustang.I_roll), ("I_pitch", mustang.I_pitch), ("I_yaw", mustang.I_yaw),
+                           ("a_cg", mustang.a_cg),
                            ("h_cg", mustang.cg_height - ps["tyre_radius"])):
         low, high = ps[name] * math.exp(-2.0 * ps.spreads[name]), ps[name] * math.exp(2.0 * ps.spreads[name])
         assert low <= measured <= high, (name, low, measured, high)
-    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "h_cg", "a_cg"}
+    assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "I_yaw", "h_cg", "a_cg"}
 
 
 @pytest.mark.parametrize("args, expected", [

@@ -49,6 +49,17 @@ class FitBlock:
         return np.asarray(self.correlation) * np.outer(sd, sd)
 
 
+def keys_problem(entry: dict, allowed, required) -> str:
+    """"" when a TOML table holds only ``allowed`` keys and every ``required`` one; else
+    "takes a, b; missing c; unknown d" (a joint entry's, a spread group's)."""
+    unknown = sorted(set(entry) - set(allowed))
+    missing = [k for k in required if k not in entry]
+    if not (unknown or missing):
+        return ""
+    return (f"takes {', '.join(allowed)}" + (f"; missing {', '.join(missing)}" if missing else "")
+            + (f"; unknown {', '.join(unknown)}" if unknown else ""))
+
+
 def check_correlation(matrix, n: int, where: str, what: str = "correlation") -> np.ndarray:
     """A symmetric n x n matrix with a unit diagonal, entries in [-1, 1], positive
     semi-definite (a Cholesky factor exists after a rounding-size nudge)."""

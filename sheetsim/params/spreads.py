@@ -19,7 +19,7 @@ from __future__ import annotations
 import json
 
 from ..errors import ParamError
-from .fit import check_correlation
+from .fit import check_correlation, keys_problem
 from .paramset import ParamSet
 from .schema import PARAM_BY_NAME
 from .toml import line_of
@@ -42,12 +42,9 @@ def read_correlations(ps: ParamSet, data: dict, text: str, label: str) -> ParamS
         match = next((i for i, line in enumerate(text.splitlines(), 1)
                       if line.strip().replace(" ", "") == f"[{SECTION}.{group}]"), 0)
         where = f"{label}:{match}"
-        unknown = sorted(set(entry) - set(_KEYS))
-        missing = [k for k in ("names", "correlation") if k not in entry]
-        if unknown or missing:
-            raise ParamError(f"[{SECTION}.{group}] ({where}): takes {', '.join(_KEYS)}"
-                             + (f"; missing {', '.join(missing)}" if missing else "")
-                             + (f"; unknown {', '.join(unknown)}" if unknown else ""))
+        problem = keys_problem(entry, _KEYS, ("names", "correlation"))
+        if problem:
+            raise ParamError(f"[{SECTION}.{group}] ({where}): {problem}")
         names = entry["names"]
         if not isinstance(names, list) or len(names) < 2 or not all(isinstance(n, str) for n in names):
             raise ParamError(f"[{SECTION}.{group}] ({where}): names = {names!r}, expected two or more parameter "

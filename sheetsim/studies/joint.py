@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import SheetsimError
 from ..params import PARAM_BY_NAME
-from ..params.fit import FitBlock, check_correlation, cholesky
+from ..params.fit import FitBlock, check_correlation, cholesky, keys_problem
 
 JOINT = "joint_lognormal"
 _KEYS = ("dist", "names", "median", "sigma", "correlation", "source")
@@ -65,12 +65,9 @@ def is_joint(entry) -> bool:
 def parse_joint(name: str, entry: dict, base, where: str) -> Joint:
     if name in PARAM_BY_NAME:
         raise SheetsimError(f"{name} ({where}): a joint entry is named for its group (e.g. fit), not after a parameter")
-    unknown = sorted(set(entry) - set(_KEYS))
-    missing = [k for k in ("names", "median", "sigma", "correlation") if k not in entry]
-    if unknown or missing:
-        raise SheetsimError(f"{name} ({where}): a {JOINT} entry takes {', '.join(_KEYS)}"
-                            + (f"; missing {', '.join(missing)}" if missing else "")
-                            + (f"; unknown {', '.join(unknown)}" if unknown else ""))
+    problem = keys_problem(entry, _KEYS, ("names", "median", "sigma", "correlation"))
+    if problem:
+        raise SheetsimError(f"{name} ({where}): a {JOINT} entry {problem}")
     names = entry["names"]
     if not isinstance(names, list) or len(names) < 1 or not all(isinstance(n, str) for n in names):
         raise SheetsimError(f"{name} ({where}): names = {names!r}, expected a list of parameter names")
