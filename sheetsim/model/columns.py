@@ -150,3 +150,8 @@ class ModelBuilder:
         if final is not None and final not in names:
             raise ExprError(f"summary_final_when_zero names unknown column {final}")
         return Model(self.columns, self.derived, self.summary, dict(self.tables), order, final)
+
+
+def m_prev(name: str) -> Col:
+    """The previous row's value of a column (the model's step 1)."""
+    return Col(name, 1)

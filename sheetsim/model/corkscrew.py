@@ -20,7 +20,7 @@ from . import friction
 from . import yaw as yaw_dof
 from . import step_events as events
 from . import suspension_tables as tables
-from .columns import Model, ModelBuilder
+from .columns import Model, ModelBuilder, m_prev
 from .summary import summary_items
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -409,10 +409,6 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # only for its summary may end there (tests/test_kernel.py checks the summaries are equal)
     m.summary_final_when_zero = "model_valid"
     return m.build()
-
-
-def m_prev(name):
-    return Col(name, 1)
 
 
 def _sum(terms):

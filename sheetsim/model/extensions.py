@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
 from . import yaw as yaw_dof
+from .columns import m_prev
 
 P = Param
 
@@ -104,10 +105,6 @@ def aerodynamics(m, pitch, vx_prev, sp, cp):
     my = m.col("aero_my", If(P("aero_on") > 0, x_cp * sp * fx - x_cp * cp * fz, 0), "N m",
                "Aerodynamic moment about the c.g., ground Y (+ nose down)")
     return fx, fz, my
-
-
-def m_prev(name):
-    return Col(name, 1)
 
 
 def arm_contact(m, c: str, x, y, z, att, bx, by):

@@ -17,16 +17,13 @@ are computed exactly as before (expr/fold.py removes the turned branch).
 from __future__ import annotations
 
 from ..expr import Col, Cos, If, Param, Sin
+from .columns import m_prev
 
 P = Param
 
 
 def on():
     return P("yaw_on") > 0
-
-
-def m_prev(name):
-    return Col(name, 1)
 
 
 def attitude(m, init_p, init_q):
