@@ -4,10 +4,13 @@ One definition of the columns (``sheetsim.model``) drives both a live-formula wo
 (``write_workbook``) and a fast evaluator (``simulate``); tests prove the two agree
 through LibreOffice.
 """
-from ._version import __version__
-from .engine import BatchResult, derived_values, simulate, simulate_batch, summarize
-from .errors import ParamError, SheetsimError, SimulationError
-from .params import ParamSet, load_params
+from . import signals as _signals
+
+_signals.install_early()        # the console script: a Ctrl-C during the imports below is one line
+from ._version import __version__  # noqa: E402
+from .engine import BatchResult, derived_values, simulate, simulate_batch, summarize  # noqa: E402
+from .errors import ParamError, SheetsimError, SimulationError  # noqa: E402
+from .params import ParamSet, load_params  # noqa: E402
 
 __all__ = ["BatchResult", "ParamError", "ParamSet", "SheetsimError", "SimulationError", "derived_values",
            "load_params", "load_test", "read_workbook", "simulate", "simulate_batch", "summarize", "write_workbook",

@@ -15,3 +15,8 @@ class SimulationError(SheetsimError):
 
 class Interrupted(SheetsimError):
     """The user stopped the work (Ctrl-C): says what was kept and how to go on; exit 130."""
+
+
+class CannotWrite(SheetsimError):
+    """The machine refused a write (a full disk, a read-only folder, a name too long): says
+    "cannot write PATH: no space left on device"; exit 2."""

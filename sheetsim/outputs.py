@@ -4,61 +4,141 @@ from __future__ import annotations
 import glob
 import math
 import os
+import stat
 import sys
 import tempfile
 from pathlib import Path
 
-from .errors import SheetsimError
+from .errors import CannotWrite, SheetsimError
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")          # report.plots.save (matplotlib) writes these
 WORKBOOK_SUFFIXES = (".xlsx",)
+_checked: dict[str, bool] = {}      # output (absolute) -> the force check_output was given
+_live: dict[str, str] = {}          # temporary -> the output it is written for
 
 
 def check_output(path, force: bool = False, suffixes: tuple[str, ...] | None = None) -> Path:
-    """Refuse a missing or unwritable folder, an existing file (unless ``force``) or a wrong
-    suffix: called before the work that makes the file, so a bad name costs nothing."""
+    """Refuse a missing or unwritable folder, an existing file (unless ``force``), anything
+    but a regular file (never, even with ``force``) or a wrong suffix: called before the work
+    that makes the file, so a bad name costs nothing.  What ``force`` was is remembered for
+    ``atomic_write``, which checks again as it puts the file in place."""
     path = Path(path)
-    if not path.parent.exists():
-        raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
-    if not path.parent.is_dir():
-        raise SheetsimError(f"{path}: {path.parent} is not a folder")
-    if not os.access(path.parent, os.W_OK | os.X_OK):
-        raise SheetsimError(f"{path}: cannot write in the folder {path.parent} (permission denied)")
-    if path.is_dir():
-        raise SheetsimError(f"{path} is a folder; expected a file name")
-    if path.exists() and not force:
-        raise SheetsimError(f"{path} exists; use --force to overwrite it (force=True from Python)")
+    try:
+        if not path.parent.exists():
+            raise SheetsimError(f"{path}: the folder {path.parent} does not exist")
+        if not path.parent.is_dir():
+            raise SheetsimError(f"{path}: {path.parent} is not a folder")
+        if not os.access(path.parent, os.W_OK | os.X_OK):
+            raise SheetsimError(f"{path}: cannot write in the folder {path.parent} (permission denied)")
+        if path.is_dir():
+            raise SheetsimError(f"{path} is a folder; expected a file name")
+        if os.path.lexists(path):
+            _refuse_special(path)
+            if not force:
+                raise SheetsimError(f"{path} exists; use --force to overwrite it (force=True from Python)")
+    except OSError as exc:                       # a name too long, a loop of links
+        raise CannotWrite(f"cannot write {path}: {reason(exc)}") from None
     if suffixes and path.suffix.lower() not in suffixes:
         raise SheetsimError(f"{path}: expected a name ending in {' or '.join(suffixes)}")
+    _checked[os.path.abspath(path)] = force
     return path
 
 
+def reason(exc: OSError) -> str:
+    """An OS error in words, as a clause: "no space left on device"."""
+    text = os.strerror(exc.errno) if exc.errno else str(exc)
+    return text[:1].lower() + text[1:]
+
+
+def _refuse_special(path: Path):
+    """A device, a pipe, a socket or a link to nothing is never replaced by a file: with the
+    real /dev/null as root that would break the system."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise SheetsimError(f"{path} is a symbolic link to nothing; sheetsim does not replace it") from None
+    if not stat.S_ISREG(mode):
+        raise SheetsimError(f"{path} is not a regular file (a device, pipe or socket); sheetsim never replaces "
+                            "one, even with --force")
+
+
 def leftovers(path) -> list[Path]:
-    """Temporary files ``atomic_write`` left for ``path`` when the process was killed while
-    writing it (SIGKILL runs no clean-up): ``.<stem>.XXXXXXXX<suffix>.tmp`` beside it."""
+    """Temporary files sheetsim left for ``path`` when the process was killed while writing
+    it (SIGKILL runs no clean-up): ``.<stem>.XXXXXXXX<suffix>.tmp`` beside it, the one
+    pattern of every temporary name (``temporary``)."""
     path = Path(path)
     if not path.parent.is_dir():
         return []
     return sorted(path.parent.glob(f".{glob.escape(path.stem)}.{'[!.]' * 8}{glob.escape(path.suffix)}.tmp"))
 
 
-def atomic_write(path, write) -> Path:
-    """``write(temporary_path)`` in the target folder, then rename over ``path``."""
-    path = Path(path)
+def temporary(path) -> str:
+    """A new empty temporary file for ``path``, beside it, named as ``leftovers`` finds it;
+    given another temporary, one more for the same output (a second stage of its writing).
+    Every one is removed on the way out of ``atomic_write`` or by ``remove_temporaries``."""
+    path = Path(_live.get(str(path), path))
     fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix + ".tmp", dir=path.parent)
     os.close(fd)
+    _live[tmp] = str(path)
+    return tmp
+
+
+def remove_temporaries(output=None) -> None:
+    """Remove the temporaries still on disk (those of ``output`` only, if given): what a
+    signal or an error left of a write."""
+    for tmp, out in list(_live.items()):
+        if output is None or out == str(output):
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            except OSError:
+                continue
+            _live.pop(tmp, None)
+
+
+def atomic_write(path, write, force: bool | None = None) -> Path:
+    """``write(temporary_path)`` in the target folder, then put it in place: over ``path``
+    only with ``force`` (by default what ``check_output`` was told for it, else True), and
+    never over anything but a regular file (a link to one: its target).  Without ``force``
+    the file is linked into place, which fails if something appeared there meanwhile (an
+    analyst's file is never lost to a check made seconds before).  An OS error (a full
+    disk, a name too long) is one SheetsimError naming ``path``, the temporaries removed."""
+    path = Path(path)
+    if force is None:
+        force = _checked.get(os.path.abspath(path), True)
+    target = Path(os.path.realpath(path)) if path.is_symlink() else path
     try:
+        tmp = temporary(target)
         write(tmp)
         # mkstemp makes the file private (0600); give it the mode any new file gets here
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        _place(tmp, target, path, force)
+    except OSError as exc:
+        raise CannotWrite(f"cannot write {path}: {reason(exc)}") from None
+    finally:
+        remove_temporaries(target)
     return path
+
+
+def _place(tmp: str, target: Path, path: Path, force: bool):
+    if force:
+        if os.path.lexists(target):
+            _refuse_special(target)
+        os.replace(tmp, target)
+        return
+    try:
+        os.link(tmp, target)                     # fails if the name exists: check and write in one step
+    except FileExistsError:
+        raise SheetsimError(f"{path} appeared while sheetsim was writing it; kept it (use --force to "
+                            "overwrite it)") from None
+    except OSError:                              # a file system without hard links: check right before
+        if os.path.lexists(target):
+            raise SheetsimError(f"{path} appeared while sheetsim was writing it; kept it (use --force to "
+                                "overwrite it)") from None
+        os.replace(tmp, target)
 
 
 def wrote(path, detail: str = "") -> Path:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..errors import SheetsimError
 from ..outputs import atomic_write, leftovers, wrote
+from ..studies.parts_lock import owned
 from .budget import budget_lines
 from .common import add_params_args, fit_from, json_text, outputs_free, params_from
 from .options import (ROLL, SEED_MAX, Number, address_problem, max_samples, samples_type,
@@ -77,21 +78,20 @@ def cmd_uq(args):
     parts = None
     if args.output is not None:
         written = check_results(args.output, args.force or args.resume)
-        if args.resume:                                  # what a kill during the last write left
-            for tmp in (t for p in written for t in leftovers(p)):
-                tmp.unlink()
         parts = args.output.with_name(args.output.name + ".parts")
-        if args.force and parts.exists() and not args.resume:
-            shutil.rmtree(parts)
     elif args.resume:
         raise SheetsimError("--resume needs -o RESULTS (the interrupted study's output)")
     run = executor_options(args) | {"parts": parts, "resume": args.resume}
-    result = run_uq(ps, entries, args.samples, method=args.method, seed=args.seed, band_samples=args.band_samples,
-                    **run)
-    if args.output is not None:
-        for path in write_results(result, args.output, force=args.force or args.resume):
-            wrote(path)
-        shutil.rmtree(parts, ignore_errors=True)        # finished: nothing left to resume
+    with owned(parts, start_over=args.force and not args.resume):      # a running study's chunks are its own
+        if args.resume:                                  # what a kill during the last write left
+            for tmp in (t for p in written for t in leftovers(p)):
+                tmp.unlink()
+        result = run_uq(ps, entries, args.samples, method=args.method, seed=args.seed,
+                        band_samples=args.band_samples, **run)
+        if args.output is not None:
+            for path in write_results(result, args.output, force=args.force or args.resume):
+                wrote(path)
+            shutil.rmtree(parts, ignore_errors=True)        # finished: nothing left to resume
     budget = _budget(args, ps, entries, result)
     extra = {}
     if args.speed_for_roll is not None:

@@ -20,6 +20,8 @@ def die_with_parent(parent: int):
     """In a worker: end when ``parent`` (the study's process) is gone, and leave Ctrl-C to
     it (the parent stops the study and ends its workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for s in (signal.SIGTERM, signal.SIGHUP):        # the command line's handlers (sheetsim.signals), forked
+        signal.signal(s, signal.SIG_DFL)             # here too, would wait for a kernel to return: end at once
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)

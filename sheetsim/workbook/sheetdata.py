@@ -17,6 +17,8 @@ from xml.sax.saxutils import escape
 import numpy as np
 from xlsxwriter.utility import xl_col_to_name
 
+from ..outputs import temporary
+
 
 def rows_xml(first: list[str], later: list[str], values: np.ndarray, first_row: int, row_shift: int = 0) -> str:
     """<row> elements for the timesteps; ``first``/``later`` are formula templates with
@@ -69,7 +71,7 @@ def inject_sheets(xlsx_path: str, injections: dict[int, tuple[str, int, int]]):
     """``inject_rows`` for several worksheets in one pass over the package:
     sheet index (1-based) -> (rows, n_cols, last_row)."""
     members = {f"xl/worksheets/sheet{k}.xml": v for k, v in injections.items()}
-    tmp = xlsx_path + ".rows"
+    tmp = temporary(xlsx_path)                 # the output's own temporary name, cleaned as it is
     with zipfile.ZipFile(xlsx_path) as src, zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as dst:
         for info in src.infolist():
             data = src.read(info.filename)
