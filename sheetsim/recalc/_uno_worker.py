@@ -20,6 +20,7 @@ round-trips every double exactly.
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -69,6 +70,7 @@ class Office:
             self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
                                          stderr=subprocess.STDOUT, start_new_session=True)
         Path(pidfile).write_text(str(self.proc.pid))
+        _OFFICES.append(self)
         # Watchdog: killing soffice makes any blocked UNO call raise here.
         self.watchdog = threading.Timer(timeout, self._expire)
         self.watchdog.daemon = True
@@ -248,14 +250,60 @@ def run(req):
             lap("shutdown")
 
 
+_OFFICES = []          # the soffice started here, for the signal handler and the parent watch
+
+
+def _end(code):
+    """soffice's whole group killed and the private folder (its profile) removed, then exit:
+    the parent is gone or asked us to stop, and no one else would clean up."""
+    for office in _OFFICES:
+        office.kill()
+    os._exit(code)
+
+
+def _gone(pgid):
+    try:
+        os.killpg(pgid, 0)
+    except (ProcessLookupError, PermissionError):
+        return True
+    return False
+
+
+def _guard(workdir):
+    """SIGTERM or SIGHUP ends soffice too; so does the parent's death, even by SIGKILL (a
+    thread watching os.getppid()), the private folder then removed as the parent cannot."""
+    parent = os.getppid()
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, lambda signum, frame: _end(128 + signum))
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        for office in _OFFICES:
+            office.kill()
+        for _ in range(50):      # killed soffice may still be writing its profile for a moment
+            if all(_gone(office.proc.pid) for office in _OFFICES):
+                break
+            time.sleep(0.1)
+        shutil.rmtree(workdir, ignore_errors=True)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def main():
     req_path, out_path = sys.argv[1], sys.argv[2]
     with open(req_path) as f:
         req = json.load(f)
+    _guard(req["workdir"])
+    parent = os.getppid()
     try:
         result = run(req)
     except WorkerError as e:
         result = {"ok": False, "error": " ".join(str(e).split())}
+    if os.getppid() != parent:      # orphaned: the watch removes the folder, write nothing into it
+        shutil.rmtree(req["workdir"], ignore_errors=True)
+        os._exit(1)
     tmp = out_path + ".part"
     with open(tmp, "w") as f:
         json.dump(result, f)

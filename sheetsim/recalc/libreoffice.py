@@ -109,7 +109,9 @@ def _run(path, overrides, sheets, save_to, timeout, timings):
     except (TypeError, ValueError) as e:
         raise RecalcError("override values must be numbers: %s" % _one_line(e)) from None
 
-    with tempfile.TemporaryDirectory(prefix="sheetsim-lo-") as tmp:
+    # the folder (LibreOffice's profile, 9 MB) goes on any exit, a signal's included
+    # (sheetsim.signals makes it an exception); soffice is killed first, in the finally below
+    with tempfile.TemporaryDirectory(prefix="sheetsim-lo-", ignore_cleanup_errors=True) as tmp:
         work = Path(tmp)
         # Private copy: LibreOffice writes a lock file next to the document, and
         # two instances loading one file collide.  Keep the suffix for type detection.
@@ -122,20 +124,23 @@ def _run(path, overrides, sheets, save_to, timeout, timings):
             "save_as": str(save_to) if save_to else None, "pidfile": str(pidfile),
         }))
         # -I: ignore PYTHONPATH/PYTHONHOME etc. inherited from the project's Python.
+        # its own session: a Ctrl-C at the terminal reaches sheetsim alone, which ends the
+        # worker and soffice's group (below) rather than leave soffice to a dying worker
         proc = subprocess.Popen([UNO_PYTHON, "-I", str(WORKER), str(request), str(result_file)],
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.PIPE)
+                                stderr=subprocess.PIPE, start_new_session=True)
         try:
             # The worker enforces `timeout` itself (watchdog); this is a backstop.
             _, stderr = proc.communicate(timeout=timeout + 30)
         except subprocess.TimeoutExpired:
             raise RecalcError("LibreOffice worker timed out after %g s" % timeout) from None
         finally:
-            if proc.poll() is None:
+            if proc.poll() is None:   # interrupted, a signal or a timeout: the worker and soffice end
                 proc.kill()
                 proc.wait()
             if proc.returncode != 0:
                 _kill_group(pidfile)  # soffice left behind by a killed/crashed worker
+                _wait_gone(pidfile)
 
         if not result_file.is_file():
             lines = stderr.decode(errors="replace").strip().splitlines()
@@ -161,3 +166,19 @@ def _kill_group(pidfile: Path) -> None:
         os.killpg(pgid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):
         pass
+
+
+def _wait_gone(pidfile: Path, seconds: float = 5.0) -> None:
+    """Until soffice's group has ended (killed, it stops writing to its profile at once, but
+    the processes take a moment to go), so the folder removed next stays removed."""
+    try:
+        pgid = int(pidfile.read_text())
+    except (OSError, ValueError):
+        return
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        try:
+            os.killpg(pgid, 0)
+        except (ProcessLookupError, PermissionError):
+            return
+        time.sleep(0.05)
