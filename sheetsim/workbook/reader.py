@@ -25,6 +25,7 @@ from ..expr import to_excel
 from ..model import model_of
 from .budget_sheet import SHEET as BUDGET_SHEET
 from .budget_sheet import budget_state
+from .damage import bad_cell, duplicate_names
 from .testdata_sheet import read_test_data_sheet
 from .formula_text import col_letters, same_formula
 from .simscan import scan
@@ -128,11 +129,12 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
     """Everything an analyst can change in a workbook, checked; parameters validated."""
     path = check_package(path)
     version = schema_version(path)
+    duplicate_names(path)
     wb = _open(path)
     try:
         if L.PARAM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.PARAM_SHEET} sheet (sheets: {', '.join(wb.sheetnames)})")
-        grid = _grid(wb[L.PARAM_SHEET])
+        grid = _param_grid(wb, path)
         ps = ParamSet(values={}, tables={})
         notes = {}
         for spec in PARAMS:
@@ -157,7 +159,7 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
         if with_test_data and "TestData" in wb.sheetnames:
             ps.validate()
             test_data = read_test_data_sheet(wb["TestData"], path, model_of(ps).column_names())
-        budget = (budget_state(list(wb[BUDGET_SHEET].iter_rows(values_only=True)), ps)
+        budget = (budget_state(_rows_of(wb, path, BUDGET_SHEET), ps)
                   if BUDGET_SHEET in wb.sheetnames else None)
     finally:
         wb.close()
@@ -168,7 +170,7 @@ def budget_rows(path) -> list | None:
     """The Budget sheet's rows (values), or None when the workbook has none."""
     wb = _open(check_package(path))
     try:
-        return list(wb[BUDGET_SHEET].iter_rows(values_only=True)) if BUDGET_SHEET in wb.sheetnames else None
+        return _rows_of(wb, path, BUDGET_SHEET) if BUDGET_SHEET in wb.sheetnames else None
     finally:
         wb.close()
 
@@ -190,7 +192,10 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
         if L.SIM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.SIM_SHEET} sheet")
         ws = wb[L.SIM_SHEET]
-        header = next(ws.iter_rows(min_row=1, max_row=1, values_only=True), ())
+        try:
+            header = next(ws.iter_rows(min_row=1, max_row=1, values_only=True), ())
+        except Exception as exc:           # openpyxl's parser on a damaged sheet
+            raise bad_cell(path, L.SIM_SHEET, {}, exc) from None
         if list(header[:len(cols)]) != cols:
             raise SheetsimError(f"{path}: the {L.SIM_SHEET} sheet's columns are not this model's "
                                 f"(row 1 was changed, or the parameters need other tables)")
@@ -215,7 +220,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
     """Derived cells on Parameters and the Summary formulas, against the model's."""
     names = L.FormulaNames(lay)
     out = []
-    grid = _grid(wb[L.PARAM_SHEET])
+    grid = _param_grid(wb, path)
     for d in model.derived:
         try:
             c0, r0, _, _ = _target(wb, path, d.name)
@@ -228,7 +233,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
             out.append(Edit(L.PARAM_SHEET, _cell(c0, r0), d.name, "value" if not isinstance(found, str) else "formula",
                             found))
     if L.SUMMARY_SHEET in wb.sheetnames:
-        rows = {r[0]: (i, r[1]) for i, r in enumerate(wb[L.SUMMARY_SHEET].iter_rows(values_only=True), 1)
+        rows = {r[0]: (i, r[1]) for i, r in enumerate(_rows_of(wb, path, L.SUMMARY_SHEET), 1)
                 if r and isinstance(r[0], str)}
         for item in model.summary:
             if item.key not in rows:
@@ -239,6 +244,30 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
                 out.append(Edit(L.SUMMARY_SHEET, f"B{r}", item.key, "value" if not isinstance(found, str) else "formula",
                                 found))
     return out
+
+
+def _rows_of(wb, path, sheet) -> list:
+    """A sheet's rows as values; a damaged sheet is one line (where it is cut short)."""
+    try:
+        return list(wb[sheet].iter_rows(values_only=True))
+    except Exception as exc:        # openpyxl's parser: ValueError, ParseError and others
+        raise bad_cell(path, sheet, {}, exc) from None
+
+
+def _param_grid(wb, path) -> dict:
+    """The Parameters sheet's cells; a sheet openpyxl cannot parse (a NaN in a number cell,
+    the XML cut short) is one line naming the cell and its parameter."""
+    try:
+        return _grid(wb[L.PARAM_SHEET])
+    except Exception as exc:        # openpyxl's parser: ValueError, ParseError and others
+        names = {}
+        for name in [p.name for p in PARAMS]:
+            try:
+                c0, r0, _, _ = _target(wb, path, name)
+            except SheetsimError:
+                continue
+            names[(r0, c0)] = name
+        raise bad_cell(path, L.PARAM_SHEET, names, exc) from None
 
 
 def _grid(sheet) -> dict:

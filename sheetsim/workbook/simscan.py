@@ -65,26 +65,36 @@ def shared_strings(z: zipfile.ZipFile) -> list[str]:
             for m in _SI.finditer(xml)]
 
 
-def _rows(xml: bytes):
-    """(Excel row, the row's inner XML) for each <row> of sheetData, in order."""
+def _rows(xml: bytes, where: str = "the sheet"):
+    """(Excel row, the row's inner XML) for each <row> of sheetData, in order.  Every step
+    moves forward or stops: a tag or row without its end is "cut short at byte N"."""
     start = xml.find(b"<sheetData")
-    end = xml.find(b"</sheetData>", start)
-    if start < 0:
+    if start < 0 or xml.startswith(b"<sheetData/>", start):
         return
+    end = xml.find(b"</sheetData>", start)
     pos, prev = start, 0
     while True:
         i = xml.find(b"<row", pos, end if end >= 0 else None)
         if i < 0:
+            if end < 0:
+                raise SheetsimError(f"{where} is cut short at byte {len(xml)} (no </sheetData>)")
             return
         close = xml.find(b">", i)
+        if close < 0:
+            raise SheetsimError(f"{where} is cut short at byte {len(xml)} (a <row> tag not closed)")
         tag = xml[i:close + 1]
         r = _attrs(tag).get(b"r")
-        prev = int(r) if r is not None else prev + 1
+        try:
+            prev = int(r) if r is not None else prev + 1
+        except ValueError:
+            raise SheetsimError(f"{where}: damaged: a row numbered {r[:20]!r} at byte {i}") from None
         if tag.endswith(b"/>"):
             pos = close + 1
             yield prev, b""
             continue
         j = xml.find(b"</row>", close)
+        if j < 0:
+            raise SheetsimError(f"{where} is cut short at byte {len(xml)} (row {prev} has no </row>)")
         yield prev, xml[close + 1:j]
         pos = j + 6
 
@@ -218,7 +228,7 @@ def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int, 
         shared = _Shared()
         n_data, found_edits = 0, 0
         expect_i = 0
-        for r, row_xml in _rows(xml):
+        for r, row_xml in _rows(xml, f"{path}: the Simulation sheet"):
             i = r - first_row
             if i < 0:
                 continue
