@@ -270,7 +270,7 @@ IEEE_MATH = _IEEEMath()
 def cache_dir() -> Path:
     """Where compiled loops live: ``SHEETSIM_CACHE``, else ``$XDG_CACHE_HOME/sheetsim``."""
     base = os.environ.get("SHEETSIM_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sheetsim")
+        os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "sheetsim")   # empty: unset (XDG)
     path = Path(base)
     try:
         path.mkdir(parents=True, exist_ok=True)

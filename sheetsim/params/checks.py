@@ -22,7 +22,7 @@ MAX_TIMESTEPS = 1_048_573          # a worksheet's rows less the header rows
 def rule_ok(spec, value):
     """Whether ``value`` (a number, or an array of them) meets ``spec``'s rule."""
     value = np.asarray(value, dtype=float)
-    ok = np.isfinite(value)
+    ok = np.isfinite(value) & np.logical_not(np.abs(value) > spec.limit)
     rule = spec.rule
     if rule in ("positive", "factor"):
         ok &= value > 0
@@ -104,7 +104,9 @@ def physics_ok(columns: dict, ps) -> np.ndarray:
 
 def check_physics(ps):
     """Raise the first failing check's message (a ParamError naming what to change)."""
-    for check, passes in physics_conditions(ps.values, ps.tables):
+    with np.errstate(all="ignore"):      # an absurd dt overflows t_end/dt: refused below, not warned of
+        conditions = physics_conditions(ps.values, ps.tables)
+    for check, passes in conditions:
         if not passes:
             raise ParamError(_message(check, ps))
 
@@ -127,7 +129,7 @@ def _message(check: str, ps) -> str:
     if check == "t_end":
         return f"t_end = {v['t_end']:g} ({where('t_end')}): expected at least one timestep dt = {v['dt']:g} s"
     if check == "rows":
-        return (f"t_end/dt = {int(v['t_end'] / v['dt'])} rows ({where('t_end')}): a worksheet holds at most "
+        return (f"t_end/dt = {v['t_end'] / v['dt']:.6g} rows ({where('t_end')}): a worksheet holds at most "
                 f"{MAX_TIMESTEPS} timesteps")
     kind, axle = check.split("_")
     label = {"f": "front", "r": "rear"}[axle]

@@ -82,7 +82,8 @@ def parse_value(name: str, value, origin: str) -> float:
     words = _words(spec)
     if words and isinstance(value, str) and value.strip().lower() in words:
         return words[value.strip().lower()]
-    if isinstance(value, bool):
+    if isinstance(value, bool) or (isinstance(value, str) and not value.isascii()):
+        # float() reads other scripts' digits ("٧٨.٩"); a parameter is written in ASCII digits
         raise ParamError(f"{name} = {value!r} ({origin}): expected a number in {spec.unit}")
     try:
         number = float(value)
@@ -112,7 +113,22 @@ def _check_rule(spec, value, where):
                 "factor": "a factor greater than 0", "choice": ""}[spec.rule]
         if spec.words:
             want = _want_words(dict(spec.words))
+        elif abs(value) > spec.limit:        # the rule holds but not the magnitude: say the range
+            low = -spec.limit if spec.rule in ("finite",) else 0
+            want = f"a number from {low:g} to {spec.limit:g}"
         raise ParamError(f"{spec.name} = {value:g} ({where}): expected {want} ({spec.unit}; {spec.description})")
+
+
+# rows a table may have: a point table becomes one nested formula per point (the lowest
+# point's choice), which Python's compiler refuses past about 250 levels
+MAX_TABLE_ROWS = 1000
+MAX_ROWS = {"rear_points": 200, "body_points": 200}
+TABLE_LIMIT = 1e12                     # any table value's magnitude (forces in N, lengths in m)
+
+
+def _finite(v) -> bool:
+    """A finite number within TABLE_LIMIT; a 400-digit integer too (float() would overflow)."""
+    return abs(v) <= TABLE_LIMIT and math.isfinite(v)
 
 
 def _check_tables(ps: ParamSet):
@@ -126,12 +142,17 @@ def _check_tables(ps: ParamSet):
             raise ParamError(f"table {name} ({where}): columns {', '.join(spec.fields)} must have the same "
                              f"number of rows, got {lengths}")
         n = next(iter(lengths.values()))
+        most = MAX_ROWS.get(name, MAX_TABLE_ROWS)
+        if n > most:                   # refused before the model's formulas are built from it
+            raise ParamError(f"table {name} ({where}): {n} rows; at most {most} are allowed")
         if n < 2 if name == "ramp_profile" else n < 1:
             raise ParamError(f"table {name} ({where}): needs at least {2 if name == 'ramp_profile' else 1} rows")
         for f in spec.fields:
             for i, v in enumerate(table[f], 1):
-                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ParamError(f"table {name} ({where}) row {i} {f} = {v!r}: expected a finite number")
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
+                    text = repr(v) if len(repr(v)) <= 40 else repr(v)[:37] + "..."
+                    raise ParamError(f"table {name} ({where}) row {i} {f} = {text}: expected a finite number "
+                                     f"of magnitude at most {TABLE_LIMIT:g}")
     pitch = ps.tables["aero"]["pitch_deg"]
     if len(pitch) < 2 or any(not b > a for a, b in zip(pitch, pitch[1:])):
         raise ParamError(f"table aero ({ps.where('aero')}): needs at least 2 rows with pitch_deg increasing")

@@ -19,6 +19,20 @@ class ParamSpec:
     words: tuple[tuple[str, float], ...] = ()
 
 
+    @property
+    def limit(self) -> float:
+        """The largest magnitude the parameter may have: far beyond any vehicle, ramp or run,
+        yet small enough that the model's arithmetic cannot overflow (speed_kmh = 1e308 gave
+        49 overflow warnings and a meaningless summary)."""
+        return LIMITS.get(self.name, LIMIT_BY_UNIT.get(self.unit, 1e12))
+
+
+# magnitudes by unit, and a few parameters of their own
+LIMIT_BY_UNIT = {"m": 1e3, "kg": 1e7, "kg m^2": 1e9, "N/m": 1e12, "N s/m": 1e10, "deg": 1e4, "deg/s": 1e5,
+                 "km/h": 1e3, "m/s": 1e3, "m/s^2": 1e3, "kg/m^3": 1e4, "m^2": 1e3, "s": 1e4, "-": 1e6}
+LIMITS = {"dt": 1.0}
+
+
 @dataclass(frozen=True)
 class TableSpec:
     name: str

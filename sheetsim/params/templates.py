@@ -8,6 +8,7 @@ field (the file format is read by ``sheetsim.params.files``).
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 from ..errors import ParamError
@@ -82,11 +83,25 @@ def parse_set(text: str) -> tuple[str, str]:
 
 
 def is_template(kind: str, name: str) -> bool:
-    return (template_dir() / kind / f"{name}.toml").is_file()
+    return (template_dir() / kind / f"{check_name(kind, name)}.toml").is_file()
+
+
+# a template is named, never found by path: "../../x" or "/some/dir/suvcopy" would load
+# any TOML on disk as if it were bundled (a file of one's own is --params FILE)
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
+
+
+def check_name(kind: str, name: str, where: str = "") -> str:
+    if not isinstance(name, str) or not _NAME.fullmatch(name):
+        at = f"{where}: " if where else ""
+        raise ParamError(f"{at}{kind[:-1]} {str(name)[:80]!r} is not a template name (letters, digits, - and _, "
+                         f"e.g. {DEFAULT_VEHICLE if kind == 'vehicles' else DEFAULT_RAMP}); a file of your own "
+                         "is --params FILE")
+    return name
 
 
 def _find(kind: str, name: str, where: str = "") -> Path:
-    path = template_dir() / kind / f"{name}.toml"
+    path = template_dir() / kind / f"{check_name(kind, name, where)}.toml"
     if not path.exists():
         known = available(kind)
         at = f"{where}: " if where else ""

@@ -22,15 +22,49 @@ _HEADER_KEYS = ("vehicle", "ramp", "description", "params", "tables", "fit")   #
 _TABLE_KEYS = ("source", "estimate")
 
 
+MAX_NESTING = 50                       # arrays and inline tables inside each other
+
+
 def read_toml(path: Path) -> dict:
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        _check_nesting(path, text)       # tomllib recurses: 2000 levels were a RecursionError
+        return tomllib.loads(text)
+    except RecursionError:
+        raise ParamError(f"{path}: nested too deeply to read (at most {MAX_NESTING} levels)") from None
     except tomllib.TOMLDecodeError as exc:
         raise ParamError(f"{path}: not valid TOML: {exc}") from None
     except UnicodeDecodeError as exc:
         raise ParamError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except OSError as exc:
         raise ParamError(f"{path}: cannot read: {exc.strerror}") from None
+
+
+def _check_nesting(path: Path, text: str) -> None:
+    """Refuse arrays or inline tables nested deeper than MAX_NESTING, before parsing: a
+    scan that skips strings and comments (a bracket there is text)."""
+    depth, i, n = 0, 0, len(text)
+    while i < n:
+        c = text[i]
+        if c in "\"'":
+            quote = text[i:i + 3] if text[i:i + 3] in ('"""', "'''") else c
+            i += len(quote)
+            while i < n and not text.startswith(quote, i):
+                i += 2 if quote[0] == '"' and text[i] == "\\" else 1
+            i += len(quote)
+            continue
+        if c == "#":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+            continue
+        if c in "[{":
+            depth += 1
+            if depth > MAX_NESTING:
+                raise ParamError(f"{path}:{text.count(chr(10), 0, i) + 1}: arrays or tables nested more than "
+                                 f"{MAX_NESTING} levels deep")
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
 
 
 def line_of(text: str, name: str, table: bool = False) -> int:
@@ -55,6 +89,10 @@ def apply_file(ps: ParamSet, path: Path, label: str | None = None, data: dict | 
     if not isinstance(params, dict):
         raise ParamError(f"params ({where('params')}): expected a [params] section of NAME = VALUE lines")
     top = {k: v for k, v in data.items() if k not in _HEADER_KEYS}
+    for name in set(top) & set(params):  # one would win silently
+        lines = [text.count("\n", 0, m.start()) + 1 for m in re.finditer(rf"^[ \t]*{re.escape(name)}\s*=", text, re.M)]
+        raise ParamError(f"{name} is given twice ({label}:{lines[0] if lines else 0} at the top level and "
+                         f"{label}:{lines[-1] if lines else 0} under [params]); keep one")
     for name in top:
         if name not in PARAM_BY_NAME:
             known = list(PARAM_BY_NAME) + list(_HEADER_KEYS)
