@@ -33,10 +33,12 @@ def owned(folder, start_over: bool = False):
     folder = Path(folder)
     path = lock_path(folder)
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    if not _lock(fd):
+        owner = _owner(fd)
+        os.close(fd)                     # the lock file is the running study's: left as it is
+        raise SheetsimError(f"{folder} belongs to a study still running ({owner}); wait for it to end "
+                            "or stop it: neither --force nor --resume takes it over")
     try:
-        if not _lock(fd):
-            raise SheetsimError(f"{folder} belongs to a study still running ({_owner(fd)}); wait for it to end "
-                                "or stop it: neither --force nor --resume takes it over")
         os.ftruncate(fd, 0)
         os.write(fd, f"{os.getpid()}\n".encode())
         if start_over and folder.exists():

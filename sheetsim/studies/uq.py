@@ -212,13 +212,21 @@ def write_results(result: UQResult, path, force: bool = False) -> list:
     from pathlib import Path
 
     path, bands_path, meta_path = check_results(path, force)
-    if path.suffix.lower() == ".parquet":
-        atomic_write(path, lambda tmp: result.results.to_parquet(tmp, index=False))
-    else:
-        write_table(path, result.results)
-    written = [path]
-    if result.bands is not None:
-        written.append(write_table(bands_path, result.bands))
-    text = json.dumps(result.meta | {"outputs": result.stats}, indent=2, default=float) + "\n"
-    written.append(atomic_write(meta_path, lambda tmp: Path(tmp).write_text(text)))
+    new = [p for p in (path, bands_path, meta_path) if not p.exists()]
+    written = []
+    try:
+        if path.suffix.lower() == ".parquet":
+            atomic_write(path, lambda tmp: result.results.to_parquet(tmp, index=False))
+        else:
+            write_table(path, result.results)
+        written.append(path)
+        if result.bands is not None:
+            written.append(write_table(bands_path, result.bands))
+        text = json.dumps(result.meta | {"outputs": result.stats}, indent=2, default=float) + "\n"
+        written.append(atomic_write(meta_path, lambda tmp: Path(tmp).write_text(text)))
+    except BaseException:            # a full disk at the second file: not half a set of results
+        for p in written:
+            if p in new:
+                p.unlink(missing_ok=True)
+        raise
     return written
