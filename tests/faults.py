@@ -21,9 +21,9 @@ def sheetsim(*args, cwd=None, env=None, timeout=300, preexec_fn=None, **kw):
     return done.returncode, done.stdout, done.stderr
 
 
-def start(*args, cwd=None, env=None):
+def start(*args, cwd=None, env=None, preexec_fn=None):
     return subprocess.Popen([console_script(), *map(str, args)], cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=preexec_fn)
 
 
 def one_line(err: str) -> str:

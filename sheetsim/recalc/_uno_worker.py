@@ -64,11 +64,15 @@ class Office:
                "--nodefault", "--nolockcheck",
                "--accept=pipe,name=%s;urp;" % pipe,
                "-env:UserInstallation=" + profile]
+        # its own temporary files (lu*.tmp) inside the private folder too, removed with it
+        temp = Path(workdir) / "tmp"
+        temp.mkdir(exist_ok=True)
+        env = dict(os.environ, TMPDIR=str(temp))
         with open(self.log_path, "wb") as log:
             # Own process group: oosplash and soffice.bin (its child) can be
             # killed together with one killpg.
             self.proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log,
-                                         stderr=subprocess.STDOUT, start_new_session=True)
+                                         stderr=subprocess.STDOUT, start_new_session=True, env=env)
         Path(pidfile).write_text(str(self.proc.pid))
         _OFFICES.append(self)
         # Watchdog: killing soffice makes any blocked UNO call raise here.

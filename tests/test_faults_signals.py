@@ -1,0 +1,88 @@
+"""SIGTERM, SIGHUP and Ctrl-C (issue 36): handled from the console script's first import,
+each ends in one line (130, or 143 for SIGTERM) with nothing left behind: no temporary,
+no partial output, no LibreOffice and no profile folder."""
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import pytest
+
+from faults import imports_started, one_line, processes_with, sheetsim, start, wait_for
+from sheetsim.outputs import leftovers
+from sheetsim.recalc import libreoffice_available
+from sheetsim import signals
+
+CODES = {signal.SIGINT: 130, signal.SIGHUP: 130, signal.SIGTERM: 143}
+
+
+def _stop(proc, sig):
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_while_the_libraries_import_is_one_line(tmp_path, sig):
+    proc = start("run", cwd=tmp_path)
+    wait_for(lambda: imports_started(proc.pid) or proc.poll() is not None, step=0.002)
+    code, err = _stop(proc, sig)
+    assert code == CODES[sig]
+    assert one_line(err) in ("sheetsim: interrupted", "sheetsim: interrupted (SIGHUP)", "sheetsim: terminated (SIGTERM)")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_a_signal_while_the_workbook_is_written_leaves_nothing(tmp_path, sig):
+    out = tmp_path / "w.xlsx"
+    proc = start("workbook", "--set", "t_end=0.5", "-o", out, cwd=tmp_path)
+    wait_for(lambda: leftovers(out) or proc.poll() is not None, step=0.005)
+    time.sleep(0.1)
+    code, err = _stop(proc, sig)
+    assert code == CODES[sig], err
+    assert one_line(err) == f"sheetsim: {signals.message(sig)}"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_ignored_hangup_stays_ignored(tmp_path):
+    # nohup's promise: sheetsim started with SIGHUP ignored runs on through a hang-up
+    proc = start("run", "--set", "t_end=0.3", "--csv", tmp_path / "r.csv", cwd=tmp_path,
+                 preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    wait_for(lambda: imports_started(proc.pid) or proc.poll() is not None, step=0.002)
+    proc.send_signal(signal.SIGHUP)
+    proc.communicate(timeout=300)
+    assert proc.returncode == 0 and (tmp_path / "r.csv").is_file()
+
+
+def test_main_in_process_puts_the_handlers_back():
+    from sheetsim.cli import main
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)}
+    assert main(["templates"]) == 0
+    assert {s: signal.getsignal(s) for s in before} == before
+
+
+@pytest.fixture(scope="module")
+def book(tmp_path_factory, convertible):
+    from sheetsim.workbook import write_workbook
+
+    return write_workbook(convertible.with_values(t_end=0.3), tmp_path_factory.mktemp("lo") / "book.xlsx")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGKILL])
+def test_verify_stopped_leaves_no_libreoffice_and_no_profile(tmp_path, book, sig):
+    assert libreoffice_available(), "LibreOffice is part of the test setup (scripts/setup.sh test)"
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    env = {**os.environ, "TMPDIR": str(temp)}
+    proc = start("verify", book, cwd=tmp_path, env=env)
+    wait_for(lambda: processes_with(f"{temp}/sheetsim-lo-") and any("soffice" in c for c in
+                                                                   processes_with(str(temp))), seconds=120)
+    time.sleep(1.0)                                     # LibreOffice loading the workbook
+    code, err = _stop(proc, sig)
+    if sig == signal.SIGKILL:
+        assert code == -signal.SIGKILL                  # no handler runs: the worker cleans up alone
+    else:
+        assert code == CODES[sig]
+        assert one_line(err) == f"sheetsim: {signals.message(sig)}"
+    wait_for(lambda: not processes_with(str(temp)) and not list(temp.iterdir()), seconds=10, step=0.2)
