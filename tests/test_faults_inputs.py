@@ -162,3 +162,18 @@ def test_a_parameter_cell_holding_a_date_is_named(tmp_path, book, capsys):
     wb.save(tmp_path / "date.xlsx")
     code, line = _run(capsys, "run", "--params", tmp_path / "date.xlsx")
     assert code == 2 and "mass" in line and f"Parameters!{cell}" in line and "expected a number" in line, line
+
+
+@pytest.mark.parametrize("sheet, cells, said", [
+    ("Simulation", b'<row r="1048576"><c r="XFD1048576"><v>1</v></c></row>', "has cells at row 1048576, far outside"),
+    ("Summary", b'<row r="30"><c r="XFD30"><v>1</v></c></row>', "has cells at column XFD, far outside"),
+    ("Summary", b'<row r="5000"><c r="C5000"><f>WEBSERVICE("http://10.255.255.1/")</f><v>0</v></c></row>',
+     "Summary!C5000 calls WEBSERVICE"),
+])
+def test_verify_refuses_what_would_keep_libreoffice_for_minutes(tmp_path, book, sheet, cells, said):
+    bad = _rewrite(book, tmp_path / "far.xlsx", _sheet(sheet), lambda d: d.replace(b"</sheetData>",
+                                                                                 cells + b"</sheetData>"))
+    started = time.monotonic()
+    code, _, err = sheetsim("verify", bad, cwd=tmp_path, timeout=120)
+    assert code == 2 and said in one_line(err)
+    assert time.monotonic() - started < 30              # refused before LibreOffice starts (11 s for a normal one)

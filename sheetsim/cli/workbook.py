@@ -76,11 +76,13 @@ def cmd_verify(args) -> int:
     from ..recalc import RecalcError, recalculate
     from ..studies.budget import budget
     from ..workbook.budget_sheet import flat
-    from ..workbook.reader import budget_rows, read_params
+    from ..workbook.damage import recalc_hazards
+    from ..workbook.reader import budget_rows, hazard_limits, read_params
     from ..workbook.verify import agrees, compare_budget, compare_frames, compare_summary
 
     progress(f"reading {args.workbook}")
     ps = read_params(args.workbook)
+    recalc_hazards(args.workbook, hazard_limits(ps))
     progress("recalculating it in LibreOffice (about half a minute)")
     try:
         sheets = recalculate(args.workbook, sheets=("Simulation", "Summary"))

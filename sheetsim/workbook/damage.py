@@ -65,3 +65,48 @@ def _finite(text: str) -> bool:
         return math.isfinite(float(text))
     except ValueError:
         return False
+
+
+_CALLS_OUT = re.compile(rb"(?i)\b(WEBSERVICE|FILTERXML|RTD|CALL|REGISTER\.ID)\s*\(")
+_ROW_NUMBER = re.compile(rb'<row\b[^>]*?\br="(\d+)"')
+_WIDE_CELL = re.compile(rb'<c\b[^>]*?\br="([A-Z]{3})\d+"')
+
+
+def recalc_hazards(path, limits: dict[str, tuple[int, int]]) -> None:
+    """Refuse, before LibreOffice starts, what would make it take minutes: a formula that
+    calls out (WEBSERVICE waits on the network; 120 s and more) on any sheet, and a cell far
+    outside the model's on a sheet it returns (``limits``: sheet -> (rows, columns); a cell at
+    XFD1048576 makes it return the whole area)."""
+    with zipfile.ZipFile(path) as z:
+        members = {n: n for n in z.namelist() if n.startswith("xl/worksheets/") and n.endswith(".xml")}
+        named = {}
+        for sheet in limits:
+            try:
+                named[sheet_member(z, sheet, path)] = sheet
+            except SheetsimError:
+                pass
+        for member in members:
+            xml = z.read(member)
+            sheet = named.get(member, member.rsplit("/", 1)[-1])
+            m = _CALLS_OUT.search(xml)
+            if m:
+                start = xml.rfind(b'<c r="', 0, m.start())
+                cell = xml[start + 6:xml.find(b'"', start + 6)].decode() if start >= 0 else "?"
+                raise SheetsimError(f"{path}: {sheet}!{cell} calls {m.group(1).decode().upper()}, which reaches "
+                                    "outside the workbook; remove it before verify (the model calls no such function)")
+            if member not in named:
+                continue
+            rows, cols = limits[named[member]]
+            last = max((int(r) for r in _ROW_NUMBER.findall(xml)), default=0)
+            wide = _WIDE_CELL.search(xml)
+            if last > rows or (wide and _col(wide.group(1)) > cols):
+                where = f"row {last}" if last > rows else f"column {wide.group(1).decode()}"
+                raise SheetsimError(f"{path}: the {sheet} sheet has cells at {where}, far outside the model's "
+                                    f"(rows to {rows}, columns to {col_letters(cols)}); delete them before verify")
+
+
+def _col(letters: bytes) -> int:
+    n = 0
+    for ch in letters:
+        n = n * 26 + ch - 64
+    return n

@@ -246,6 +246,15 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
     return out
 
 
+def hazard_limits(params: ParamSet) -> dict[str, tuple[int, int]]:
+    """How far (rows, columns) the cells verify recalculates may reach: the model's own, with
+    room for an analyst's notes beside them."""
+    model = model_of(params)
+    lay = L.Layout.plan(model, params, n_rows(params))
+    return {L.SIM_SHEET: (L.SIM_FIRST_ROW + lay.n_rows + 100, len(model.columns) + 100),
+            L.SUMMARY_SHEET: (10_000, 100)}
+
+
 def _rows_of(wb, path, sheet) -> list:
     """A sheet's rows as values; a damaged sheet is one line (where it is cut short)."""
     try:
