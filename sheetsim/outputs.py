@@ -116,11 +116,27 @@ def atomic_write(path, write, force: bool | None = None) -> Path:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         _place(tmp, target, path, force)
-    except OSError as exc:
-        raise CannotWrite(f"cannot write {path}: {reason(exc)}") from None
+    except Exception as exc:
+        cause = _os_cause(exc)
+        if cause is None:
+            raise
+        raise CannotWrite(f"cannot write {path}: {reason(cause)}") from None
     finally:
         remove_temporaries(target)
     return path
+
+
+def _os_cause(exc: BaseException) -> OSError | None:
+    """The OS error behind ``exc``: itself, or the one a library wrapped (xlsxwriter's
+    FileCreateError holds it as its argument, others chain it)."""
+    seen = 0
+    while exc is not None and seen < 10 and not isinstance(exc, SheetsimError):   # ours says it already
+        if isinstance(exc, OSError):
+            return exc
+        inner = exc.args[0] if exc.args and isinstance(exc.args[0], OSError) else None
+        chained = exc.__cause__ or (None if exc.__suppress_context__ else exc.__context__)
+        exc, seen = inner or chained, seen + 1
+    return None
 
 
 def _place(tmp: str, target: Path, path: Path, force: bool):

@@ -68,25 +68,41 @@ def processes_with(text: str) -> list[str]:
     return found
 
 
+FILLER = ".filler"
+
+
 @contextlib.contextmanager
-def full_disk(folder: Path, size="256k"):
-    """``folder`` on a file system with ``size`` bytes (a tmpfs where this test may mount
-    one); else yields a preexec_fn limiting the files a child writes to 64 KB
-    (RLIMIT_FSIZE: its writes then fail with EFBIG)."""
+def full_disk(folder: Path, size="256k", files: dict | None = None):
+    """``folder`` on a full file system: a tmpfs of ``size`` bytes where this test may mount
+    one, filled by FILLER (yields None); else yields a preexec_fn that stops a child's files
+    at 0 bytes (RLIMIT_FSIZE: every write then fails with EFBIG).  ``files``: name -> bytes
+    written there before it is full."""
     folder.mkdir(parents=True, exist_ok=True)
     mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)],
                                                    capture_output=True).returncode == 0
     try:
+        for name, data in (files or {}).items():
+            (folder / name).write_bytes(data)
         if mounted:
+            fd = os.open(folder / FILLER, os.O_WRONLY | os.O_CREAT)
+            with contextlib.suppress(OSError):
+                while True:
+                    os.write(fd, b"\0" * 4096)
+            os.close(fd)
             yield None
         else:
             def limit():
                 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-                resource.setrlimit(resource.RLIMIT_FSIZE, (64 * 1024, 64 * 1024))
+                resource.setrlimit(resource.RLIMIT_FSIZE, (0, 0))
             yield limit
     finally:
         if mounted:
             subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+def contents(folder: Path) -> list[str]:
+    """What a folder holds, its subfolders' files too, the full disk's FILLER aside."""
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.name != FILLER)
 
 
 def python(code: str, **kw):

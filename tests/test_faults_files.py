@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from faults import full_disk, one_line, python, sheetsim, start, wait_for
+from faults import contents, full_disk, one_line, python, sheetsim, start, wait_for
 from sheetsim.outputs import atomic_write, check_output, leftovers, temporary
 from sheetsim.errors import SheetsimError
 
@@ -73,7 +73,8 @@ def test_a_link_to_a_regular_file_is_written_through(tmp_path):
 
 @pytest.mark.parametrize("command", [("workbook", *TINY, "-o", "w.xlsx"), ("run", *TINY, "--csv", "r.csv"),
                                      ("uq", *TINY, "--uncertain", "U", "--samples", "2048", "--workers", "1",
-                                      "-o", "u.csv")])
+                                      "-o", "u.csv"), ("plot", *TINY, "-o", "p.png"),
+                                     ("uq", "--init", "-o", "U2.toml")])
 def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, command):
     uncertain = tmp_path / "U.toml"
     assert sheetsim("uq", "--init", "-o", uncertain)[0] == 0
@@ -87,8 +88,11 @@ def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, command):
         line = one_line(err)
         # the output, or a study's chunk (RESULTS.parts/chunk_N.csv): the chunks kept before
         # it stay for --resume once there is space, with no temporary and no lock among them
-        assert line.startswith(f"sheetsim: cannot write {out}") and ("no space left" in line or "too large" in line)
-        left = sorted(str(p.relative_to(disk)) for p in disk.rglob("*"))
+        # (or the study's lock file, .u.csv.parts.lock, when not even that fits)
+        named = line.split(": ")[1][len("cannot write "):]
+        assert named.startswith((str(out), str(disk / f".{out.name}.parts.lock"))), line
+        assert "no space left" in line or "too large" in line
+        left = contents(disk)
         assert left == [] or (command[0] == "uq" and left[0] == "u.csv.parts"
                               and all(p.startswith("u.csv.parts/chunk_") or p == "u.csv.parts/manifest.json"
                                       for p in left[1:])), left
@@ -96,13 +100,12 @@ def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path, command):
 
 def test_a_full_disk_keeps_the_file_force_would_replace(tmp_path):
     disk = tmp_path / "disk"
-    with full_disk(disk) as limit:
+    with full_disk(disk, files={"w.xlsx": b"kept" * 100}) as limit:
         out = disk / "w.xlsx"
-        out.write_bytes(b"kept" * 100)
         code, _, err = sheetsim("workbook", *TINY, "-o", out, "--force", cwd=tmp_path, preexec_fn=limit)
         assert code == 2 and "cannot write" in one_line(err)
         assert out.read_bytes() == b"kept" * 100
-        assert sorted(p.name for p in disk.iterdir()) == ["w.xlsx"]
+        assert contents(disk) == ["w.xlsx"]
 
 
 @pytest.mark.parametrize("option", ["--csv", "--params"])

@@ -177,3 +177,27 @@ def test_verify_refuses_what_would_keep_libreoffice_for_minutes(tmp_path, book, 
     code, _, err = sheetsim("verify", bad, cwd=tmp_path, timeout=120)
     assert code == 2 and said in one_line(err)
     assert time.monotonic() - started < 30              # refused before LibreOffice starts (11 s for a normal one)
+
+
+@pytest.mark.parametrize("error, said", [(OverflowError("int too large to convert to float"), "a number too large"),
+                                         (RecursionError("maximum recursion depth exceeded"), "nesting too deep")])
+def test_an_overflow_or_recursion_the_checks_missed_is_still_one_line(capsys, monkeypatch, error, said):
+    from sheetsim.cli import run
+
+    def broken(args):
+        raise error
+
+    monkeypatch.setattr(run, "cmd_run", broken)
+    code, line = _run(capsys, "run")
+    assert code == 2 and said in line and "Traceback" not in line
+
+
+def test_an_os_error_outside_a_write_is_one_line(tmp_path, capsys, monkeypatch):
+    from sheetsim.cli import run
+
+    def broken(args):
+        raise PermissionError(13, "Permission denied", str(tmp_path / "locked.toml"))
+
+    monkeypatch.setattr(run, "cmd_run", broken)
+    code, line = _run(capsys, "run")
+    assert code == 2 and line == f"sheetsim: cannot open {tmp_path / 'locked.toml'}: permission denied"

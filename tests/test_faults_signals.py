@@ -86,3 +86,24 @@ def test_verify_stopped_leaves_no_libreoffice_and_no_profile(tmp_path, book, sig
         assert code == CODES[sig]
         assert one_line(err) == f"sheetsim: {signals.message(sig)}"
     wait_for(lambda: not processes_with(str(temp)) and not list(temp.iterdir()), seconds=10, step=0.2)
+
+
+def test_a_study_terminated_keeps_its_chunks_and_resumes_bit_for_bit(tmp_path):
+    uncertain = tmp_path / "U.toml"
+    assert sheetsim("uq", "--init", "-o", uncertain)[0] == 0
+    study = ("uq", "--set", "t_end=0.5", "--uncertain", uncertain, "--samples", "4096", "--workers", "1")
+    whole = tmp_path / "whole" / "r.csv"
+    whole.parent.mkdir()
+    assert sheetsim(*study, "-o", whole)[0] == 0
+    out = tmp_path / "r.csv"
+    proc = start(*study, "-o", out, cwd=tmp_path)
+    wait_for(lambda: list(tmp_path.glob("r.csv.parts/chunk_*.csv")) or proc.poll() is not None, seconds=120)
+    code, err = _stop(proc, signal.SIGTERM)
+    assert code == 143, err
+    line = one_line(err)
+    assert line.startswith("sheetsim: terminated (SIGTERM); ") and "chunks kept in" in line and "--resume" in line
+    assert not list(tmp_path.glob(".*.tmp")) and not list(tmp_path.glob("r.csv.parts/.*.tmp"))
+    assert not list(tmp_path.glob(".*.lock"))
+    code, _, err = sheetsim(*study, "-o", out, "--resume", cwd=tmp_path)
+    assert code == 0, err
+    assert out.read_bytes() == whole.read_bytes()

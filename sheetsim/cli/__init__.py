@@ -8,6 +8,7 @@ terminated (SIGTERM), each after the temporary files are removed.
 from __future__ import annotations
 
 import errno
+import gc
 import sys
 
 from .. import signals
@@ -37,11 +38,25 @@ def main(argv=None) -> int:
     long) and an input too large for Python's numbers each end in one line, after every
     temporary file is removed."""
     old = signals.install()              # again here: main called from Python, not the script
+    hook = sys.unraisablehook
+    sys.unraisablehook = _quiet_close(hook)
     try:
         return _main(argv)
     finally:
         remove_temporaries()
+        gc.collect()                     # a library's half-written file object, closed now, quietly
+        sys.unraisablehook = hook
         signals.restore(old)
+
+
+def _quiet_close(hook):
+    """A file object a library left open when its write failed (xlsxwriter's zip on a full
+    disk) fails again as it is collected, "Exception ignored ... OSError": the one line
+    already said it."""
+    def quiet(unraisable):
+        if not isinstance(unraisable.exc_value, OSError):
+            hook(unraisable)
+    return quiet
 
 
 def _main(argv) -> int:

@@ -93,7 +93,8 @@ def cmd_tune(args):
     bounds = parse_bounds(args.bounds, ps, args.t_offset)
     if args.output is not None and args.output.suffix.lower() != ".toml":
         raise SheetsimError(f"-o {args.output}: expected a name ending in .toml")
-    outputs_free(args, "output", "plot")
+    outputs_free(args, "plot")
+    outputs_free(args, "output", suffixes=(".toml",))      # a parameter file, read back by --params
     test = test_data_from(args.test_data, ps)
     progress(f"fitting {', '.join(free)} to {args.test_data.name} from {args.starts} starts")
     r = tune(ps, test, free, bounds, args.max_evals, starts=args.starts, local=args.local, window=window,
@@ -106,7 +107,7 @@ def cmd_tune(args):
     else:
         print(report(r))
     if args.output:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, (".toml",))
         text = tuned_toml(r, ps)
         wrote(atomic_write(args.output, lambda tmp: Path(tmp).write_text(text, encoding="utf-8")))
     if args.plot:

@@ -175,7 +175,7 @@ def _init(args, ps):
 
     if args.output is None:
         raise SheetsimError("uq --init needs -o U.toml")
-    outputs_free(args, "output")
+    outputs_free(args, "output", suffixes=(".toml",))     # read back by --uncertain
     fit = fit_from(args)
     text = init_text(ps, fit, args.params.name if fit is not None else "")
     count = sum(1 for line in text.split("[uncertain.")[0].splitlines() if line and not line.startswith(("#", "[")))

@@ -9,7 +9,8 @@ import os
 import shutil
 from pathlib import Path
 
-from ..errors import SheetsimError
+from ..errors import CannotWrite, SheetsimError
+from ..outputs import reason
 
 try:
     import fcntl
@@ -39,8 +40,11 @@ def owned(folder, start_over: bool = False):
         raise SheetsimError(f"{folder} belongs to a study still running ({owner}); wait for it to end "
                             "or stop it: neither --force nor --resume takes it over")
     try:
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
+        try:
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+        except OSError as exc:           # a full disk: the lock file goes in the finally below
+            raise CannotWrite(f"cannot write {path}: {reason(exc)}") from None
         if start_over and folder.exists():
             shutil.rmtree(folder)
         yield
