@@ -19,8 +19,8 @@ TINY = ("--set", "t_end=0.05")
 
 def test_a_file_appearing_while_workbook_writes_is_never_replaced(tmp_path):
     out = tmp_path / "t.xlsx"
-    proc = start("workbook", *TINY, "-o", out, cwd=tmp_path)
-    wait_for(lambda: leftovers(out))                    # checked, and writing: the analyst saves now
+    proc = start("workbook", "-o", out, cwd=tmp_path)   # the whole run: seconds of writing
+    wait_for(lambda: leftovers(out), step=0.005)        # checked, and writing: the analyst saves now
     out.write_text("the analyst's file")
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == 2

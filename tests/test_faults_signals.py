@@ -35,9 +35,9 @@ def test_a_signal_while_the_libraries_import_is_one_line(tmp_path, sig):
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_a_signal_while_the_workbook_is_written_leaves_nothing(tmp_path, sig):
     out = tmp_path / "w.xlsx"
-    proc = start("workbook", "--set", "t_end=0.5", "-o", out, cwd=tmp_path)
+    proc = start("workbook", "-o", out, cwd=tmp_path)   # the whole run: seconds of writing
     wait_for(lambda: leftovers(out) or proc.poll() is not None, step=0.005)
-    time.sleep(0.1)
+    time.sleep(0.05)
     code, err = _stop(proc, sig)
     assert code == CODES[sig], err
     assert one_line(err) == f"sheetsim: {signals.message(sig)}"
@@ -107,3 +107,28 @@ def test_a_study_terminated_keeps_its_chunks_and_resumes_bit_for_bit(tmp_path):
     code, _, err = sheetsim(*study, "-o", out, "--resume", cwd=tmp_path)
     assert code == 0, err
     assert out.read_bytes() == whole.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def edited(tmp_path_factory, convertible):
+    from sheetsim.workbook import write_workbook
+
+    return write_workbook(convertible, tmp_path_factory.mktemp("regen") / "edited.xlsx")
+
+
+@pytest.mark.parametrize("delay", [0.5, 1.2, 2.0, 3.0])
+@pytest.mark.parametrize("command", ["workbook", "regen"])
+def test_a_signal_at_any_moment_leaves_the_whole_file_or_nothing(tmp_path, edited, command, delay):
+    import zipfile
+
+    out = tmp_path / "w.xlsx"
+    args = ("workbook", "-o", out) if command == "workbook" else ("regen", edited, "-o", out)
+    proc = start(*args, cwd=tmp_path)
+    time.sleep(delay)
+    code, err = _stop(proc, signal.SIGTERM)
+    assert code in (0, 143), err
+    if code == 143:
+        assert one_line(err) == "sheetsim: terminated (SIGTERM)"
+        assert list(tmp_path.iterdir()) == []
+    else:                                               # it ended first: the whole file, nothing else
+        assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
