@@ -132,3 +132,18 @@ def test_a_signal_at_any_moment_leaves_the_whole_file_or_nothing(tmp_path, edite
         assert list(tmp_path.iterdir()) == []
     else:                                               # it ended first: the whole file, nothing else
         assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_a_study_s_workers_end_with_it(tmp_path, sig):
+    uncertain = tmp_path / "U.toml"
+    assert sheetsim("uq", "--init", "-o", uncertain)[0] == 0
+    out = tmp_path / "r.csv"
+    proc = start("uq", "--set", "t_end=2", "--uncertain", uncertain, "--samples", "16384", "--workers", "2",
+                 "-o", out, cwd=tmp_path)
+    wait_for(lambda: len(processes_with(str(out))) >= 2 or proc.poll() is not None, seconds=120)
+    assert proc.poll() is None, "the study ended before its workers were seen: make it longer"
+    code, _ = _stop(proc, sig)
+    assert code == (143 if sig == signal.SIGTERM else -signal.SIGKILL)
+    wait_for(lambda: not processes_with(str(out)), seconds=10, step=0.2)
+    assert not list(tmp_path.glob(".*.lock")) or sig == signal.SIGKILL     # SIGKILL: left, but unlocked
