@@ -97,7 +97,7 @@ def test_a_study_terminated_keeps_its_chunks_and_resumes_bit_for_bit(tmp_path):
     assert sheetsim(*study, "-o", whole)[0] == 0
     out = tmp_path / "r.csv"
     proc = start(*study, "-o", out, cwd=tmp_path)
-    wait_for(lambda: list(tmp_path.glob("r.csv.parts/chunk_*.csv")) or proc.poll() is not None, seconds=120)
+    wait_for(lambda: list(tmp_path.glob("r.csv.parts/chunk_*.npz")) or proc.poll() is not None, seconds=120)
     code, err = _stop(proc, signal.SIGTERM)
     assert code == 143, err
     line = one_line(err)
