@@ -4,6 +4,7 @@ our package, in the full-formula form other clients save, and in Gnumeric's; for
 compared by meaning."""
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 import zipfile
@@ -137,7 +138,9 @@ def test_a_gnumeric_conversion_reads_as_unedited(book, tiny, tmp_path, capsys):
     captured = capsys.readouterr()
     assert "default style" not in captured.err
     assert main(["run", "--json", "--set", "t_end=0.06"]) == 0
-    assert capsys.readouterr().out == captured.out
+    from_file = json.loads(captured.out)
+    from_file.pop("differs_from_template")          # what a file differs in is said for a file only
+    assert json.loads(capsys.readouterr().out) == from_file
 
 
 @pytest.mark.parametrize("a,b,same", [

@@ -23,8 +23,11 @@ def short(convertible):
 
 
 def _json(args, capsys):
+    """A run's JSON, less what a file differs in from its template (said for a file only)."""
     assert main(args) == 0
-    return json.loads(capsys.readouterr().out)
+    out = json.loads(capsys.readouterr().out)
+    out.pop("differs_from_template", None)
+    return out
 
 
 def test_openpyxl_edit_runs_like_set(tmp_path, short, capsys):

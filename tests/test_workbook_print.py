@@ -11,6 +11,7 @@ import pytest
 from openpyxl import load_workbook
 
 from sheetsim.params import load_params
+from sheetsim.workbook.charts import CROSS_H, CROSS_W
 from sheetsim.workbook.writer import write_workbook
 
 
@@ -30,19 +31,24 @@ def book(tmp_path_factory):
     return path, load_workbook(path, read_only=True)
 
 
-def test_every_sheet_prints_and_the_wide_ones_fit_one_page_across(book):
+def test_every_sheet_prints_at_a_readable_size(book):
+    """Sheets of descriptions fit one page across (wrapped, narrow enough to print near full
+    size); the others print at 100 %, over more pages across if they must (tests/test_workbook_pdf.py
+    measures the PDF)."""
     path, _ = book
     xml = _sheet_xml(path)
     assert len(xml) >= 6
     for name, text in xml.items():
         assert 'paperSize="9"' in text, name                              # A4
-        assert '<pageSetUpPr fitToPage="1"/>' in text and 'fitToHeight="0"' in text, name   # one page wide
-    for name in ("Parameters", "Simulation", "Columns"):
+        fitted = '<pageSetUpPr fitToPage="1"/>' in text
+        assert fitted == (name in ("Parameters", "Summary", "Columns")), name
+    for name in ("Parameters", "Simulation", "Columns", "Summary", "Charts"):
         assert 'orientation="landscape"' in xml[name], name
+    assert "an excerpt for print" in xml["Simulation"]
     with zipfile.ZipFile(path) as z:
         workbook = z.read("xl/workbook.xml").decode()
     titles = dict((v, k) for k, v in re.findall(r'<definedName name="_xlnm.Print_Titles" localSheetId="(\d+)">([^<]+)<', workbook))
-    assert "Simulation!$1:$2" in titles                                # names and units on every page
+    assert "Simulation!$A:$B,Simulation!$1:$2" in titles             # names and units, t and step, on every page
     assert "Summary!$3:$3" in titles and "Parameters!$3:$3" in titles
 
 
@@ -85,5 +91,5 @@ def test_cross_section_chart_has_equal_aspect(book):
     maxs = [float(v) for v in re.findall(r'<c:max val="([-\d.E]+)"/>', xml)]
     assert len(mins) == len(maxs) == 2
     y_span, z_span = maxs[0] - mins[0], maxs[1] - mins[1]
-    # metres per pixel across and up are the same (the chart is 900 x 600 px)
-    assert abs((y_span / (w * 900)) / (z_span / (h * 600)) - 1) < 1e-6
+    # metres per pixel across and up are the same (the chart's size as placed)
+    assert abs((y_span / (w * CROSS_W)) / (z_span / (h * CROSS_H)) - 1) < 1e-6

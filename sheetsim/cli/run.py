@@ -163,7 +163,7 @@ def run_params(args):
     the workbook's TestData, if any."""
     test = None
     if args.workbook is not None:
-        from ..workbook.reader import find_edits, read_workbook
+        from ..workbook.reader import find_edits, read_workbook, rows_note
         from .workbook import describe_edits
 
         if args.vehicle or args.ramp or args.params:
@@ -180,6 +180,12 @@ def run_params(args):
                   "'sheetsim run --budget' prints it", file=sys.stderr)
         if not args.ignore_edits:
             edits = find_edits(args.workbook, contents.params, limit=50)
+            note = rows_note(edits, contents.params)
+            edits = [e for e in edits if e.kind != "rows"]
+            if note and not edits:
+                # a workbook has fixed rows: the run is the edited parameters', not the sheet's
+                print(f"note: {args.workbook}: {note}; this run uses the edited dt and t_end, the sheet does not "
+                      f"until 'sheetsim regen' resizes it", file=sys.stderr)
             if edits:
                 raise SheetsimError(f"{args.workbook}: {describe_edits(edits)}; the evaluator runs the model's "
                                     "formulas, so it would not match this workbook (use --ignore-edits to run anyway, "

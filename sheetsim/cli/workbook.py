@@ -156,7 +156,7 @@ def cmd_regen(args) -> int:
                               for e in cells[:20]) + (" ..." if len(cells) > 20 else ""))
         for e in edits:
             if e.kind == "rows":
-                print(f"  resized the Simulation sheet: it had {e.found}")
+                print(f"  resized the Simulation sheet: it had {e.found} (dt or t_end was edited; no formula was)")
     return EXIT_OK
 
 

@@ -14,6 +14,7 @@ from xlsxwriter.utility import xl_col_to_name, xl_rowcol_to_cell
 
 from . import layout as L
 from . import sheetdata
+from .printing import page_setup
 
 CHART_DATA_SHEET = "ChartData"
 CHARTS_SHEET = "Charts"
@@ -24,12 +25,59 @@ BEYOND = "beyond the paper's model: no ground contact forces (slide_on = 0)"
 TIME_CHARTS = [
     ("Roll and pitch angle", "Angle (deg)", [("roll_deg", "roll"), ("pitch_deg", "pitch")]),
     ("Roll and pitch rate", "Rate (deg/s)", [("roll_rate_deg", "roll rate"), ("pitch_rate_deg", "pitch rate")]),
-    ("Suspension displacement", "Travel, + bump (m)",
+    ("Suspension displacement", "Travel, bump positive (m)",
      [("s_fl", "front left"), ("s_fr", "front right"), ("s_rl", "rear left"), ("s_rr", "rear right")]),
     ("c.g. velocity", "Velocity (m/s)", [("vx", "vx"), ("vy", "vy"), ("vz", "vz")]),
     ("c.g. displacement", "Position (m)", [("x", "x"), ("y", "y"), ("z", "z")]),
     ("c.g. vertical acceleration", "c.g. vertical acceleration (g)", [("az_g", "az")]),
 ]
+
+
+# In print: a landscape A4 page at 100 % holds a 2 x 2 grid of time charts (each whole), the
+# cross-section a page of its own.  Rows are 15 pt; the columns are narrow (5.5 characters:
+# 43 px in Excel, 58 px in LibreOffice, whose columns come out a third wider), so that 16 of
+# them, two charts across, stay inside the page's 770 pt in either.
+COL_WIDTH = 5.5
+CHART_W, CHART_H = 330, 290          # px as xlsxwriter places them (8 columns of 43 px, 15 rows of 20)
+CROSS_W, CROSS_H = 640, 440
+CHART_ROWS, CHART_COLS = 15, 8       # the cells each chart's slot spans
+PER_PAGE = 4
+TOP_ROWS = 2                          # the title and the note above the first page's charts
+
+
+def _page_top(page: int) -> int:
+    """0-based first row of a page of charts (the first page below the title rows)."""
+    return TOP_ROWS + 2 * CHART_ROWS * page
+
+
+def chart_cell(i: int) -> tuple[int, int]:
+    """(row, column) of the i-th time chart: row by row, two across, four to a page."""
+    page, k = divmod(i, PER_PAGE)
+    return _page_top(page) + CHART_ROWS * (k // 2), CHART_COLS * (k % 2)
+
+
+def _print_charts(sheet, n_charts: int, cross_row: int):
+    pages = (n_charts + PER_PAGE - 1) // PER_PAGE
+    sheet.set_column(0, 2 * CHART_COLS, COL_WIDTH)
+    sheet.print_area(0, 0, cross_row + 31, 2 * CHART_COLS - 1)
+    sheet.set_h_pagebreaks([_page_top(p) for p in range(1, pages + 1)])
+    page_setup(sheet, landscape=True, wide=None, titles=None)
+
+
+def _print_chart_data(data, model, fmt):
+    """ChartData prints its event markers and filmstrip frames; the charted values below them
+    (one row per timestep) are left out of print, and the sheet says so."""
+    end = _valid_top(model) - 1
+    data.set_column(0, 0, 24)
+    data.set_column(1, 5, 11)
+    data.set_column(7, 7, 60)
+    words = (f"In print: rows 1-{end} (the event markers and the filmstrip frames); the charted values "
+             f"from row {end + 2} (one row per timestep) are left out of print")
+    data.write_string(0, 7, words, fmt["para"])
+    data.print_area(0, 0, end - 1, 5)
+    page_setup(data, landscape=False, wide=None, titles=None,
+               header=f"ChartData in print: the event markers and filmstrip frames; the charted values (from row "
+                      f"{end + 2}) are left out")
 
 
 def rear_point_count(model) -> int:
@@ -125,8 +173,8 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
         chart.set_x_axis({"name": "Time (s)", "min": 0, "major_gridlines": {"visible": True}})
         chart.set_y_axis({"name": y_title, "major_gridlines": {"visible": True}})
         chart.set_legend({"position": "bottom"})
-        chart.set_size({"width": 620, "height": 330})
-        sheet.insert_chart(f"{'BL'[i % 2]}{3 + 17 * (i // 2)}", chart)
+        chart.set_size({"width": CHART_W, "height": CHART_H})
+        sheet.insert_chart(*chart_cell(i), chart, {"x_offset": 4, "y_offset": 4})
     frames_top = row + 1
     assert frames_top == _frames_top(model)
     _filmstrip_data(data, model, lay, summary_cells, fmt, frames_top, cache)
@@ -145,7 +193,7 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
     # equal aspect: a metre across is a metre up, so the section is not squashed.  The inner
     # plot area is placed by hand and the axis bounds (from the cached run, a margin added)
     # are widened to its pixel ratio
-    width, height, box = 900, 600, {"x": 0.08, "y": 0.1, "width": 0.74, "height": 0.76}
+    width, height, box = CROSS_W, CROSS_H, {"x": 0.08, "y": 0.1, "width": 0.74, "height": 0.76}
     (y0, y1), (z0, z1) = cache.equal_bounds(n_points, box["width"] * width / (box["height"] * height))
     cross.set_x_axis({"name": "Lateral position Y, + left (m)", "reverse": True, "min": y0, "max": y1,
                       "major_unit": 0.5, "crossing": "max", "major_gridlines": {"visible": True}})
@@ -154,11 +202,11 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
     cross.set_plotarea({"layout": box})
     cross.set_legend({"position": "right"})
     cross.set_size({"width": width, "height": height})
-    sheet.insert_chart(f"B{3 + 17 * ((len(specs) + 1) // 2)}", cross)
+    cross_row = _page_top((len(specs) + PER_PAGE - 1) // PER_PAGE)
+    sheet.insert_chart(cross_row, 0, cross, {"x_offset": 4, "y_offset": 4})
     sheet.activate()
-    sheet.set_landscape()
-    sheet.fit_to_pages(1, 0)
-    data.print_area(0, 0, 40, 5)
+    _print_charts(sheet, len(specs), cross_row)
+    _print_chart_data(data, model, fmt)
     return charted_rows
 
 

@@ -178,14 +178,17 @@ def read_params(path) -> ParamSet:
 
 
 def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
-    """Simulation cells that no longer hold the model's formula (overwritten by a value or
-    by another formula), compared after normalising case and spaces."""
+    """Cells that no longer hold the model's formula (overwritten by a value or by another
+    formula), compared by meaning; and, as kind "rows", a Simulation sheet whose row count
+    no longer fits dt and t_end.  The Summary's ranges are checked against the rows the
+    sheet holds: an edit of dt or t_end changes no formula, only what the rows cover."""
     model = model_of(params)
-    lay = L.Layout.plan(model, params, n_rows(params))
-    first, later = _templates(model, L.FormulaNames(lay))
+    want_rows = n_rows(params)
+    names = L.FormulaNames(L.Layout.plan(model, params, want_rows))   # the row formulas ignore the count
+    first, later = _templates(model, names)
     cols = model.column_names()
     wb = _open(path)
-    edits: list[Edit] = []
+    cells: list[Edit] = []
     try:
         if L.SIM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.SIM_SHEET} sheet")
@@ -194,21 +197,35 @@ def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
         if list(header[:len(cols)]) != cols:
             raise SheetsimError(f"{path}: the {L.SIM_SHEET} sheet's columns are not this model's "
                                 f"(row 1 was changed, or the parameters need other tables)")
-        edits += _derived_and_summary_edits(wb, path, model, lay)
+        first_row = L.SIM_FIRST_ROW + 1
+        rows = None
+        for r, k, kind, found in scan(path, first, later, first_row, None, limit):
+            if r == "rows":
+                rows = k
+                break
+            cells.append(Edit(L.SIM_SHEET, f"{col_letters(k + 1)}{r}", cols[k], kind, found))
+        sheet_rows = rows if rows else want_rows
+        edits = _derived_and_summary_edits(wb, path, model, L.Layout.plan(model, params, sheet_rows)) + cells
     finally:
         wb.close()
-    first_row = L.SIM_FIRST_ROW + 1
-    for r, k, kind, found in scan(path, first, later, first_row, lay.n_rows,
-                                  None if limit is None else max(limit - len(edits), 1)):
-        if r == "rows":
-            if k != lay.n_rows:
-                edits.append(Edit(L.SIM_SHEET, f"rows {first_row}-{first_row + k - 1}", "(all)", "rows",
-                                  f"{k} timestep rows where dt and t_end now ask for {lay.n_rows}"))
-            break
-        edits.append(Edit(L.SIM_SHEET, f"{col_letters(k + 1)}{r}", cols[k], kind, found))
+    if rows is not None and rows != want_rows:
+        edits.append(Edit(L.SIM_SHEET, f"rows {first_row}-{first_row + rows - 1}", "(all)", "rows",
+                          f"{rows} timestep rows where dt and t_end now ask for {want_rows}"))
     if limit and len(edits) >= limit:
         return edits[:limit]
     return edits
+
+
+def rows_note(edits, params: ParamSet) -> str | None:
+    """What a "rows" edit means, in words: the time the sheet's rows cover against t_end."""
+    e = next((e for e in edits if e.kind == "rows"), None)
+    if e is None:
+        return None
+    had = int(e.found.split()[0])
+    covered = (had - 1) * params["dt"]
+    how = "fall short of" if had < n_rows(params) else "run past"
+    return (f"the Simulation sheet's {had} rows cover {covered:g} s at dt {params['dt']:g} s: they {how} t_end "
+            f"{params['t_end']:g} s ({n_rows(params)} rows)")
 
 
 def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:

@@ -185,10 +185,25 @@ class _Shared:
         return translate(text, row - r0, col - c0)
 
 
-def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int, limit: int | None):
+def data_rows(xml: bytes, first_row: int) -> int:
+    """How many timestep rows the sheet holds: up to the last row whose column A has a
+    formula or a value (a client may write empty, styled rows past it)."""
+    n = 0
+    for r, row_xml in _rows(xml):
+        i = r - first_row
+        if i < 0 or b"<c" not in row_xml:
+            continue
+        col, a, inner = next(_cells(row_xml), (0, None, b""))
+        if col == 1 and (b"<f" in inner or b"<v>" in inner or b"<is>" in inner):
+            n = i + 1
+    return n
+
+
+def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int | None, limit: int | None):
     """Yield (Excel row, 0-based column, kind, found) for each Simulation cell in the
     timestep rows that is not the model's formula; the last item yielded is
-    ("rows", n_data): how many timestep rows hold a time value."""
+    ("rows", n_data): how many timestep rows hold a time value.  ``n_rows`` None: as many
+    timestep rows as the sheet holds (the row formulas do not depend on the count)."""
     n_cols = len(later)
     with zipfile.ZipFile(path) as z:
         member = sheet_member(z, "Simulation", path)
@@ -196,6 +211,8 @@ def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int, 
             xml = z.read(member)
         except (zipfile.BadZipFile, OSError) as exc:
             raise SheetsimError(f"{path}: damaged package: {member} ({exc})") from None
+        if n_rows is None:
+            n_rows = data_rows(xml, first_row)
         strings = None
 
         def strings_():
@@ -300,4 +317,4 @@ def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int, 
     yield "rows", n_data, None, None
 
 
-__all__ = ["scan", "sheet_member", "shared_strings", "canon", "col_letters"]
+__all__ = ["scan", "data_rows", "sheet_member", "shared_strings", "canon", "col_letters"]

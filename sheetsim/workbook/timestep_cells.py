@@ -28,15 +28,18 @@ def write_timestep_parts(ws, params: ParamSet, model, lay, parts: dict, fmt):
     ws.write_formula(*COUNT_CELL, count, None, 0)
     flag = f"${xl_rowcol_to_cell(*COUNT_CELL)}"
     ws.set_column(WRITTEN_COL - 1, SUMS_COL + 1, None, None, {"hidden": True})
-    ws.set_column(VALUE_COL, VALUE_COL, 16)
-    ws.set_column(STATUS_COL, STATUS_COL, 14)
+    ws.set_column(VALUE_COL, VALUE_COL, 13)
+    ws.set_column(STATUS_COL, STATUS_COL, 12)
     ws.write_string(2, VALUE_COL, "Timestep part", fmt["header"])
     ws.write_string(2, STATUS_COL, "Its status", fmt["header"])
+    # merged over E2:F2 and wrapped: the note prints whole inside the page (text that runs past
+    # the print area is cut, and a fitted sheet shrinks to hold it)
+    ws.merge_range(1, VALUE_COL, 1, STATUS_COL, "", fmt["para"])
     ws.write_formula(1, VALUE_COL,
                      f'=IF({flag}=0,"Timestep parts: the value at dt -> 0 less the value, computed by sheetsim '
                      f'(runs at dt, dt/2, dt/4) for these parameters","Stale: "&{flag}&" parameter(s) differ from '
                      f'those the timestep parts were computed for (parameter cells and table columns): run sheetsim '
-                     f'workbook again")', fmt["unit"],
+                     f'workbook again")', fmt["para"],
                      "Timestep parts: the value at dt -> 0 less the value, computed by sheetsim (runs at dt, dt/2, "
                      "dt/4) for these parameters")
     units = {item.key: item.unit for item in model.summary}

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xlsxwriter
-from xlsxwriter.utility import xl_rowcol_to_cell
+from xlsxwriter.utility import xl_col_to_name, xl_rowcol_to_cell
 
 from ..compare import errors as test_errors
 from ..engine import derived_values, n_rows, run_array, summarize
@@ -28,6 +28,7 @@ from . import charts, sheetdata, testdata_sheet
 from . import layout as L
 from .bands_sheet import write_bands
 from .budget_sheet import write_budget
+from .rows_cell import write_rows_cell
 from .timestep_cells import write_timestep_parts
 from .corridor_sheet import write_corridor
 from .printing import page_setup, page_setup_rest
@@ -75,14 +76,15 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
     derived = derived_values(params, model)
     names = L.FormulaNames(lay)
     _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel)
-    _simulation_sheet(wb, model, lay, names, fmt)
+    _simulation_sheet(wb, model, lay, names, fmt, params["dt"])
     frame = pd.DataFrame(values, columns=model.column_names())    # the cached run, once
     results = summarize(frame, model)
     summary_ws = _summary_sheet(wb, model, lay, results, fmt, sentinel)
+    write_rows_cell(summary_ws, lay, params["dt"], fmt)
     if timestep is not None:
         write_timestep_parts(summary_ws, params, model, lay, timestep, fmt)
     summary_cells = {key: f"{L.SUMMARY_SHEET}!$B${row + 1}" for key, row in lay.summary_rows.items()}
-    overlays = {}
+    overlays, items = {}, {}
     if test_data is not None:
         overlays, items = testdata_sheet.write_test_data(wb, test_data, model, lay, fmt,
                                                          test_errors(frame, test_data), frame)
@@ -97,6 +99,7 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
             summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base while the "
                                             "model applies (the rows TestData marks compared: model_valid = 1)")
             row += 1
+    summary_ws.print_area(0, 0, 2 + len(model.summary) + len(items), 5)   # A-F: not the hidden H-K
     charted = charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame, results)
     if corridor is not None:
         write_corridor(wb, corridor[0], corridor[1], lay, fmt)
@@ -123,6 +126,8 @@ def _formats(wb):
         "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2"}),
         "unit": wb.add_format({"italic": True, "font_color": "#595959"}),
         "wrap": wb.add_format({"text_wrap": False, "font_color": "#404040"}),
+        # a description column: wrapped, so the sheet prints at full size one page across
+        "para": wb.add_format({"text_wrap": True, "valign": "top"}),
         "number": _NumberFormats(wb),
         "steps": {s: wb.add_format({"bold": True, "bg_color": c, "bottom": 1}) for s, c in _STEP_COLOURS.items()},
         "units": {s: wb.add_format({"italic": True, "bg_color": c}) for s, c in _STEP_COLOURS.items()},
@@ -156,8 +161,8 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
     ws.set_column(0, 0, 22)
     ws.set_column(1, 1, 14)
     ws.set_column(2, 2, 9)
-    ws.set_column(3, 3, 70)
-    ws.set_column(4, 4, 90)
+    ws.set_column(3, 3, 50)
+    ws.set_column(4, 4, 44)
     ws.write(0, 0, f"Parameters: {params.vehicle} on {params.ramp}", fmt["title"])
     ws.write(1, 0, "Yellow cells are inputs: edit them and the whole workbook recalculates. "
                    "Each is a defined name used in the formulas.", fmt["wrap"])
@@ -169,8 +174,8 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
         value = params.values[spec.name]
         ws.write_number(r, 1, value, fmt["number"](sig_format(value), "input"))
         ws.write_string(r, 2, spec.unit, fmt["unit"])
-        ws.write_string(r, 3, spec.description)
-        ws.write_string(r, 4, params.notes.get(spec.name, ""))
+        ws.write_string(r, 3, spec.description, fmt["para"])
+        ws.write_string(r, 4, params.notes.get(spec.name, ""), fmt["para"])
         _define(wb, spec.name, lay.param_cell(spec.name))
     first = min(lay.derived_rows.values())
     ws.write(first - 1, 0, "Derived (calculated from the inputs; do not edit)", fmt["section"])
@@ -181,7 +186,7 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
         ws.write_formula(r, 1, text, fmt["number"](sig_format(derived[d.name], 4), "calc"),
                          derived[d.name] if sentinel is None else sentinel)
         ws.write_string(r, 2, d.unit, fmt["unit"])
-        ws.write_string(r, 3, d.description)
+        ws.write_string(r, 3, d.description, fmt["para"])
         _define(wb, d.name, lay.param_cell(d.name))
     for table, fields in model.tables.items():
         spec = TABLE_BY_NAME[table]
@@ -210,7 +215,7 @@ def _templates(model: Model, names) -> tuple[list[str], list[str]]:
     return first, later
 
 
-def _simulation_sheet(wb, model, lay, names, fmt):
+def _simulation_sheet(wb, model, lay, names, fmt, dt):
     """Header and units rows; the timestep rows are added by ``sheetdata`` after close."""
     ws = wb.add_worksheet(L.SIM_SHEET)
     for k, c in enumerate(model.columns):
@@ -224,9 +229,20 @@ def _simulation_sheet(wb, model, lay, names, fmt):
             ws.set_column(cols[0], cols[0], 11)
             ws.set_column(cols[1], cols[-1], 11, None, {"level": 1})
     ws.freeze_panes(L.SIM_FIRST_ROW, 2)
-    # printing a quarter of a million cells helps nobody: print the first steps only
-    ws.print_area(0, 0, min(L.SIM_FIRST_ROW + 60, lay.last_row), min(15, len(model.columns) - 1))
-    page_setup(ws, landscape=True, wide=1, titles=(L.SIM_HEADER_ROW, L.SIM_UNITS_ROW))
+    # printing a quarter of a million cells helps nobody: print the first steps only, and say so
+    last_row, last_col = min(L.SIM_FIRST_ROW + 60, lay.last_row), min(15, len(model.columns) - 1)
+    ws.print_area(0, 0, last_row, last_col)
+    page_setup(ws, landscape=True, wide=None, titles=(L.SIM_HEADER_ROW, L.SIM_UNITS_ROW), columns=(0, 1),
+               header=excerpt_text(lay, dt, last_row, last_col))
+
+
+def excerpt_text(lay, dt: float, last_row: int, last_col: int) -> str:
+    """The Simulation print's header: which rows and columns the excerpt holds, of how many."""
+    steps = last_row - L.SIM_FIRST_ROW + 1
+    t_last = (steps - 1) * dt
+    return (f"Simulation, an excerpt for print: timesteps 0-{steps - 1} (t = 0 to {t_last:.3f} s, rows 3-{last_row + 1}) "
+            f"of {lay.n_rows}, columns A-{xl_col_to_name(last_col)} ({last_col + 1} of {len(lay.model.columns)}); "
+            f"every row and column is on screen")
 
 
 def summary_formula(item, lay, model) -> str:
@@ -243,9 +259,10 @@ def summary_formula(item, lay, model) -> str:
 
 def _summary_sheet(wb, model, lay, results, fmt, sentinel):
     ws = wb.add_worksheet(L.SUMMARY_SHEET)
-    ws.set_column(0, 0, 32)
-    ws.set_column(1, 1, 16)
-    ws.set_column(3, 3, 60)
+    ws.set_column(0, 0, 30)
+    ws.set_column(1, 1, 12)
+    ws.set_column(2, 2, 7)
+    ws.set_column(3, 3, 40)
     ws.write(0, 0, "Summary: headline results (formulas over the Simulation sheet)", fmt["title"])
     for c, text in enumerate(("Key", "Value", "Unit", "Description")):
         ws.write(2, c, text, fmt["header"])
@@ -257,26 +274,26 @@ def _summary_sheet(wb, model, lay, results, fmt, sentinel):
         ws.write_formula(r, 1, summary_formula(item, lay, model), fmt["number"](excel_format(item.unit), "value"),
                          cached if sentinel is None else sentinel)
         ws.write_string(r, 2, item.unit, fmt["unit"])
-        ws.write_string(r, 3, item.description)
-    page_setup(ws, landscape=False, wide=1, titles=(2, 2))
+        ws.write_string(r, 3, item.description, fmt["para"])
+    page_setup(ws, landscape=True, wide=1, titles=(2, 2))
     return ws
 
 
 def _columns_sheet(wb, model, names, fmt):
     ws = wb.add_worksheet(L.COLUMNS_SHEET)
     ws.set_column(0, 0, 20)
-    ws.set_column(1, 1, 34)
+    ws.set_column(1, 1, 22)
     ws.set_column(2, 2, 9)
-    ws.set_column(3, 3, 70)
-    ws.set_column(4, 4, 100)
+    ws.set_column(3, 3, 44)
+    ws.set_column(4, 4, 60)
     for c, text in enumerate(("Column", "Paper step", "Unit", "Description", "Formula in row n ((n-1) is the previous row)")):
         ws.write(0, c, text, fmt["header"])
     for k, c in enumerate(model.columns, 1):
         ws.write_string(k, 0, c.name)
-        ws.write_string(k, 1, STEPS[c.step])
-        ws.write_string(k, 2, c.unit)
-        ws.write_string(k, 3, c.description)
-        ws.write_string(k, 4, to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)"))
+        ws.write_string(k, 1, STEPS[c.step], fmt["para"])
+        ws.write_string(k, 2, c.unit, fmt["para"])
+        ws.write_string(k, 3, c.description, fmt["para"])
+        ws.write_string(k, 4, to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)"), fmt["para"])
     ws.freeze_panes(1, 1)
     page_setup(ws, landscape=True, wide=1, titles=(0, 0))
 
