@@ -15,7 +15,7 @@ import sheetsim
 from sheetsim.params import load_params
 from sheetsim.studies.budget import Z95, budget, numerical_part, total
 from sheetsim.studies.dt_study import dt_study
-from sheetsim.workbook.budget_sheet import SHEET, flat
+from sheetsim.workbook.budget_sheet import SHEET, flat, read_budget
 from sheetsim.workbook.reader import budget_rows, find_edits, read_workbook
 from sheetsim.workbook.verify import agrees, compare_budget
 
@@ -110,10 +110,27 @@ def test_workbook_budget_sheet_is_values_with_keys_of_its_own(convertible, tmp_p
     wb = load_workbook(path)
     rows = list(wb[SHEET].iter_rows(values_only=True))
     summary_keys = {r[0] for r in wb["Summary"].iter_rows(values_only=True) if r and isinstance(r[0], str)}
-    budget_keys = {r[0] for r in rows if r and isinstance(r[0], str) and r[0].startswith("budget.")}
-    assert len(budget_keys) == 8 * 7 + 1 and not budget_keys & summary_keys
+    got, _ = read_budget(rows)
+    assert len({k for k in got if not k.endswith(".numerical.value")}) == 8 * 7 and not set(got) & summary_keys
     assert not any(isinstance(c, str) and c.startswith("=") for r in rows for c in r)      # values only
-    got = {r[0]: r[1] for r in rows if r and isinstance(r[0], str)}
+    # one row per headline value, in words and units, the keys in hidden column A
+    header = next(r for r in rows if r and r[0] == "key")
+    assert header[1:6] == ("Headline value", "Unit", "Value (run at dt)", "Timestep error", "Timestep status")
+    assert wb[SHEET].column_dimensions["A"].hidden
+    line = next(r for r in rows if r and r[0] == KEY)
+    assert line[2] in ("s", "deg", "deg/s") and isinstance(line[3], float)
+    # every interval obeys the printed rule, two-sided errors included
+    for r in rows:
+        if r and isinstance(r[0], str) and r[0] in {k.split(".")[1] for k in got}:
+            value, error, sd_e, sd_c, low, high = r[3], r[4], r[8], r[9], r[10], r[11]
+            if not isinstance(value, float):
+                continue
+            sd = math.hypot(*(x for x in (sd_e, sd_c) if isinstance(x, float))) if any(
+                isinstance(x, float) for x in (sd_e, sd_c)) else 0.0
+            e = error if isinstance(error, float) else 0.0
+            lo_e, hi_e = (-abs(e), abs(e)) if "sign unknown" in r[5] else (min(0.0, e), max(0.0, e))
+            assert low == pytest.approx(value + lo_e - 1.959963984540054 * sd, abs=1e-12)
+            assert high == pytest.approx(value + hi_e + 1.959963984540054 * sd, abs=1e-12)
     error, _, _ = _richardson(convertible, KEY)
     assert got[f"budget.{KEY}.numerical.error"] == pytest.approx(error, rel=1e-9)
     # the reader and verify know it: no edits flagged, the block current, agreement
@@ -124,8 +141,8 @@ def test_workbook_budget_sheet_is_values_with_keys_of_its_own(convertible, tmp_p
     # a value typed over, or parameters edited since: found
     ws = wb[SHEET]
     for row in ws.iter_rows():
-        if row[0].value == f"budget.{KEY}.numerical.error":
-            row[1].value = 1.0
+        if row[0].value == KEY:
+            row[4].value = 1.0                                  # the timestep error
     ws2 = wb["Parameters"]
     speed = next(row for row in ws2.iter_rows() if row[0].value == "speed_kmh")
     speed[1].value = 75.0

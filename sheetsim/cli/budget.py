@@ -71,7 +71,8 @@ def budget_lines(b: dict, units: dict, how: dict) -> list[str]:
         lines.append("  rough: the three timesteps are not in the asymptotic range (order far from 1, or not "
                      "monotone); take the numerical error as an order of magnitude: " + ", ".join(rough))
     lines.append(f"  total: value + min(0, error) - {Z95:.2f} sd .. value + max(0, error) + {Z95:.2f} sd, "
-                 "sd = sqrt(sd_estimates^2 + sd_calibration^2); the timestep is a bias with a sign, not a spread")
+                 "sd = sqrt(sd_estimates^2 + sd_calibration^2); the timestep is a bias with a sign, not a spread; "
+                 f"its sign unknown (+-): value - |error| - {Z95:.2f} sd .. value + |error| + {Z95:.2f} sd")
     return lines
 
 
@@ -80,7 +81,7 @@ def budget_for(args, ps):
     and the [fit] block of a tuned --params file."""
     from ..model import model_of
     from ..studies.budget import budget, fit_sampled
-    from ..studies.uncertain import columns_of, load_uncertain
+    from ..studies.uncertain import columns_of, input_count, load_uncertain
     from ..studies.uq import run_uq
 
     if args.samples < 2:
@@ -90,7 +91,7 @@ def budget_for(args, ps):
     if args.uncertain is not None:
         entries = load_uncertain(args.uncertain, ps)
         result = run_uq(ps, entries, args.samples, band_samples=0)
-        stats, inputs = result.stats, len(columns_of(entries))
+        stats, inputs = result.stats, input_count(entries)
         in_estimates = fit_sampled(fit, columns_of(entries))
         how["estimates"] = f"{args.samples} Sobol samples of {inputs} uncertain inputs ({args.uncertain.name})"
     if fit is not None:

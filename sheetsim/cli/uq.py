@@ -128,12 +128,12 @@ def _budget(args, ps, entries, result):
     study did not sample it already)."""
     from ..model import model_of
     from ..studies.budget import BUDGET_KEYS, budget, fit_sampled
-    from ..studies.uncertain import columns_of
+    from ..studies.uncertain import columns_of, input_count
 
     fit = fit_from(args)
     in_estimates = fit_sampled(fit, columns_of(entries))
     keys = [k for k in BUDGET_KEYS if k in result.stats]
-    b = budget(ps, keys=keys, uq_stats=result.stats, uq_inputs=len(columns_of(entries)), fit=fit,
+    b = budget(ps, keys=keys, uq_stats=result.stats, uq_inputs=input_count(entries), fit=fit,
                fit_in_estimates=in_estimates)
     how = {"estimates": f"this study ({len(result.results)} samples)"}
     if fit is not None:

@@ -52,7 +52,7 @@ def cmd_workbook(args) -> int:
                 "the timestep error from runs at dt, dt/2 and dt/4 (Richardson)"
                 + (f"; estimates: {how['estimates']}" if how.get("estimates") else "")
                 + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")
-                + ". 95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd (docs/uq.md).")
+                + ". The interval's rule is below (docs/uq.md).")
         budget = (b, units, note)
     timestep = None
     if budget is not None:

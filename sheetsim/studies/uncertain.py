@@ -90,6 +90,12 @@ def _table_line(text: str, name: str) -> int:
     return 0
 
 
+def input_count(entries) -> int:
+    """The uncertain inputs as every command counts them: one per entry of the file (a joint
+    entry, such as a fit's correlated values, is one input however many parameters it holds)."""
+    return len(entries)
+
+
 def columns_of(entries) -> list[str]:
     """The sampled parameters, in the design's column order (a joint entry gives several)."""
     return [n for e in entries for n in getattr(e, "names", (e.name,))]

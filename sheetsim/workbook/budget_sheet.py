@@ -21,7 +21,18 @@ FIELDS = (("numerical.error", "timestep error (extrapolated - value)"), ("numeri
           ("numerical.order", "observed order"), ("estimates.sd", "sd over the uncertain inputs"),
           ("calibration.sd", "sd over the fit's covariance"), ("total.low", "95 % interval, low"),
           ("total.high", "95 % interval, high"))
-FIRST_ROW = 5            # 0-based row of the first budget line (title, note, fingerprint, header above)
+PARTS = "budget.parts"       # the hidden row naming each column's part, for the reader
+# one row per headline value: (header in words, the part the column holds or None for words)
+COLUMNS = (("key", None), ("Headline value", None), ("Unit", None), ("Value (run at dt)", "numerical.value"),
+           ("Timestep error", "numerical.error"), ("Timestep status", None), ("Value at dt -> 0", "numerical.extrapolated"),
+           ("Observed order", "numerical.order"), ("Estimates sd", "estimates.sd"), ("Calibration sd", "calibration.sd"),
+           ("95 % interval, low", "total.low"), ("95 % interval, high", "total.high"))
+FIRST_ROW = 6            # 0-based row of the first headline (title, note, fingerprint, rule, parts, header above)
+RULE = ("95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd, with sd = "
+        "sqrt(estimates sd^2 + calibration sd^2): the timestep error is a bias with a sign, on its own side only. "
+        "When its sign is unknown (shown +-, status rough): value - |error| - 1.96 sd to value + |error| + 1.96 sd. "
+        "Numbers are rounded by their cell's format; each cell keeps its full value.")
+_DIGITS = {"s": "0.0000", "deg": "0.00", "deg/s": "0.0", "m/s": "0.000", "m": "0.000"}
 
 
 def fingerprint(ps: ParamSet) -> str:
@@ -51,52 +62,90 @@ def flat(budget: dict) -> dict[str, float | None]:
     return out
 
 
-def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt):
+def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt, labels: dict | None = None):
+    """The sheet: one row per headline value, columns in words and units (``labels``: key ->
+    the headline in words), the keys in hidden column A and the parts in a hidden row."""
+    labels = labels or {}
     ws = wb.add_worksheet(SHEET)
-    ws.set_column(0, 0, 44)
-    ws.set_column(1, 1, 16)
-    ws.set_column(2, 3, 12)
-    ws.set_column(4, 4, 60)
-    ws.write_string(0, 0, "Error budget of the headline values (values, not formulas)", fmt["title"])
-    ws.write_string(1, 0, note)
+    widths = (8, 34, 7, 11, 11, 16, 11, 9, 11, 15, 11, 11)
+    for c, w in enumerate(widths):
+        ws.set_column(c, c, w, None, {"hidden": True} if c == 0 else None)
+    last = len(COLUMNS) - 1
+    ws.write_string(0, 1, "Error budget of the headline values (values, not formulas)", fmt["title"])
+    ws.merge_range(1, 1, 1, last, note, fmt["para"])
+    ws.set_row(1, 45)
     ws.write_string(2, 0, FINGERPRINT)
     ws.write_string(2, 1, fingerprint(params))
-    ws.write_string(2, 4, "the parameters these values were computed for; after an edit they no longer apply: run "
-                          "'sheetsim workbook --budget' again", fmt["unit"])
-    for c, text in enumerate(("key", "value", "unit", "status", "meaning")):
-        ws.write_string(FIRST_ROW - 1, c, text, fmt["header"])
-    row = FIRST_ROW
-    for key, entry in budget.items():
-        status = entry["numerical"]["status"]
-        for part, meaning in FIELDS:
+    ws.merge_range(2, 2, 2, last, "the parameters these values were computed for (a fingerprint); after an edit "
+                                  "they no longer apply: run 'sheetsim workbook --budget' again", fmt["unit"])
+    ws.merge_range(3, 1, 3, last, RULE, fmt["para"])
+    ws.set_row(3, 45)
+    ws.write_string(4, 0, PARTS)
+    for c, (_, part) in enumerate(COLUMNS):
+        if part:
+            ws.write_string(4, c, part)
+    ws.set_row(4, None, None, {"hidden": True})
+    for c, (text, _) in enumerate(COLUMNS):
+        ws.write_string(FIRST_ROW - 1, c, text, fmt["header_wrap"])
+    for row, (key, entry) in enumerate(budget.items(), FIRST_ROW):
+        unit, num = units[key], entry["numerical"]
+        digits = _DIGITS.get(unit, "0.0000")
+        shown = {"numerical.value": digits, "numerical.extrapolated": digits, "numerical.order": "0.00",
+                 "estimates.sd": digits, "calibration.sd": digits, "total.low": digits, "total.high": digits,
+                 # the sign kept in the cell; shown +- when it is unknown
+                 "numerical.error": f'"+-"{digits};"+-"{digits}' if num.get("two_sided") else f"+{digits};-{digits}"}
+        ws.write_string(row, 0, key)
+        ws.write_string(row, 1, labels.get(key, key), fmt["para"])
+        ws.write_string(row, 2, unit, fmt["unit"])
+        for c, (_, part) in enumerate(COLUMNS):
+            if not part:
+                continue
             section, name = part.split(".")
             value = (entry.get(section) or {}).get(name)
-            ws.write_string(row, 0, key_of(key, part))
-            if value is None:
-                ws.write_string(row, 1, "")
+            if value is not None:
+                ws.write_number(row, c, float(value), fmt["number"](shown[part], "value"))
             else:
-                ws.write_number(row, 1, float(value))
-            ws.write_string(row, 2, "-" if name == "order" else units[key], fmt["unit"])
-            ws.write_string(row, 3, status if section == "numerical" else "")
-            ws.write_string(row, 4, f"{key}: {meaning}")
-            row += 1
-    ws.freeze_panes(FIRST_ROW, 1)
+                ws.write_string(row, c, _missing(section, entry), fmt["unit"])
+        status = num["status"] + (", sign unknown (+-)" if num.get("two_sided") else "")
+        ws.write_string(row, 5, status, fmt["para"])
+    ws.freeze_panes(FIRST_ROW, 2)
     ws.set_landscape()
+    ws.set_paper(9)
+    ws.repeat_rows(FIRST_ROW - 1, FIRST_ROW - 1)
     ws.fit_to_pages(1, 0)
+    ws.sheetsim_page_set = True
     return ws
 
 
+def _missing(section: str, entry: dict) -> str:
+    """A part with no number, in words."""
+    if section == "estimates":
+        return "not studied (--uncertain)"
+    if section == "calibration":
+        cal = entry.get("calibration")
+        if cal and "sampled" in cal.get("note", ""):
+            return "in the estimates sd (the fit sampled jointly)"
+        return "no fit (--params from tune)" if not cal else "-"
+    return "-"
+
+
 def read_budget(rows) -> tuple[dict[str, float | None], str | None]:
-    """(the block's values by key, the fingerprint) from the sheet's rows (values only)."""
-    values, print_ = {}, None
+    """(the block's values by ``budget.KEY.PART``, the fingerprint) from the sheet's rows
+    (values only): the keys from hidden column A, the parts from the hidden parts row; a
+    cell in words is None."""
+    values, print_, parts = {}, None, None
     for r in rows:
         if not r or not isinstance(r[0], str):
             continue
         if r[0] == FINGERPRINT:
             print_ = str(r[1]) if len(r) > 1 and r[1] is not None else None
-        elif r[0].startswith(PREFIX):
-            v = r[1] if len(r) > 1 else None
-            values[r[0]] = float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+        elif r[0] == PARTS:
+            parts = {c: p for c, p in enumerate(r) if c and isinstance(p, str) and p}
+        elif parts is not None and r[0] not in ("key",):
+            for c, part in parts.items():
+                v = r[c] if c < len(r) else None
+                values[key_of(r[0], part)] = (float(v) if isinstance(v, (int, float)) and not isinstance(v, bool)
+                                              else None)
     return values, print_
 
 

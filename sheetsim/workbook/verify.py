@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 
 from ..model.labels import NOT_REACHED
+from .budget_sheet import read_budget
 
 RTOL = 1e-9
 COLUMN_FLOOR = 1e-6
@@ -85,21 +86,21 @@ def compare_summary(sheet_rows: list[list], summary: dict) -> list[ColumnDiff]:
 
 
 def compare_budget(sheet_rows: list[list], want: dict[str, float | None]) -> list[ColumnDiff]:
-    """The Budget sheet's values (``budget.KEY.PART`` in column A, the value in B) against the
-    budget sheetsim computes now for the workbook's parameters (``budget_sheet.flat``): a
-    block left from other parameters, or typed over, differs."""
-    got = {row[0]: (row[1] if len(row) > 1 else None) for row in sheet_rows
-           if row and isinstance(row[0], str) and row[0].startswith("budget.") and row[0].count(".") >= 2}
+    """The Budget sheet's values (``budget_sheet.read_budget``: keys in hidden column A, parts
+    in a hidden row) against the budget sheetsim computes now for the workbook's parameters
+    (``budget_sheet.flat``): a block left from other parameters, or typed over, differs."""
+    got, _ = read_budget(sheet_rows)
     out = []
     for key, value in want.items():
-        cell = got.get(key, "missing")
-        if cell == "missing":
+        if key not in got:
             out.append(ColumnDiff(key, np.inf, np.inf, 0, "missing from the Budget sheet"))
-        elif value is None:
-            ok = cell in ("", None)
+            continue
+        cell = got[key]
+        if value is None:
+            ok = cell is None
             out.append(ColumnDiff(key, 0.0 if ok else np.inf, 0.0, 0, "" if ok else f"sheet {cell!r}, sheetsim none"))
-        elif not isinstance(cell, (int, float)) or isinstance(cell, bool):
-            out.append(ColumnDiff(key, np.inf, np.inf, 0, f"sheet {cell!r}, sheetsim {value!r}"))
+        elif cell is None:
+            out.append(ColumnDiff(key, np.inf, np.inf, 0, f"sheet has no number, sheetsim {value!r}"))
         else:
             out.append(_diff(key, np.array([float(cell)]), np.array([value])))
     return out

@@ -107,7 +107,7 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
         write_bands(wb, bands[0], bands[1], lay, fmt)
     _columns_sheet(wb, model, names, fmt)
     if budget is not None:                  # last: the sheets before it keep their numbers
-        write_budget(wb, params, *budget, fmt)
+        write_budget(wb, params, *budget, fmt, {item.key: item.description for item in model.summary})
     page_setup_rest(wb)
     wb.close()
     first, later = _templates(model, names)
@@ -121,6 +121,7 @@ def _formats(wb):
     return {
         "title": wb.add_format({"bold": True, "font_size": 14}),
         "header": wb.add_format({"bold": True, "bottom": 1}),
+        "header_wrap": wb.add_format({"bold": True, "bottom": 1, "text_wrap": True, "valign": "bottom"}),
         "section": wb.add_format({"bold": True, "font_color": "#1F4E78"}),
         "input": wb.add_format({"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF"}),
         "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2"}),
