@@ -7,6 +7,8 @@ import pytest
 from openpyxl import load_workbook
 
 from sheetsim.cli import main
+from sheetsim.params import PARAMS
+from sheetsim.workbook import layout as L
 from sheetsim.workbook import write_workbook
 from sheetsim.workbook.reader import read_workbook
 
@@ -65,7 +67,8 @@ CASES = {
                      "the defined name mass is missing"),
     "text_in_number": (lambda g, d: edit_cell(g, d, "mass", "heavy"), "mass at Parameters!B8 = 'heavy'; expected a number"),
     "formula_in_param": (lambda g, d: edit_cell(g, d, "k_s_f", "=A1*2"),
-                         "k_s_f at Parameters!B26 holds the formula =A1*2"),
+                         f"k_s_f at Parameters!B{L.PARAM_FIRST_ROW + 1 + [p.name for p in PARAMS].index('k_s_f')} "
+                         "holds the formula =A1*2"),
     "not_sheetsim": (lambda g, d: rewrite(g, d, "docProps/custom.xml", lambda x: x.replace(b"sheetsim_schema", b"other")),
                      "not a sheetsim workbook"),
 }

@@ -20,8 +20,11 @@ def _write(tmp_path, text, name="mine.toml"):
 
 
 def _json(args, capsys):
+    """A run's summary as JSON, less what a file's run says of its template (a --set run says none)."""
     assert main(args) == 0
-    return json.loads(capsys.readouterr().out)
+    out = json.loads(capsys.readouterr().out)
+    out.pop("differs_from_template", None)
+    return out
 
 
 def test_partial_file_equals_sets_on_the_template_bit_for_bit(tmp_path, capsys):

@@ -18,6 +18,7 @@ from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
 from sheetsim.engine import n_rows
 from sheetsim.model import model_of
+from sheetsim.params import load_params
 from sheetsim.workbook import layout as L
 from sheetsim.workbook import write_workbook
 from sheetsim.workbook.formula_text import canon, same_formula, translate
@@ -86,8 +87,15 @@ EDITS = {
     "cell missing": _sub(r'<c r="J30"><f t="shared" si="9"/><v>[^<]*</v></c>', ""),
     "row missing": _sub(r'<row r="40"[^>]*>.*?</row>', ""),
     "first row": _sub(r'<c r="C3"><f>x_start</f>', '<c r="C3"><f>x_start+0.1</f>'),
-    "same meaning": _sub(r'<c r="L22"><f t="shared" si="11"/>', '<c r="L22"><f> sin( $F$22 )</f>'),
+    # sin_roll = SIN(roll): the same formula typed otherwise (its column found, not assumed)
+    "same meaning": lambda xml: _same_meaning(xml),
 }
+
+
+def _same_meaning(xml):
+    k = model_of(load_params("convertible")).column_names().index("sin_roll")
+    cell = f"{_letters(k + 1)}22"
+    return _sub(rf'<c r="{cell}"><f t="shared" si="{k}"/>', f'<c r="{cell}"><f> sin( $F$22 )</f>')(xml)
 
 
 def test_an_untouched_workbook_has_no_edits(book, tiny):
@@ -105,7 +113,7 @@ def test_edits_are_those_openpyxl_finds(book, tiny, tmp_path):
     want = ({("F20", "value"), ("G21", "formula"), ("J30", "value"), ("C3", "formula")}
             | {(f"H{r}", "formula") for r in range(4, 64) if r != 40}
             | {(f"{_letters(k + 1)}40", "value") for k in range(n_cols)})
-    assert set(found) == want and len(found) == len(want)      # L22 means the same: no edit
+    assert set(found) == want and len(found) == len(want)      # sin_roll's cell means the same: no edit
 
 
 def test_a_value_edit_reports_what_the_cell_holds(book, tiny, tmp_path):
