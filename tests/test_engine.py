@@ -40,6 +40,8 @@ def test_single_run_on_an_empty_cache_equals_the_compiled_engine_bit_for_bit(tmp
     row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
     want = event_times(want, model_of(ps), ps["dt"], row_events)
     got = json.loads(proc.stdout)
+    # the timestep parts (runs at dt/2, dt/4) came from the Python kernel: nothing compiled above
+    assert got.pop("timestep")["roll_at_contact_deg"]["value"] == want["roll_at_contact_deg"]
     assert got == json.loads(json.dumps({k: v for k, v in want.items() if not k.startswith("stop_time_")}))
     frame_py = sheetsim.simulate(ps, engine="python").to_numpy()
     assert np.array_equal(frame_py, sheetsim.simulate(ps, engine="compiled").to_numpy())
@@ -138,7 +140,7 @@ def test_a_batch_that_pays_compiles_once_with_a_notice_and_later_runs_load_it(tm
 
 # -- loops specialised on the switches ------------------------------------------------
 
-SWITCH_SETS = [{}, {"tyre_limit": "stiff"}, {"slide_on": 1, "t_end": 2.0}, {"aero_on": 1, "arm_on": 1, "grip_on": 1},
+SWITCH_SETS = [{}, {"tyre_limit": "stiff"}, {"slide_on": 1, "t_end": 2.0}, {"aero_on": 1, "arm_on": 1, "friction_on": 1},
                {"spring_tables_on": 1, "damper_tables_on": 1, "damper_extrapolate": "hold", "step_events": "fraction"},
                {"arch_on": 1, "rr_coefficient": 0.012, "ramp_side": "right"}]
 

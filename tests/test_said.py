@@ -3,6 +3,7 @@ the same words; --version; one compile notice a study; CSV numbers as the shorte
 reads back exactly; a template's description as honest as its parameters' notes."""
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -45,6 +46,8 @@ WRITERS = {
     "uq": ["uq", "--uncertain", "{d}/in/U.toml", "--samples", "8", "--band-samples", "4", "--workers", "1",
            "--set", "t_end=0.1", "-o", "{d}/res.csv", "--plot", "{d}/uq.png", "--workbook", "{d}/uq.xlsx"],
     "uq-init": ["uq", "--init", "-o", "{d}/U.toml"],
+    "vehicle-new": ["vehicle", "new", "--mass", "1300", "--track", "1.45", "--wheelbase", "2.55", "--body", "coupe",
+                    "-o", "{d}/new.toml"],
     "report": ["report", "--set", "t_end=0.2", "--no-animation", "-o", "{d}/r.html"],
     "animate": ["animate", "--set", "t_end=0.05", "--fps", "10", "--slowmo", "1", "--dpi", "20", "-o", "{d}/a.gif"],
 }
@@ -165,3 +168,69 @@ def test_a_template_with_an_estimate_never_says_it_has_none(vehicle):
     if estimated:
         assert not NONE_ESTIMATED.search(description), (vehicle, description, estimated)
         assert ESTIMATE.search(description), f"{vehicle}: {description!r} hides the estimates of {estimated}"
+
+
+def test_run_of_a_file_or_workbook_says_what_differs_from_its_template(tmp_path):
+    """run --params FILE and run EDITED.xlsx list the values that differ from the template
+    (issue 33 A3), on stderr, and in JSON."""
+    exe = console_script()
+    toml = tmp_path / "mine.toml"
+    toml.write_text(subprocess.run([exe, "params", "--toml", "--set", "mass=1450", "--set", "c_t_f=9000"],
+                                   capture_output=True, text=True, check=True).stdout)
+    run = subprocess.run([exe, "run", "--params", str(toml), "--no-budget"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    line = next(x for x in run.stderr.splitlines() if "differs from" in x)
+    assert line.startswith(f"sheetsim: {toml} differs from the convertible template on adac in 2: ")
+    assert "mass 1450 kg (template 1300)" in line and "c_t_f 9000 N s/m (template " in line, line
+    out = json.loads(subprocess.run([exe, "run", "--params", str(toml), "--json", "--no-budget"],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert {c["name"] for c in out["differs_from_template"]} == {"mass", "c_t_f"}
+    book = tmp_path / "b.xlsx"
+    subprocess.run([exe, "workbook", "--set", "t_end=0.3", "--no-budget", "-o", str(book)], check=True,
+                   capture_output=True)
+    run = subprocess.run([exe, "run", str(book), "--no-budget"], capture_output=True, text=True)
+    assert run.returncode == 0 and "differs from the convertible template on adac in 1: t_end 0.3 s (template 1.5)" \
+        in run.stderr, run.stderr
+    plain = subprocess.run([exe, "run", "--no-budget"], capture_output=True, text=True)
+    assert "differs from" not in plain.stderr                 # a template run is the template
+
+
+def _pandas_table_text(table) -> str:
+    """The writer before it was made fast: pandas calling number_text once a value."""
+    import io
+
+    out = io.StringIO()
+    table.to_csv(out, index=False, float_format=number_text)
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("arrow", [True, False])
+def test_write_table_is_pandas_text_to_the_byte_and_reads_back_exactly(tmp_path, monkeypatch, arrow):
+    from sheetsim import csvtext
+    from sheetsim.outputs import write_table
+
+    assert csvtext.HAS_ARROW, "pyarrow is a test dependency (pyproject's test extra)"
+    monkeypatch.setattr(csvtext, "HAS_ARROW", arrow)
+
+    rng = np.random.default_rng(7)
+    bits = rng.integers(0, 2 ** 63, 20000, dtype=np.uint64) * np.uint64(2) + rng.integers(0, 2, 20000, dtype=np.uint64)
+    special = [-0.0, 0.0, 1e-300, -1e-300, 5e-324, -5e-324, 2.2250738585072014e-308, 2.225073858507201e-308,
+               1e16, 9999999999999998.0, -9999999999999998.0, 1e15, 0.52, 1 / 3, 1e300, -1e300, 123.0, -5.0,
+               float("inf"), -float("inf"), float("nan"), 2.0 ** 53, 2.0 ** 53 + 2, 1.7976931348623157e308]
+    x = np.concatenate([bits.view(np.float64), rng.normal(0, 1e3, 5000), np.round(rng.normal(0, 1e4, 5000)),
+                        np.array(special * 10)])
+    rng.shuffle(x)
+    n = x.size
+    with np.errstate(over="ignore", invalid="ignore"):
+        f32 = x.astype(np.float32)
+    table = pd.DataFrame({"sample": np.arange(n), "refused": (x > 1e200).astype(np.int64),
+                          "refused_reason": np.where(x > 1e200, 'too "big", really\nno', ""), "x": x,
+                          "f32": f32, "ok": x > 0, "mixed": [1.5, "s", None, 3] * (n // 4)})
+    path = write_table(tmp_path / "t.csv", table)
+    assert path.read_text() == _pandas_table_text(table)
+    back = pd.read_csv(path, keep_default_na=False, na_values=[""])["x"].to_numpy(dtype=float)
+    same = (back == x) | (np.isnan(back) & np.isnan(x))
+    assert same.all() and ((np.signbit(back) == np.signbit(x)) | (x == 0) | np.isnan(x)).all()   # -0.0 is written 0
+    for one in (pd.DataFrame({"z": [np.nan, 1.0]}), pd.DataFrame({"z": ["", "a"]}), pd.DataFrame({"a": []}),
+                pd.DataFrame({"d": pd.to_datetime(["2020-01-01"]), "v": [0.1]})):     # the last by pandas
+        assert write_table(tmp_path / "o.csv", one).read_text() == _pandas_table_text(one)

@@ -15,11 +15,11 @@ from .. import signals
 from .._version import __version__
 from ..errors import CannotWrite, Interrupted, SheetsimError
 from ..outputs import reason, remove_temporaries
-from . import explain, lab, report, run, studies, tune, uq, workbook
+from . import explain, fleet, lab, report, run, studies, tune, uq, workbook
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, Parser
 
 EXIT_INTERRUPTED = 130             # and 143 for SIGTERM (sheetsim.signals)
-GROUPS = (run, workbook, studies, tune, uq, lab, explain, report)
+GROUPS = (run, workbook, studies, tune, uq, lab, fleet, explain, report)
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_OK", "build_parser", "main"]
 

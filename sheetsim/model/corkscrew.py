@@ -16,6 +16,8 @@ from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Sin, Sqrt
 from . import body_contact
 from .derived import derived as _derived
 from . import extensions as ext
+from . import friction
+from . import yaw as yaw_dof
 from . import step_events as events
 from . import suspension_tables as tables
 from .columns import Model, ModelBuilder
@@ -60,22 +62,28 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     for c in CORNERS:
         s[c] = m.state(f"s_{c}", 0, m_prev(f"s_{c}") + m_prev(f"sv_{c}") * P("dt"), "m",
                        f"Suspension travel {CORNER_NAMES[c]} (+ bump, 0 at ride height)")
+    sy, cy = yaw_dof.attitude(m, d["init_p"], d["init_q"])
     sr = m.col("sin_roll", Sin(roll), "-", "sin(roll)")
     cr = m.col("cos_roll", Cos(roll), "-", "cos(roll)")
     sp = m.col("sin_pitch", Sin(pitch), "-", "sin(pitch)")
     cp = m.col("cos_pitch", Cos(pitch), "-", "cos(pitch)")
-    ez_x = m.col("ez_x", -(cr * sp), "-", "Body vertical axis (suspension path), ground X component")
-    ez_y = m.col("ez_y", -sr, "-", "Body vertical axis, ground Y component")
+    ez_x0, ez_y0 = yaw_dof.turn(-(cr * sp), -sr, sy, cy)
+    ez_x = m.col("ez_x", ez_x0, "-", "Body vertical axis (suspension path), ground X component")
+    ez_y = m.col("ez_y", ez_y0, "-", "Body vertical axis, ground Y component")
     ez_z = m.col("ez_z", cr * cp, "-", "Body vertical axis, ground Z component")
     # previous-row rates move the body during this step (explicit scheme)
     p_prev, q_prev = m_prev("roll_rate"), m_prev("pitch_rate")
+    e_x, e_y = yaw_dof.body_axes(m, sr, cr, sp, cp, sy, cy)
+    omega = yaw_dof.omega(m, sr, cr, sp, cp, sy, cy, d["init_p"], d["init_q"])
+    v_prev = (m_prev("vx"), m_prev("vy"), m_prev("vz"))
     wheel = {}
     for c in CORNERS:
         bx, by = d[f"bx_{c}"], d[f"by_{c}"]
         bz = s[c] - P("h_cg")
         z1 = m.col(f"z1_{c}", by * sr + bz * cr, "m", f"Wheel centre {c}: body-frame height after roll")
-        rx = m.col(f"rx_{c}", bx * cp - z1 * sp, "m", f"Wheel centre {c} from c.g., ground X")
-        ry = m.col(f"ry_{c}", by * cr - bz * sr, "m", f"Wheel centre {c} from c.g., ground Y")
+        x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+        rx = m.col(f"rx_{c}", x0, "m", f"Wheel centre {c} from c.g., ground X")
+        ry = m.col(f"ry_{c}", y0, "m", f"Wheel centre {c} from c.g., ground Y")
         rz = m.col(f"rz_{c}", bx * sp + z1 * cp, "m", f"Wheel centre {c} from c.g., ground Z")
         wx = m.col(f"wx_{c}", x + rx, "m", f"Wheel centre {c}, ground X")
         wy = m.col(f"wy_{c}", y + ry, "m", f"Wheel centre {c}, ground Y")
@@ -84,13 +92,20 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # wheel velocity = c.g. velocity + omega x r + travel rate along the suspension path;
         # omega = roll rate about the pitched body x axis (cos pitch, 0, sin pitch) plus
         # pitch rate about -Y: (p cos(pitch), -q, p sin(pitch)) in ground axes
-        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz,
-                      m_prev("vx") - q_prev * rz - p_prev * sp * ry + sv_prev * ez_x, "m/s",
+        vel = yaw_dof.velocity(v_prev, omega, (rx, ry, rz),
+                               (m_prev("vx") - q_prev * rz - p_prev * sp * ry + sv_prev * ez_x,
+                                m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz + sv_prev * ez_y,
+                                m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z),
+                               (sv_prev * ez_x, sv_prev * ez_y, sv_prev * ez_z))
+        vwx = m.state(f"vwx_{c}", P("speed_ms") - d["init_q"] * rz, vel[0], "m/s",
                       f"Wheel centre {c} velocity, ground X")
-        vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx,
-                      m_prev("vz") + p_prev * cp * ry + q_prev * rx + sv_prev * ez_z, "m/s",
+        vwz = m.state(f"vwz_{c}", d["init_p"] * ry + d["init_q"] * rx, vel[2], "m/s",
                       f"Wheel centre {c} velocity, vertical")
-        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwz=vwz, sv_prev=sv_prev)
+        # omega x r, Y component; in row 0 the pitch, vy and sv are 0 (as bp_vy_k)
+        vwy = m.state(f"vwy_{c}", If(Abs(P("initial_vy")) > 0, P("initial_vy") - d["init_p"] * rz, -(d["init_p"] * rz)),
+                      vel[1],
+                      "m/s", f"Wheel centre {c} velocity, ground Y (tyre friction)")
+        wheel[c] = dict(rx=rx, ry=ry, rz=rz, wx=wx, wy=wy, wz=wz, vwx=vwx, vwy=vwy, vwz=vwz, sv_prev=sv_prev)
 
     # -- step 3: contacts ------------------------------------------------------------
     m.step = 3
@@ -128,7 +143,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # along the surface normal: horizontal part = -slope x vertical part
         f_axial = m.col(f"tyre_fa_{c}", (-(slope * fz)) * ez_x + fz * ez_z, "N",
                         f"Contact force {c}, component along the suspension path")
-        contact[c] = dict(fz=fz, fa=f_axial, slope=slope)
+        contact[c] = dict(fz=fz, fa=f_axial, slope=slope, surface=surface)
 
     # -- step 4: suspension forces ---------------------------------------------------
     m.step = 4
@@ -175,15 +190,17 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
-    grip = {c: ext.lateral_grip(m, c, contact[c]["fz"], wheel[c], p_prev, sp, cp, ez_y, d["init_p"]) for c in CORNERS}
+    fric = {c: friction.tyre_friction(m, c, contact[c]["fz"], contact[c]["slope"], contact[c]["surface"], wheel[c], z,
+                                      omega, e_x) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
-    arm = {c: ext.arm_contact(m, c, x, y, z, sr, cr, sp, cp, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
-    ground = [ext.body_ground(m, k, x, y, z, sr, cr, sp, cp, p_prev, q_prev, d["init_p"], d["init_q"])
+    att = (sr, cr, sp, cp, sy, cy)
+    arm = {c: ext.arm_contact(m, c, x, y, z, att, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
+    ground = [ext.body_ground(m, k, x, y, z, att, p_prev, q_prev, omega, d["init_p"], d["init_q"])
               for k in range(1, n_body_points + 1)]
     # through the parts they act on (docs/model.md §10): along the suspension path a force
     # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
     ez = (ez_x, ez_y, ez_z)
-    parts = {c: ext.path_parts(m, c, rolling[c], grip[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
+    parts = {c: ext.path_parts(m, c, rolling[c], fric[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
     along = {c: parts[c][0] if parts[c][1] is None else parts[c][0] + parts[c][1] for c in CORNERS}
     body_fa = m.col("body_ext_fa", If(ext.on_body(), (aero_fx + _sum(g[3] for g in ground)) * ez_x
                                       + _sum(g[4] for g in ground) * ez_y
@@ -193,13 +210,15 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                     "Force along the body axis on the body alone: suspension, and the extensions' on the body")
     any_f = ext.any_force()
     off_path = [_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
-    fy = m.col("f_y_total", If(any_f, fy + _sum(grip[c] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
+    fy = m.col("f_y_total", If(any_f, fy + _sum(fric[c][1] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
                                fy), "N",
-               "Total force on body, Y, with lateral tyre grip and ground friction (extensions)")
-    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] for c in CORNERS) + _sum(a[0] for a in arm.values())
+               "Total force on body, Y, with tyre friction and ground friction (extensions)")
+    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] + fric[c][0] for c in CORNERS)
+                               + _sum(a[0] for a in arm.values())
                                + _sum(g[3] for g in ground) - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
+    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(fric[c][2] for c in CORNERS)
+                                   + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
                                    - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
@@ -218,22 +237,27 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # less the moments of the parts along the path the wheels carry, where they act
     off = [ext.moment_of((wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]), parts[c][0], ez) for c in CORNERS]
     off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
-    m_x = m.col("moment_x_total", If(any_f, m_x - _sum(wheel[c]["rz"] * grip[c] for c in CORNERS)
+    # tyre friction (Fx, Fy, Fz) at the contact point (rx, ry, fric_rz): its moment there
+    fm = {c: ext.moment_of_force((wheel[c]["rx"], wheel[c]["ry"], fric[c][3]), fric[c][:3]) for c in CORNERS}
+    m_x = m.col("moment_x_total", If(any_f, m_x + _sum(fm[c][0] for c in CORNERS)
                                      + _sum(a[3] * a[1] for a in arm.values())
                                      + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _sum(o[0] for o in off), m_x),
-                "N m", "Moment about ground X with lateral tyre grip (extension)")
-    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] for c in CORNERS)
+                "N m", "Moment about ground X with the extensions")
+    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
                                      + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
                                      + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _sum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
     m_z = m.col("moment_z_total", If(any_f, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
-                                     + _sum(wheel[c]["rx"] * grip[c] for c in CORNERS)
+                                     + _sum(fm[c][2] for c in CORNERS)
                                      - _sum(a[3] * a[0] for a in arm.values())
                                      + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
-    roll_acc = m.col("roll_acc", (m_x * cp + m_z * sp) / P("I_roll_body"), "rad/s^2", "Roll acceleration")
-    pitch_acc = m.col("pitch_acc", -m_y / P("I_pitch_body"), "rad/s^2", "Pitch acceleration (+ nose up)")
+    # the paper's: roll about the pitched body x axis (cos pitch, 0, sin pitch), pitch about
+    # -Y; with yaw_on Euler's equations for all three (model/yaw.py)
+    roll_acc, pitch_acc, yaw_acc, alpha_b = yaw_dof.dynamics(
+        m, (m_x, m_y, m_z), (e_x, e_y, ez), sr, cr, sp, cp,
+        (m_x * cp + m_z * sp) / P("I_roll_body"), -m_y / P("I_pitch_body"))
     body_axial_acc = m.col("body_axial_acc", f_axial / P("m_body"), "m/s^2",
                            "Body acceleration along its own axis, less gravity's part")
     sa = {}
@@ -242,10 +266,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         # attachment point acceleration along the axis from rotation: (alpha x r) . e_z,
         # alpha = (roll_acc cos(pitch), -pitch_acc, roll_acc sin(pitch)) (rate products
         # neglected); gravity cancels between wheel and body
-        rot = m.col(f"rot_acc_{c}",
-                    (-(pitch_acc * w["rz"]) - roll_acc * sp * w["ry"]) * ez_x
-                    + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
-                    + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z,
+        # with yaw_on: (alpha_b x r_b) . z_b in body axes, r_b = (bx, by, .)
+        rot = m.col(f"rot_acc_{c}", If(yaw_dof.on(), alpha_b[0] * d[f"by_{c}"] - alpha_b[1] * d[f"bx_{c}"],
+                                       (-(pitch_acc * w["rz"]) - roll_acc * sp * w["ry"]) * ez_x
+                                       + (roll_acc * sp * w["rx"] - roll_acc * cp * w["rz"]) * ez_y
+                                       + (roll_acc * cp * w["ry"] + pitch_acc * w["rx"]) * ez_z),
                     "m/s^2", f"Acceleration of corner {c}'s mount along the axis from roll and pitch")
         m_w = P(f"m_wheel_{axle}")
         sa[c] = m.col(f"sa_{c}", If(ext.at_wheels(), (contact[c]["fa"] + along[c] - susp[c]) / m_w - body_axial_acc - rot,
@@ -255,11 +280,13 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # -- step 6: new velocities, angles and rates ------------------------------------
     m.step = 6
     m.state("vx", P("speed_ms"), m_prev("vx") + ax * P("dt"), "m/s", "c.g. velocity, X")
-    m.state("vy", 0, m_prev("vy") + ay * P("dt"), "m/s", "c.g. velocity, Y")
+    m.state("vy", P("initial_vy"), m_prev("vy") + ay * P("dt"), "m/s", "c.g. velocity, Y")
     m.state("vz", 0, m_prev("vz") + az * P("dt"), "m/s", "c.g. velocity, vertical")
     roll_rate = m.state("roll_rate", d["init_p"], m_prev("roll_rate") + roll_acc * P("dt"), "rad/s", "Roll rate")
     pitch_rate = m.state("pitch_rate", d["init_q"], m_prev("pitch_rate") + pitch_acc * P("dt"), "rad/s",
                          "Pitch rate (+ nose up)")
+    yaw_rate = m.state("yaw_rate", 0, m_prev("yaw_rate") + yaw_acc * P("dt"), "rad/s",
+                       "Yaw rate (the yaw angle's, + nose left; extension yaw_on)")
     sv = {}
     for c in CORNERS:
         sv[c] = m.state(f"sv_{c}", 0, m_prev(f"sv_{c}") + sa[c] * P("dt"), "m/s",
@@ -269,6 +296,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     m.col("pitch_deg", pitch * deg, "deg", "Pitch angle")
     roll_rate_deg = m.col("roll_rate_deg", roll_rate * deg, "deg/s", "Roll rate")
     m.col("pitch_rate_deg", pitch_rate * deg, "deg/s", "Pitch rate")
+    m.col("yaw_deg", Col("yaw") * deg, "deg", "Yaw angle (+ nose left)")
+    m.col("yaw_rate_deg", yaw_rate * deg, "deg/s", "Yaw rate")
     m.col("az_g", az / P("g"), "g", "c.g. vertical acceleration in g")
 
     # -- step 7: outputs and events (ours) ---------------------------------------------
@@ -279,7 +308,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         by = TableAt("rear_points", "y", k)
         bz = TableAt("rear_points", "z", k)
         z1 = by * sr + bz * cr
-        m.col(f"rear_y_{k}", y + (by * cr - bz * sr), "m", f"Rear point {k}, ground Y (cross-section)")
+        m.col(f"rear_y_{k}", If(yaw_dof.on(), y + yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)[1],
+                                y + (by * cr - bz * sr)), "m", f"Rear point {k}, ground Y (cross-section)")
         heights.append(m.col(f"rear_z_{k}", z + (bx * sp + z1 * cp), "m", f"Rear point {k} height"))
     lowest_z = m.col("rear_min_z", Min(*heights), "m", "Lowest rear point height")
     lowest = 1.0 * n_rear_points

@@ -55,6 +55,7 @@ PARAMS: list[ParamSpec] = [
     _p("mass", "kg", "Vehicle mass, whole vehicle in test condition"),
     _p("I_roll", "kg m^2", "Moment of inertia in roll about the c.g., whole vehicle"),
     _p("I_pitch", "kg m^2", "Moment of inertia in pitch about the c.g., whole vehicle"),
+    _p("I_yaw", "kg m^2", "Moment of inertia in yaw about the c.g., whole vehicle (used with yaw_on)"),
     _p("h_cg", "m", "Height of the c.g. above the axles (wheel centres) at ride height"),
     _p("a_cg", "m", "Distance of the c.g. behind the front axle"),
     # geometry
@@ -118,9 +119,12 @@ PARAMS: list[ParamSpec] = [
     _p("arch_clearance_r", "m", "Bump travel from ride height at which a rear tyre meets its arch (arch extension)"),
     _p("k_arch", "N/m", "Stiffness of the tyre/arch contact (arch extension)"),
     _p("c_arch", "N s/m", "Damping of the tyre/arch contact (arch extension)", "nonnegative"),
-    _p("grip_on", "-", "Extension: lateral tyre grip, patch lateral speed to zero each step within mu*Fz (1 on, 0 off)",
-       "switch"),
-    _p("mu_grip", "-", "Tyre/surface friction coefficient for lateral grip (grip extension)"),
+    _p("friction_on", "-", "Extension: tyre friction, regularised Coulomb on the contact point's lateral slip "
+       "(1 on, 0 off)", "switch"),
+    _p("mu_tyre", "-", "Tyre/surface friction coefficient, ramp and ground (friction extension)", "nonnegative"),
+    _p("tyre_v_eps", "m/s", "Lateral slip speed below which tyre friction is proportional to it (friction extension)"),
+    _p("yaw_on", "-", "Extension: yaw as a degree of freedom, Euler's rigid-body equations for roll, pitch and "
+       "yaw (1 on, 0 off)", "switch"),
     _p("arm_on", "-", "Extension: front lower-arm/ramp contact (1 on, 0 off)", "switch"),
     _p("arm_dx", "m", "Lower-arm contact point ahead of the front axle (arm extension)", "finite"),
     _p("arm_inset", "m", "Lower-arm contact point inboard of the wheel centre (arm extension)", "finite"),
@@ -137,6 +141,7 @@ PARAMS: list[ParamSpec] = [
     _p("initial_height", "m", "Extra c.g. height above ride height at t = 0 (0 = on the ground)", "finite"),
     _p("initial_roll_rate", "deg/s", "Roll rate at t = 0", "finite"),
     _p("initial_pitch_rate", "deg/s", "Pitch rate at t = 0", "finite"),
+    _p("initial_vy", "m/s", "Lateral c.g. velocity at t = 0 (+ left; e.g. a car sliding sideways)", "finite"),
 ]
 
 TABLES: list[TableSpec] = [
@@ -163,4 +168,10 @@ TABLES: list[TableSpec] = [
 ]
 
 PARAM_BY_NAME = {p.name: p for p in PARAMS}
+# parameters that no longer exist, and what took their place (a file or --set naming one is refused with this)
+RETIRED = {
+    "grip_on": "the one-step lateral grip law was removed (it did not converge in dt): use friction_on "
+               "(regularised Coulomb tyre friction, with mu_tyre and tyre_v_eps)",
+    "mu_grip": "removed with grip_on: use mu_tyre (friction_on)",
+}
 TABLE_BY_NAME = {t.name: t for t in TABLES}

@@ -20,9 +20,12 @@ from concurrent.futures import ProcessPoolExecutor
 from itertools import accumulate
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
-from ..engine import kernel_summaries, loops_of, n_rows, resolve
+from ..engine import loops_of, n_rows, resolve
+from ..engine.kernel import SummaryArrays, summary_arrays
+from ..engine.variants import ColumnRows
 from ..errors import Interrupted, SheetsimError
 from ..outputs import atomic_write
 from ..params import ParamSet
@@ -48,10 +51,12 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     sizes = chunk_sizes(len(rows), chunk)
     starts = [0, *accumulate(sizes)][:-1]
     chunks = [(start, rows[start:start + size]) for start, size in zip(starts, sizes)]
-    store = _Parts(parts, _fingerprint(base, rows, sizes), resume) if parts is not None else None
+    store = _Parts(parts, _fingerprint(base, rows, sizes), resume,
+                   lambda: _fingerprint(base, list(rows), sizes)) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
     todo = [i for i in range(len(chunks)) if i not in done]
-    varied = tuple(sorted({k for row in rows for k in row}))      # the kernel keeps these as parameters
+    # the kernel keeps these as parameters
+    varied = tuple(sorted(rows.names() if isinstance(rows, ColumnRows) else {k for row in rows for k in row}))
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
     own, stops, futures = None, Stops(), {}
@@ -64,8 +69,10 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
             if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
                 own = executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)) - 1, initializer=_warm,
                                                       initargs=(base, engine, varied, os.getpid()))
+            submit = executor.submit if executor is not None else None
             if todo and executor is not None and hasattr(executor, "scheduler_info"):
                 executor.run(_warm, base, engine, varied)   # a Dask client: every worker loads the kernel first
+                submit = _dask_submit(executor, base)
             if executor is None:
                 if meanwhile is not None:
                     meanwhile()
@@ -73,8 +80,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                     _stop_if_asked(stops)
                     done[i] = _finish(store, i, run_here(i), bar)
             else:
-                futures = {i: executor.submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied)
-                           for i in todo}
+                futures = {i: submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied) for i in todo}
                 if meanwhile is not None:
                     meanwhile()
                 if own is not None:
@@ -96,7 +102,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
             bar.close()
     if not chunks:
         raise SheetsimError("the study has no samples")
-    return pd.concat([done[i] for i in range(len(chunks))], ignore_index=True)
+    return SummaryArrays.joined([done[i] for i in range(len(chunks))]).frame()
 
 
 def dask_client(address: str | None):
@@ -112,6 +118,16 @@ def dask_client(address: str | None):
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+
+
+def _dask_submit(client, base: ParamSet):
+    """``client.submit`` for a study's chunks: the base sent to every worker once (not with
+    each task), no key made by hashing each task's samples (every chunk differs anyway)."""
+    shared = client.scatter(base, broadcast=True, hash=False)
+
+    def submit(fn, base_, *args):
+        return client.submit(fn, shared, *args, pure=False)
+    return submit
 
 
 def chunk_sizes(runs: int, chunk: int | None = None) -> list[int]:
@@ -136,8 +152,10 @@ def chunk_size(runs: int) -> int:
     return max(64, min(CHUNK, -(-runs // 16)))
 
 
-def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> pd.DataFrame:
-    return kernel_summaries(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
+def _chunk_task(base: ParamSet, rows: list[dict], first: int, engine: str, varied=()) -> SummaryArrays:
+    """A chunk's summaries as arrays (``kernel_summaries``' numbers, no DataFrame): what a
+    worker sends back and the folder keeps, small to pickle and to save."""
+    return summary_arrays(base, rows, engine=engine, on_invalid="refuse", first_index=first, varied=varied)
 
 
 def _help(futures: dict, todo: list[int], run_here, done: dict, store, bar, stops):
@@ -186,6 +204,11 @@ def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
             p.terminate()
     for p in processes:
         p.join(5)
+    # the pool's own thread closes its wake-up pipe as it ends; ended before this process
+    # exits, or Python's exit hook may write to the pipe as it closes (EBADF, on stderr)
+    thread = getattr(pool, "_executor_manager_thread", None)
+    if thread is not None:
+        thread.join(5)
 
 
 def _warm(base: ParamSet, engine: str, varied=(), parent: int | None = None):
@@ -209,7 +232,7 @@ def _finish(store, i, table, bar):
     if store is not None:
         store.save(i, table)
     if bar is not None:
-        bar.update(len(table))
+        bar.update(len(table.refused))
     return table
 
 
@@ -221,21 +244,28 @@ def _bar(total, progress, initial=0):
     return tqdm(total=total, initial=initial, unit="run", file=sys.stderr, leave=False)
 
 
-def _fingerprint(base: ParamSet, rows: list[dict], sizes: list[int]) -> str:
+def _fingerprint(base: ParamSet, rows, sizes: list[int]) -> str:
     """What the kept chunks belong to: the base values and tables, the samples, the chunking
-    (even chunks as their one size, the form studies were kept in before the small last ones)."""
+    (even chunks as their one size, the form studies were kept in before the small last ones).
+    Samples as columns: their bits hashed (their JSON took 1.4 s at 32768 samples); as a
+    list of dicts, and as an older release kept a study of columns: their JSON."""
     even = len(set(sizes[:-1])) <= 1 and (not sizes or sizes[-1] <= sizes[0])
     chunk = (sizes[0] if sizes else 0) if even else sizes
-    text = json.dumps({"values": base.values, "tables": base.tables, "rows": rows, "chunk": chunk}, sort_keys=True,
+    samples = {"samples": rows.digest()} if isinstance(rows, ColumnRows) else {"rows": rows}
+    text = json.dumps({"values": base.values, "tables": base.tables, **samples, "chunk": chunk}, sort_keys=True,
                       default=float)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
 class _Parts:
-    """Finished chunks on disk, one CSV each (floats written exactly), beside a manifest
-    naming the study they belong to."""
+    """Finished chunks on disk beside a manifest naming the study they belong to: one
+    ``chunk_NNNNNN.npz`` each (numpy's zip, each array with its CRC-32, checked as it is
+    read), written to a temporary name and renamed, so a chunk is there whole or not at all
+    whenever the study is killed.  Saving a chunk costs about a millisecond (its CSV, as
+    before, 40 ms: 1.6 s of a 32768-sample study).  A folder of an older study, its chunks
+    as ``chunk_NNNNNN.csv`` (floats written exactly), still resumes: those are read as CSV."""
 
-    def __init__(self, folder: Path, fingerprint: str, resume: bool):
+    def __init__(self, folder: Path, fingerprint: str, resume: bool, older=None):
         self.folder = Path(folder)
         manifest = self.folder / "manifest.json"
         if self.folder.exists() and any(self.folder.iterdir()):
@@ -246,7 +276,7 @@ class _Parts:
                 kept = json.loads(manifest.read_text())["fingerprint"]
             except (OSError, ValueError, KeyError):
                 raise SheetsimError(f"{manifest}: missing or unreadable; not a sheetsim study folder") from None
-            if kept != fingerprint:
+            if kept != fingerprint and (older is None or kept != older()):     # older: the JSON form
                 raise SheetsimError(f"{self.folder} holds chunks of another study (other samples, base or chunk "
                                     "size); --force to start over")
             for tmp in self.folder.glob(".*.tmp"):       # a chunk being written when the study was killed
@@ -254,16 +284,32 @@ class _Parts:
         self.folder.mkdir(parents=True, exist_ok=True)
         manifest.write_text(json.dumps({"fingerprint": fingerprint}) + "\n")
 
-    def _path(self, i: int) -> Path:
-        return self.folder / f"chunk_{i:06d}.csv"
+    def _path(self, i: int, suffix: str = ".npz") -> Path:
+        return self.folder / f"chunk_{i:06d}{suffix}"
 
     def has(self, i: int) -> bool:
-        return self._path(i).is_file()
+        return self._path(i).is_file() or self._path(i, ".csv").is_file()
 
-    def load(self, i: int) -> pd.DataFrame:
-        table = pd.read_csv(self._path(i), keep_default_na=False, na_values=["nan", "NaN"])
-        table["refused_reason"] = table["refused_reason"].astype(str)
-        return table
+    def load(self, i: int) -> SummaryArrays:
+        if not self._path(i).is_file():
+            return self._load_csv(i)
+        try:
+            with np.load(self._path(i), allow_pickle=False) as kept:
+                return SummaryArrays(tuple(kept["keys"].tolist()), kept["values"], kept["refused"],
+                                     kept["reasons"].tolist())
+        except (OSError, ValueError, KeyError) as exc:       # zipfile's BadZipFile is an OSError
+            raise SheetsimError(f"{self._path(i)}: damaged ({exc}); delete it and --resume, the chunk runs "
+                                "again") from None
 
-    def save(self, i: int, table: pd.DataFrame):
-        atomic_write(self._path(i), lambda tmp: table.to_csv(tmp, index=False, float_format="%.17g", na_rep="nan"))
+    def _load_csv(self, i: int) -> SummaryArrays:
+        table = pd.read_csv(self._path(i, ".csv"), keep_default_na=False, na_values=["nan", "NaN"])
+        keys = tuple(c for c in table.columns if c not in ("refused", "refused_reason"))
+        return SummaryArrays(keys, table[list(keys)].to_numpy(dtype=float), table["refused"].to_numpy(dtype=np.int64),
+                             table["refused_reason"].astype(str).tolist())
+
+    def save(self, i: int, chunk: SummaryArrays):
+        def write(tmp):
+            with open(tmp, "wb") as f:                   # a file, not a name: savez would add .npz
+                np.savez(f, keys=np.array(chunk.keys), values=chunk.values, refused=chunk.refused,
+                         reasons=np.array(chunk.reasons, dtype=str))
+        atomic_write(self._path(i), write)
