@@ -190,3 +190,13 @@ def test_two_studies_on_one_output_one_refuses(tmp_path):
         if first.poll() is None:
             first.kill()
     assert out.is_file() and not (tmp_path / "same.csv.parts").exists()
+
+
+def test_a_cache_that_cannot_be_written_leaves_no_temporary(tmp_path):
+    cache = tmp_path / "cache"
+    with full_disk(cache) as limit:
+        env = {**os.environ, "SHEETSIM_CACHE": str(cache), "SHEETSIM_ENGINE": "compiled"}
+        code, _, err = sheetsim("run", *TINY, cwd=tmp_path, env=env, preexec_fn=limit)
+        assert code == 0, err
+        assert "cannot be written" in err and "Traceback" not in err
+        assert contents(cache) == []

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import errno
 import gc
+import os
 import sys
 
 from .. import signals
@@ -44,9 +45,24 @@ def main(argv=None) -> int:
         return _main(argv)
     finally:
         remove_temporaries()
+        _cache_leftovers()
         gc.collect()                     # a library's half-written file object, closed now, quietly
         sys.unraisablehook = hook
         signals.restore(old)
+
+
+def _cache_leftovers():
+    """The compiled-loop cache's temporaries of this process (``NAME.PID.tmp``, left by a
+    cache that could not be written, or a signal during the write): removed, when this
+    command used the cache at all."""
+    to_python = sys.modules.get("sheetsim.expr.to_python")
+    if to_python is None:
+        return
+    try:
+        for tmp in to_python.cache_dir().glob(f"*.{os.getpid()}.tmp"):
+            tmp.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def _quiet_close(hook):
@@ -84,8 +100,6 @@ def _main(argv) -> int:
             raise
         return _stopped(signals.received())
     except BrokenPipeError:              # e.g. `sheetsim run | head`: the reader left, say nothing
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
     except OSError as exc:                # the machine's part: a full disk, a read-only folder, a long name
