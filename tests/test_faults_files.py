@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import signal
 import stat
+import subprocess
 import time
 
 import pytest
@@ -200,3 +201,34 @@ def test_a_cache_that_cannot_be_written_leaves_no_temporary(tmp_path):
         assert code == 0, err
         assert "cannot be written" in err and "Traceback" not in err
         assert contents(cache) == []
+
+
+def test_two_workbooks_forced_at_once_leave_one_valid_file(tmp_path):
+    import zipfile
+
+    out = tmp_path / "w.xlsx"
+    procs = [start("workbook", *TINY, "-o", out, "--force", cwd=tmp_path) for _ in range(2)]
+    for proc in procs:
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+    assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
+
+
+def test_a_read_only_folder_and_a_folder_as_the_name_are_one_line(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    (tmp_path / "dir.csv").mkdir()
+    code, _, err = sheetsim("run", *TINY, "--csv", tmp_path / "dir.csv", cwd=tmp_path)
+    assert code == 2 and "is a folder" in one_line(err)
+    # root writes in any folder: a read-only file system for it, a folder without write permission otherwise
+    mounted = os.geteuid() == 0 and subprocess.run(["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(folder)],
+                                                   capture_output=True).returncode == 0
+    if not mounted:
+        folder.chmod(0o555)
+    try:
+        code, _, err = sheetsim("run", *TINY, "--csv", folder / "r.csv", cwd=tmp_path)
+        assert code == 2 and "cannot write in the folder" in one_line(err)
+        assert list(folder.iterdir()) == []
+    finally:
+        if mounted:
+            subprocess.run(["umount", "-l", str(folder)], check=False)
