@@ -138,7 +138,7 @@ def test_a_file_naming_a_path_as_its_vehicle_is_refused(tmp_path, capsys):
     path = tmp_path / "p.toml"
     path.write_text(f'vehicle = "{other.with_suffix("")}"\n')
     code, line = _run(capsys, "run", "--params", path)
-    assert code == 2 and "is not a template name" in line
+    assert code == 2 and "is not a template name" in line and f"vehicle ({path}:1)" in line
 
 
 def test_an_empty_cache_home_is_unset(tmp_path, monkeypatch):

@@ -12,7 +12,7 @@ from ..errors import ParamError
 from .paramset import ParamSet
 from .schema import PARAMS, TABLES
 from .spreads import correlation_toml, live_groups, read_correlations
-from .templates import DEFAULT_RAMP, DEFAULT_VEHICLE, available, is_template, template_params
+from .templates import DEFAULT_RAMP, DEFAULT_VEHICLE, available, check_name, is_template, template_params
 from .toml import apply_file, line_of, read_toml
 
 __all__ = ["apply_file", "line_of", "load_params", "load_toml_params", "read_toml", "to_toml"]
@@ -47,6 +47,8 @@ def load_toml_params(path, vehicle: str | None = None, ramp: str | None = None) 
         if value is not None and not isinstance(value, str):
             raise ParamError(f"{key} ({path}:{line_of(text, key)}): expected a template name in quotes, "
                              f"e.g. {key} = \"{'midsize' if key == 'vehicle' else 'adac'}\"")
+        if value is not None:            # a name, never a path to any TOML on disk
+            check_name("vehicles" if key == "vehicle" else "ramps", value, f"{key} ({path}:{line_of(text, key)})")
         named[key] = value
     base_vehicle = vehicle or named["vehicle"]
     base_ramp = ramp or named["ramp"] or DEFAULT_RAMP
