@@ -24,6 +24,20 @@ def test_every_batch_path_answers_what_the_run_alone_answers_500():
     assert report == [], "\n".join(report[:20])
 
 
+# friction and yaw (issue 31 part 4): each alone and both, on each template, with the
+# interpolated events and the stiff tyre too, so every new column and item is on every path
+FRICTION_YAW = [("convertible", {"friction_on": 1.0}), ("midsize", {"yaw_on": 1.0}),
+                ("suv", {"friction_on": 1.0, "yaw_on": 1.0}),
+                ("convertible", {"friction_on": 1.0, "yaw_on": 1.0, "tyre_limit": 1.0, "step_events": 1.0}),
+                ("midsize", {"friction_on": 1.0, "yaw_on": 1.0, "speed_kmh": 70.0, "mu_tyre": 0.6}),
+                ("suv", {"yaw_on": 1.0, "friction_on": 1.0, "ramp_side": -1.0, "I_yaw": 4000.0})]
+
+
+def test_friction_and_yaw_give_the_same_bits_on_every_batch_path():
+    report = check(FRICTION_YAW, specialised_every=1)
+    assert report == [], "\n".join(report[:20])
+
+
 def test_the_known_cases_are_what_the_definition_says():
     """The rear-exit case lands before its rear wheel leaves the ramp (not reached on every
     path); the arch case breaks down after the window (a summary, not a refusal); with 1 cm

@@ -84,7 +84,8 @@ def test_read_by_is_every_formula_that_references_it(short, model):
         assert sorted(explain(name, short)["read_by"]) == sorted(want), name
     users = [c.name for c in model.columns if any(isinstance(n, Param) and n.name == "I_roll_body"
                                                   for n in walk(c.expr))]
-    assert explain("I_roll_body", short)["read_by"] == users == ["roll_acc"]
+    # the paper's roll equation, and Euler's equations with yaw_on (model/yaw.py)
+    assert explain("I_roll_body", short)["read_by"] == users == ["alpha_b_x", "alpha_b_y", "alpha_b_z", "roll_acc"]
     assert explain("I_roll", short)["read_by"] == ["I_roll_body"]
 
 

@@ -28,7 +28,7 @@ EXTENSION_COLUMN = re.compile(r"^(arch_|rolling_fx_|aero_|vwy_|fric_|omega_|yaw|
                               r"[xy]_slide_start|slide_distance|f_[xyz]_total|moment_[xyz]_total|ext_fa_|body_ext_fa|f_axial_total|"
                               r"front_on_strip_seen|model_valid|spring_(seg|rate|at|curve)_|damper_(seg|rate|at|v|curve)_|"
                               r"damper_beyond|damper_table_left|body_(max_pen|lowest|contact)|"
-                              r"lip_share_|stop_share_|(exit|contact|touch)_(share|t|roll_deg|pitch_deg|roll_rate_deg)$)")
+                              r"lip_share_|stop_share_|(exit|contact|touch)_(share|t|roll_deg|pitch_deg|roll_rate_deg|yaw_deg|y)$)")
 
 
 @pytest.mark.parametrize("vehicle", sorted(PAPER_HASHES))
@@ -245,7 +245,9 @@ def test_a_car_sliding_on_its_roof_stops_after_v2_over_2_mu_g_and_rests_on_its_w
                                       {"slide_on": 1.0},
                                       {"arch_on": 1.0, "arch_clearance_f": 0.105, "arch_clearance_r": 0.09},
                                       {"tyre_limit": 1.0}, {"damper_tables_on": 1.0, "damper_extrapolate": 1.0},
-                                      {"step_events": 1.0, "damper_tables_on": 1.0}])
+                                      {"step_events": 1.0, "damper_tables_on": 1.0},
+                                      {"yaw_on": 1.0}, {"friction_on": 1.0, "yaw_on": 1.0},
+                                      {"friction_on": 1.0, "yaw_on": 1.0, "step_events": 1.0, "tyre_limit": 1.0}])
 def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible):
     path = workbook_dir / "extensions.xlsx"
     if not path.exists():
