@@ -64,7 +64,7 @@ GOLDEN = {
     "stop_share_fl": "=IF(step_fraction>0,IF(ABS(OX9*dt)>0,MIN(1,MAX(0,(MAX(H10,H10+OX9*dt)-d_t_f)/ABS(OX9*dt))),IF(H1"
                      "0>d_t_f,1,0)),IF(H10>d_t_f,1,0))",
     "contact_share": "=IF(step_fraction>0,IF(AND(PU9>0,PU10<=0),PU9/(PU9-PU10),1),1)",
-    "contact_roll_deg": "=IF(step_fraction>0,PB9+RB10*(PB10-PB9),PB10)",     # OP: after exit_pitch_deg
+    "contact_roll_deg": "=IF(step_fraction>0,PB9+RC10*(PB10-PB9),PB10)",     # RC: after exit_yaw_deg
 }
 
 

@@ -40,7 +40,8 @@ def test_decoding_a_code():
     ("10VEHCCG0000ACZ0", "az_g"), ("10VEHCCG0000AC30", "az_g"),
     ("11WARC000000DSZ0", "s_fl"), ("13WARC000000DSZ0", "s_fr"), ("17WARC000000DSZ0", "s_rl"),
     ("19WARC000000DSZ0", "s_rr"), ("11SUUN000000DSZ0", "s_fl"), ("19SUUNLO0000DS30", "s_rr"),
-    ("20VEHCCG0000AVX0", None), ("10VEHCCG0000AVZ0", None), ("10VEHCCG0000ACX0", None),
+    ("10VEHCCG0000AVZ0", "yaw_rate_deg"), ("10VEHCCG0000AV30", "yaw_rate_deg"),
+    ("20VEHCCG0000AVX0", None), ("10VEHCCG0000ANZ0", None), ("10VEHCCG0000ACX0", None),
     ("12WARC000000DSZ0", None), ("11WARC000000DSX0", None), ("10VEHCFR0000AVX0", None),
 ])
 def test_built_in_mapping(code, column):
@@ -72,6 +73,8 @@ def one_channel_test(folder, code, unit, values, name="ch"):
     ("10VEHCCG0000AVX0", "\u00b0/s", 12.5, "roll_rate_deg", 12.5),
     ("10VEHCCG0000AV10", "deg/s", 12.5, "roll_rate_deg", -12.5),        # direction 1: sign reversed
     ("10VEHCCG0000AVY0", "rad/s", -0.5, "pitch_rate_deg", -0.5 * 180 / math.pi),
+    ("10VEHCCG0000AVZ0", "deg/s", 12.5, "yaw_rate_deg", -12.5),         # J211 z down: + yaw right
+    ("10VEHCCG0000AV30", "deg/s", 12.5, "yaw_rate_deg", 12.5),          # direction 3: already z up
     ("10VEHCCG0000ANX0", "rad", 0.25, "roll_deg", 0.25 * 180 / math.pi),
     ("10VEHCCG0000ANY0", "deg", -3.0, "pitch_deg", -3.0),
     ("11WARC000000DSZ0", "mm", -25.0, "s_fl", 0.025),                   # z down: -25 mm = 25 mm bump

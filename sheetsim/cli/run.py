@@ -285,6 +285,13 @@ def format_summary(s: dict, ps, timestep: dict | None = None) -> str:
         f"  largest suspension travel speed    {num(s['max_wheel_speed_m_s'], 'm/s', '.2f')}",
         f"  suspension stops reached           {stops}",
     ]
+    if ps["yaw_on"] > 0 or ps["friction_on"] > 0:
+        # after the pitch lines (the paper configuration's text stays as it was)
+        at = lines.index(next(x for x in lines if x.startswith("  pitch at contact"))) + 1
+        lines[at:at] = [
+            f"  yaw at exit                        {num(s['yaw_at_exit_deg'], 'deg', '.1f', key='yaw_at_exit_deg')}",
+            f"  yaw at contact                     {num(s['yaw_at_contact_deg'], 'deg', '.1f', key='yaw_at_contact_deg')}",
+            f"  c.g. Y at contact (drift)          {num(s['y_at_contact_m'], 'm', '.3f', key='y_at_contact_m')}"]
     if ps["damper_tables_on"] > 0:
         lines.append(f"  damper tables                      {_damper_range(s, ps)}")
     lines.append(f"  {_validity(s, ps)}")

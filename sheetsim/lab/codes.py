@@ -150,6 +150,8 @@ class ChannelCode:
 DEFAULT_MAPPING = (
     ("1?VEHCCG????AV[X1]?", "roll_rate_deg", "vehicle c.g. angular velocity X (roll rate gyro)"),
     ("1?VEHCCG????AV[Y2]?", "pitch_rate_deg", "vehicle c.g. angular velocity Y (pitch rate gyro)"),
+    # yaw (issue 31): J211 z is down, sheetsim Z up, so the sign flips (sign_to_sheetsim)
+    ("1?VEHCCG????AV[Z3]?", "yaw_rate_deg", "vehicle c.g. angular velocity Z (yaw rate gyro)"),
     ("1?VEHCCG????AN[X1]?", "roll_deg", "vehicle c.g. angle X (roll)"),
     ("1?VEHCCG????AN[Y2]?", "pitch_deg", "vehicle c.g. angle Y (pitch)"),
     ("1?VEHCCG????AC[Z3]?", "az_g", "vehicle c.g. acceleration Z"),

@@ -61,7 +61,7 @@ def beyond_share(m, c: str, s, rate, limit):
 
 
 # the columns an event reads at its crossing, and their units
-_READS = {"t": "s", "roll_deg": "deg", "pitch_deg": "deg", "roll_rate_deg": "deg/s"}
+_READS = {"t": "s", "roll_deg": "deg", "pitch_deg": "deg", "roll_rate_deg": "deg/s", "yaw_deg": "deg", "y": "m"}
 
 
 def _read_at(m, event: str, share_expr, what: str, values):
@@ -81,10 +81,10 @@ def event_columns(m):
     contact, first body contact."""
     x, xp, lip = Col("ramp_front_x"), Col("ramp_front_x", 1), P("ramp_length")
     _read_at(m, "exit", If(And(xp <= lip, x > lip), (lip - xp) / (x - xp), 1.0),
-             "the front ramp-side wheel passed the lip", ("t", "roll_deg", "roll_rate_deg", "pitch_deg"))
+             "the front ramp-side wheel passed the lip", ("t", "roll_deg", "roll_rate_deg", "pitch_deg", "yaw_deg"))
     z, zp = Col("rear_min_z"), Col("rear_min_z", 1)
     _read_at(m, "contact", If(And(zp > 0, z <= 0), zp / (zp - z), 1.0),
-             "the lowest rear point reached the ground", ("t", "roll_deg", "pitch_deg"))
+             "the lowest rear point reached the ground", ("t", "roll_deg", "pitch_deg", "yaw_deg", "y"))
     d, dp = Col("body_max_pen"), Col("body_max_pen", 1)
     _read_at(m, "touch", If(And(dp < 0, d >= 0), dp / (dp - d), 1.0),
              "the lowest hull point reached the ground", ("t", "roll_deg", "pitch_deg"))

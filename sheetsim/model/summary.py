@@ -23,6 +23,9 @@ def summary_items(m: ModelBuilder):
            value="exit_roll_rate_deg")
     m.item("pitch_at_exit_deg", "at_first", "deg", "Pitch angle at ramp exit (ours: the error budget's headline)",
            flag="exited", value="exit_pitch_deg")
+    # yaw and drift (ours, issue 31): 0 with yaw_on and friction_on off, where the car cannot turn
+    m.item("yaw_at_exit_deg", "at_first", "deg", "Yaw angle at ramp exit (+ nose left; yaw_on)", flag="exited",
+           value="exit_yaw_deg")
     m.item("peak_roll_rate_on_ramp_deg_s", "last", "deg/s", "Peak roll rate on the ramp",
            value="peak_roll_rate_ramp")
     m.item("ground_contact_time_s", "first_time", "s", "First rear point touches the ground",
@@ -33,6 +36,10 @@ def summary_items(m: ModelBuilder):
            flag="ground_contact", value="contact_roll_deg")
     m.item("pitch_at_contact_deg", "at_first", "deg", "Pitch angle at first ground contact",
            flag="ground_contact", value="contact_pitch_deg")
+    m.item("yaw_at_contact_deg", "at_first", "deg", "Yaw angle at first ground contact (+ nose left; yaw_on)",
+           flag="ground_contact", value="contact_yaw_deg")
+    m.item("y_at_contact_m", "at_first", "m", "c.g. Y (ground, + left) at first ground contact: the lateral drift",
+           flag="ground_contact", value="contact_y")
     # the hull's first touch, in every configuration (ours): before first ground contact it is
     # a part of the body the paper's model lets pass through the ground (a sill on the ramp)
     m.item("first_body_contact_time_s", "first_time", "s", "First hull point (body_points) at or below the ground, "

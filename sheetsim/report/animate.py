@@ -100,6 +100,8 @@ class Animation:
         from matplotlib.figure import Figure
 
         geoms = [self.geometry(k) for k in range(self.n_frames)]
+        # the yaw in the stamp only where the car can turn (the paper's stamp stays)
+        self._yaw = "yaw" in self.frame and bool(np.any(self.frame["yaw"].to_numpy() != 0))
         with matplotlib.rc_context({"font.size": 8}):
             fig = Figure(figsize=_SIZE[self.view], dpi=self.dpi)
             FigureCanvasAgg(fig)
@@ -130,7 +132,7 @@ class Animation:
             _update(self._artists[v], geom[v])
         g = geom[self.views[0]]
         self._stamp.set_text(f"t = {g['t']:.{self._decimals}f} s   roll {g['roll_deg']:7.1f} deg   "
-                             f"pitch {g['pitch_deg']:6.1f} deg")
+                             f"pitch {g['pitch_deg']:6.1f} deg" + (f"   yaw {g['yaw_deg']:6.1f} deg" if self._yaw else ""))
         return geom
 
     def drawn(self, view: str | None = None) -> dict:
@@ -225,6 +227,8 @@ def _artists(ax, view, shapes, geoms):
                    for c, w in geoms[0]["wheels"].items()}
     a["struts"] = {c: ax.plot(*s.T, color="#C55A11", lw=1.6, zorder=2.5 if far[c] else 6)[0]
                    for c, s in geoms[0]["struts"].items()}
+    # the top view: the c.g.'s path so far, the drift (and the body turned by the yaw)
+    a["path"], = ax.plot(*geoms[0]["path"].T, color="#2F5597", lw=1.0, ls="--", visible=view == "top", zorder=4.5)
     a["beyond"] = ax.text(0.5, 0.04, BEYOND_STAMP, transform=ax.transAxes, ha="center", color="#C00000",
                           fontsize=8, visible=False, zorder=7)
     a["tint"] = ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, fc="#E8B4B4", ec="none", alpha=0.35,
@@ -242,6 +246,8 @@ def _key(ax, view):
     handles = [Patch(fc=_BODY, ec=_EDGE, label="body"), Patch(fc=_WHEEL, ec="k", label="wheel"),
                Line2D([], [], color="#C55A11", lw=1.6, label="suspension strut (wheel to body)"),
                Patch(fc=_RAMP, ec="0.45", label="ramp")]
+    if view == "top":
+        handles.append(Line2D([], [], color="#2F5597", lw=1.0, ls="--", label="c.g. path (drift)"))
     if view == "rear":
         handles.insert(2, Patch(fc="#8C8C8C", ec="k", label="front wheel (behind)"))
     # under every moving part (frames are blitted over a still background holding the key)
@@ -252,6 +258,7 @@ def _update(a, g):
     a["body"].set_xy(g["body"])
     a["rear"].set_data(*g["rear"].T)
     a["points"].set_data(*g["points"].T)
+    a["path"].set_data(*g["path"].T)
     for c, w in g["wheels"].items():
         a["wheels"][c].set_xy(w)
         a["struts"][c].set_data(*g["struts"][c].T)
@@ -261,7 +268,8 @@ def _update(a, g):
 
 def _moving(a) -> list:
     """A view's artists that change from frame to frame, in drawing order."""
-    out = [a["tint"], a["body"], a["rear"], a["points"], *a["wheels"].values(), *a["struts"].values(), a["beyond"]]
+    out = [a["tint"], a["body"], a["rear"], a["points"], a["path"], *a["wheels"].values(), *a["struts"].values(),
+           a["beyond"]]
     return sorted(out, key=lambda m: m.get_zorder())
 
 

@@ -6,6 +6,8 @@ docstring): roll about the body x axis, then pitch about the ground y axis,
     y1 = by cos(roll) - bz sin(roll),  z1 = by sin(roll) + bz cos(roll)
     X = x + bx cos(pitch) - z1 sin(pitch),  Y = y + y1,  Z = z + bx sin(pitch) + z1 cos(pitch)
 (tests check it against the model's own rear_y_k/rear_z_k and wheel-centre columns).
+With yaw_on the offset (X - x, Y - y) is then turned by the yaw about ground Z (model/yaw.py);
+with yaw 0 the turn is exact (cos 0 = 1, sin 0 = 0), so the paper's drawing is unchanged.
 
 Views (horizontal, vertical): rear (Y, Z) seen from behind, so +Y (left) is drawn on the
 left by an inverted axis; side (X, Z) from the right-hand side; top (X, Y) from above.
@@ -27,13 +29,18 @@ CIRCLE = 24               # points on a drawn wheel circle
 
 def to_ground(state, pts: np.ndarray) -> np.ndarray:
     """Body-frame points (n x 3: x forward, y left, z up from the c.g.) in ground axes for
-    one row; ``state`` has x, y, z, roll, pitch (rad)."""
+    one row; ``state`` has x, y, z, roll, pitch and optionally yaw (rad)."""
     bx, by, bz = pts[:, 0], pts[:, 1], pts[:, 2]
     sr, cr = np.sin(state["roll"]), np.cos(state["roll"])
     sp, cp = np.sin(state["pitch"]), np.cos(state["pitch"])
     y1 = by * cr - bz * sr
     z1 = by * sr + bz * cr
-    return np.column_stack([state["x"] + (bx * cp - z1 * sp), state["y"] + y1, state["z"] + (bx * sp + z1 * cp)])
+    x0 = bx * cp - z1 * sp
+    yaw = state.get("yaw", 0.0)
+    if yaw:
+        sy, cy = np.sin(yaw), np.cos(yaw)
+        x0, y1 = cy * x0 - sy * y1, sy * x0 + cy * y1
+    return np.column_stack([state["x"] + x0, state["y"] + y1, state["z"] + (bx * sp + z1 * cp)])
 
 
 def hull(points: np.ndarray) -> np.ndarray:
@@ -99,7 +106,7 @@ def frame_geometry(frame, i: int, params, body: Body, view: str) -> dict:
     the tyre's top at ride height, so the strut shortens by the travel s_c)."""
     row = frame.iloc[i]
     h, ax = params["h_cg"], AXES[view]
-    state = {k: float(row[k]) for k in ("x", "y", "z", "roll", "pitch")}
+    state = {k: float(row[k]) for k in ("x", "y", "z", "roll", "pitch", "yaw") if k in frame}
     everything = np.vstack([body.rear, body.points])
     g = {"body": hull(to_ground(state, everything)[:, ax]),
          "rear": to_ground(state, np.vstack([body.rear, body.rear[:1]]))[:, ax],
@@ -110,7 +117,10 @@ def frame_geometry(frame, i: int, params, body: Body, view: str) -> dict:
         ends = to_ground(state, np.array([[bx, by, bz], [bx, by, -h + body.tyre_radius]]))
         g["centres"][c] = ends[0]
         g["struts"][c] = ends[:, ax]
+    # the c.g.'s path so far (the drift; drawn in the top view)
+    g["path"] = frame[["x", "y", "z"]].to_numpy()[: i + 1][:, ax]
     g.update(t=float(row["t"]), roll_deg=float(row["roll_deg"]), pitch_deg=float(row["pitch_deg"]),
+             yaw_deg=float(row["yaw_deg"]) if "yaw_deg" in frame else 0.0,
              valid=bool(row["model_valid"] == 1) if "model_valid" in frame else True)
     return g
 

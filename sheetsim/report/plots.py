@@ -72,11 +72,22 @@ def _events(ax, summary):
             ax.axvline(summary[key], color=colour, ls="--", lw=0.8, label=label)
 
 
+# with yaw_on or friction_on the car turns and drifts (issue 31): two panels more
+TURN_CHARTS = [("Yaw angle", "Angle (deg)", [("yaw_deg", "yaw (+ nose left)")]),
+               ("Lateral position", "Y (m)", [("y", "c.g. Y (+ left)")])]
+
+
+def turns(frame) -> bool:
+    """Whether the run yaws or has tyre friction (its columns are 0 in every row otherwise)."""
+    cols = [c for c in frame.columns if c == "yaw" or c.startswith("fric_f_")]
+    return bool(cols) and bool(np.any(frame[cols].to_numpy() != 0))
+
+
 def plot_run(frame, test=None, summary=None, title: str = ""):
     """The paper's figure set against time plus the rear cross-section filmstrip."""
     model = frame.attrs["model"]
     summary = summary or summarize(frame)
-    specs = chart_specs(model)
+    specs = chart_specs(model) + (TURN_CHARTS if turns(frame) else [])
     fig, axes = plt.subplots((len(specs) + 2) // 2, 2, figsize=(13, 3.1 * ((len(specs) + 2) // 2)),
                              constrained_layout=True)
     axes = axes.ravel()
