@@ -53,17 +53,21 @@ def test_a_friction_couple_turns_the_car_at_m_over_i_yaw_on_its_roof(convertible
     assert row.yaw_acc == pytest.approx(row.moment_z_total / ps["I_yaw"], rel=1e-3)
 
 
-# friction and yaw each alone mirror to round-off; together a round-off difference grows to
-# about 1e-6 of the drift once the rear tyre leaves the ground (0.3-0.4 s), and more for the
-# SUV (not yet explained: issue 31 part 5 asks for 1e-9)
-@pytest.mark.parametrize("vehicle,switches,rtol", [("convertible", {"friction_on": 1.0}, 1e-9),
-                                                   ("convertible", {"yaw_on": 1.0}, 1e-9),
-                                                   ("suv", {"friction_on": 1.0}, 1e-5),
-                                                   ("convertible", {"friction_on": 1.0, "yaw_on": 1.0}, 1e-5)])
-def test_the_mirrored_ramp_mirrors_drift_and_yaw(vehicle, switches, rtol):
+# the mirrored ramp gives the mirrored run to the bit: with an extension force the corner
+# sums add left and right first (corkscrew._msum), so swapping sides is exact; a left-to-right
+# sum rounded differently once mirrored, and the both-on run amplified that 1 ulp to 1e-6 of
+# the drift (docs/model.md §10.5)
+@pytest.mark.parametrize("vehicle,switches", [("convertible", {"friction_on": 1.0}), ("convertible", {"yaw_on": 1.0}),
+                                              ("suv", {"friction_on": 1.0}),
+                                              ("convertible", {"friction_on": 1.0, "yaw_on": 1.0}),
+                                              ("midsize", {"friction_on": 1.0, "yaw_on": 1.0}),
+                                              ("suv", {"friction_on": 1.0, "yaw_on": 1.0})])
+def test_the_mirrored_ramp_mirrors_drift_and_yaw(vehicle, switches):
     base = load_params(vehicle).with_values(tyre_limit="stiff", t_end=1.2, **switches)
     left, right = sheetsim.simulate(base), sheetsim.simulate(base.with_values(ramp_side=-1.0))
     for name, sign in (("y", -1), ("yaw", -1), ("roll", -1), ("pitch", 1), ("x", 1), ("vy", -1), ("yaw_rate", -1)):
         a, b = left[name].to_numpy(), sign * right[name].to_numpy()
-        assert np.allclose(a, b, rtol=rtol, atol=rtol * np.abs(a).max()), name
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(a).max()), name
+        if "friction_on" in switches:
+            assert np.array_equal(a, b), name              # and to the bit
     assert np.abs(left.y).max() > 0.02

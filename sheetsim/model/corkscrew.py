@@ -206,18 +206,19 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                                       + _sum(g[4] for g in ground) * ez_y
                                       + (aero_fz + _sum(g[5] for g in ground)) * ez_z, 0), "N",
                     "Aerodynamic and ground forces on the body, component along its axis (extensions)")
-    f_axial = m.col("f_axial_total", If(ext.on_body(), f_axial + body_fa, f_axial), "N",
-                    "Force along the body axis on the body alone: suspension, and the extensions' on the body")
     any_f = ext.any_force()
-    off_path = [_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
-    fy = m.col("f_y_total", If(any_f, fy + _sum(fric[c][1] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
+    # with an extension force the corner sums are mirror-exact (_msum); the paper's stay _sum
+    f_axial = m.col("f_axial_total", If(any_f, _msum(susp[c] for c in CORNERS) + body_fa, f_axial), "N",
+                    "Force along the body axis on the body alone: suspension, and the extensions' on the body")
+    off_path = [_msum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
+    fy = m.col("f_y_total", If(any_f, _msum(body_f[c][1] for c in CORNERS) + _msum(fric[c][1] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
                                fy), "N",
                "Total force on body, Y, with tyre friction and ground friction (extensions)")
-    fx = m.col("f_x_total", If(any_f, fx + aero_fx + _sum(rolling[c] + fric[c][0] for c in CORNERS)
+    fx = m.col("f_x_total", If(any_f, _msum(body_f[c][0] for c in CORNERS) + aero_fx + _msum(rolling[c] + fric[c][0] for c in CORNERS)
                                + _sum(a[0] for a in arm.values())
                                + _sum(g[3] for g in ground) - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(any_f, fz_tot + aero_fz + _sum(fric[c][2] for c in CORNERS)
+    fz_tot = m.col("f_z_total", If(any_f, _msum(body_f[c][2] for c in CORNERS) + aero_fz + _msum(fric[c][2] for c in CORNERS)
                                    + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
                                    - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
@@ -226,11 +227,14 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     ay = m.col("ay", f_axial * ez_y / P("m_body") + across(fy, ez_y), "m/s^2", "c.g. acceleration, Y")
     az = m.col("az", f_axial * ez_z / P("m_body") + across(fz_tot, ez_z) - P("g"), "m/s^2",
                "c.g. acceleration, vertical")
-    m_x = m.col("moment_x", _sum(wheel[c]["ry"] * body_f[c][2] - wheel[c]["rz"] * body_f[c][1] for c in CORNERS),
+    arms = {c: (wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]) for c in CORNERS}
+    corner_m = [[r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]]
+                for r, f in ((arms[c], body_f[c]) for c in CORNERS)]
+    m_x = m.col("moment_x", _sum(t[0] for t in corner_m),
                 "N m", "Moment about the c.g., ground X (roll)")
-    m_y = m.col("moment_y", _sum(wheel[c]["rz"] * body_f[c][0] - wheel[c]["rx"] * body_f[c][2] for c in CORNERS),
+    m_y = m.col("moment_y", _sum(t[1] for t in corner_m),
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
-    m_z = m.col("moment_z", _sum(wheel[c]["rx"] * body_f[c][1] - wheel[c]["ry"] * body_f[c][0] for c in CORNERS),
+    m_z = m.col("moment_z", _sum(t[2] for t in corner_m),
                 "N m", "Moment about the c.g., ground Z")
     # arm forces (Fx, 0, Fz) at (rx, ry, rz): M = (ry Fz, rz Fx - rx Fz, -ry Fx)
     # ground points (Fx, Fy, N) at (rx, ry, rz): M = (ry N - rz Fy, rz Fx - rx N, rx Fy - ry Fx)
@@ -239,18 +243,18 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
     # tyre friction (Fx, Fy, Fz) at the contact point (rx, ry, fric_rz): its moment there
     fm = {c: ext.moment_of_force((wheel[c]["rx"], wheel[c]["ry"], fric[c][3]), fric[c][:3]) for c in CORNERS}
-    m_x = m.col("moment_x_total", If(any_f, m_x + _sum(fm[c][0] for c in CORNERS)
+    m_x = m.col("moment_x_total", If(any_f, _msum(t[0] for t in corner_m) + _msum(fm[c][0] for c in CORNERS)
                                      + _sum(a[3] * a[1] for a in arm.values())
-                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _sum(o[0] for o in off), m_x),
+                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _msum(o[0] for o in off), m_x),
                 "N m", "Moment about ground X with the extensions")
-    m_y = m.col("moment_y_total", If(any_f, m_y + aero_my + _sum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
+    m_y = m.col("moment_y_total", If(any_f, _msum(t[1] for t in corner_m) + aero_my + _msum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
                                      + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
-                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _sum(o[1] for o in off), m_y),
+                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _msum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
-    m_z = m.col("moment_z_total", If(any_f, m_z - _sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
-                                     + _sum(fm[c][2] for c in CORNERS)
+    m_z = m.col("moment_z_total", If(any_f, _msum(t[2] for t in corner_m) - _msum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
+                                     + _msum(fm[c][2] for c in CORNERS)
                                      - _sum(a[3] * a[0] for a in arm.values())
-                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _sum(o[2] for o in off), m_z),
+                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _msum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     # the paper's: roll about the pitched body x axis (cos pitch, 0, sin pitch), pitch about
@@ -421,3 +425,14 @@ def _sum(terms):
     for t in terms[1:]:
         total = total + t
     return total
+
+
+def _msum(terms):
+    """A sum over corners (fl, fr, rl, rr, then the arms fl, fr) that the mirrored ramp
+    gives to the bit: left and right added first, ((fl + fr) + (rl + rr)) + ..., so swapping
+    the sides swaps only the operands of each first addition, which is exact.  _sum's
+    ((fl + fr) + rl) + rr rounds differently once mirrored (docs/model.md §10.5); the paper's
+    own sums keep it (its columns to the bit)."""
+    terms = list(terms)
+    pairs = [terms[k] + terms[k + 1] for k in range(0, len(terms) - 1, 2)] + terms[len(terms) - len(terms) % 2:]
+    return _sum(pairs)
