@@ -51,6 +51,9 @@ def instructions(tree: str, args: list[str], cache: str) -> int:
 def per_run(tree: str, sets: list[str], cache: str) -> float:
     subprocess.run([sys.executable, "-c", DRIVER.format(tree=tree), "batch", "4", *sets], check=True,
                    env=dict(os.environ, SHEETSIM_CACHE=cache))          # compile outside the count
+    # and once under valgrind, uncounted: its first run there compiled again (the N = 32 count
+    # came out above the N = 544 one without it), likely the emulated CPU missing the cache
+    instructions(tree, ["batch", "4", *sets], cache)
     small, large = (instructions(tree, ["batch", str(n), *sets], cache) for n in (32, 544))
     return (large - small) / 512
 
