@@ -1,6 +1,7 @@
 """Study commands: sweep, speed-for-roll, corridor, sensitivity, plot."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ..errors import SheetsimError
@@ -165,6 +166,7 @@ def _global_sensitivity(args, ps):
     import pandas as pd
 
     from ..studies.global_sensitivity import DEFAULT_OUTPUTS, analyse, model_evaluator
+    from ..studies.sobol_caveats import sobol_caveat
     from ..studies.uncertain import load_uncertain
     from .uq import executor_options
 
@@ -186,6 +188,7 @@ def _global_sensitivity(args, ps):
     options = executor_options(args)
     indices = analyse(entries, model_evaluator(ps, outputs, **options), args.samples, method=args.method,
                       seed=args.seed, workers=options["workers"] if options["executor"] is None else 1)
+    caveat = sobol_caveat(indices, args.samples) if args.method == "sobol" else None
     if args.json:
         print(json_text(indices, indent=2))
     else:
@@ -194,6 +197,8 @@ def _global_sensitivity(args, ps):
             print(f"{key} ({args.method}, {args.samples} samples, 95 % intervals):")
             frame = pd.DataFrame(table).T[list(cols)]
             print(frame.to_string(float_format=lambda v: f"{v:.3f}"))
+    if caveat:
+        print(f"sheetsim: warning: {caveat}", file=sys.stderr)
     if args.csv:
         rows = [{"output": k, "parameter": n, **v} for k, t in indices.items() for n, v in t.items()]
         write_csv(args.csv, pd.DataFrame(rows), args.force)
