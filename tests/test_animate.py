@@ -186,3 +186,43 @@ def test_blitted_frames_are_the_full_drawing(run, params):
     anim._fig.canvas.draw()
     full = np.asarray(anim._fig.canvas.buffer_rgba())[..., :3]
     assert fast.shape == full.shape and np.array_equal(fast, full)
+
+
+def _inside(inner, outer, slack=0.5) -> bool:
+    return (inner.x0 >= outer.x0 - slack and inner.x1 <= outer.x1 + slack and inner.y0 >= outer.y0 - slack
+            and inner.y1 <= outer.y1 + slack)
+
+
+def test_filmstrip_key_fits_and_covers_no_frame(run, params, summary):
+    """One key below the frames, whole (no label cut) and over none of them; each frame's
+    own drawing free of any legend (a key in each was wider than its frame, issue 33)."""
+    from sheetsim.report.animate import filmstrip
+
+    fig = filmstrip(run, params, summary)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    legends = [(ax, ax.get_legend()) for ax in fig.axes if ax.get_legend() is not None]
+    assert len(legends) == 1
+    key_ax, key = legends[0]
+    frames = [ax for ax in fig.axes if ax is not key_ax]
+    assert len(frames) == 6
+    box = key.get_window_extent(r)
+    assert _inside(box, key_ax.get_window_extent(r)) and _inside(box, fig.bbox)
+    assert [t.get_text() for t in key.get_texts()] == ["body", "wheel", "front wheel (behind)",
+                                                       "suspension strut (wheel to body)", "ramp"]
+    for t in key.get_texts():
+        assert _inside(t.get_window_extent(r), fig.bbox)
+    for ax in frames:
+        assert not box.overlaps(ax.get_window_extent(r))
+        assert ax.get_window_extent(r).width > 90          # px at 70 dpi: the car is seen, not a thumbnail
+
+
+@pytest.mark.parametrize("view", ["rear", "side", "top", "all"])
+def test_animation_key_fits_its_frame(run, params, summary, view):
+    anim = Animation(run, params, view, fps=5, slowmo=1, summary=summary)
+    anim.rgb(0)
+    r = anim._fig.canvas.get_renderer()
+    legends = [ax for ax in anim._fig.axes if ax.get_legend() is not None]
+    assert legends
+    for ax in legends:
+        assert _inside(ax.get_legend().get_window_extent(r), ax.get_window_extent(r)), view

@@ -208,7 +208,7 @@ def _even(a: np.ndarray) -> np.ndarray:
     return np.pad(a, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge")
 
 
-def _artists(ax, view, shapes, geoms):
+def _artists(ax, view, shapes, geoms, key: bool = True):
     from matplotlib.patches import Polygon, Rectangle
 
     ax.add_patch(Polygon(shapes["ramp"], closed=True, fc=_RAMP, ec="0.45", lw=0.8, zorder=1))
@@ -230,11 +230,13 @@ def _artists(ax, view, shapes, geoms):
     a["tint"] = ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, fc="#E8B4B4", ec="none", alpha=0.35,
                                        visible=False, zorder=0.5))
     _limits(ax, view, shapes, geoms)
-    _key(ax, view)
+    if key:
+        # under every moving part (frames are blitted over a still background holding the key)
+        ax.legend(handles=_key_handles(view), loc="upper left", fontsize=6, framealpha=0.8).set_zorder(0.6)
     return a
 
 
-def _key(ax, view):
+def _key_handles(view) -> list:
     """What the colours are: the orange lines are the suspension struts (wheel to body)."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -244,8 +246,7 @@ def _key(ax, view):
                Patch(fc=_RAMP, ec="0.45", label="ramp")]
     if view == "rear":
         handles.insert(2, Patch(fc="#8C8C8C", ec="k", label="front wheel (behind)"))
-    # under every moving part (frames are blitted over a still background holding the key)
-    ax.legend(handles=handles, loc="upper left", fontsize=6, framealpha=0.8).set_zorder(0.6)
+    return handles
 
 
 def _update(a, g):
@@ -299,7 +300,9 @@ def _limits(ax, view, shapes, geoms):
 
 def filmstrip(frame, params, summary, panels: int = 6, dpi: int = 70):
     """The rear view at ``panels`` evenly spaced instants up to the animation's end, side by
-    side (a matplotlib Figure): the report's printable stand-in for the animated GIF."""
+    side (a matplotlib Figure): the report's printable stand-in for the animated GIF.  One
+    key for all the frames, in its own strip below them: a key in each frame was wider than
+    the frame and covered the car once it rolled."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -308,13 +311,20 @@ def filmstrip(frame, params, summary, panels: int = 6, dpi: int = 70):
     rows = np.unique(np.rint(np.linspace(0, last, panels)).astype(int))
     body, shapes = anim.body, anim.shapes["rear"]
     geoms = [{"rear": frame_geometry(frame, int(i), params, body, "rear")} for i in rows]
-    fig = Figure(figsize=(2.0 * len(rows), 2.4), dpi=dpi, constrained_layout=True)
+    fig = Figure(figsize=(2.0 * len(rows), 2.9), dpi=dpi, constrained_layout=True)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(1, len(rows), sharey=True)
-    for ax, g in zip(np.atleast_1d(axes), geoms):
-        arts = _artists(ax, "rear", shapes, [x["rear"] for x in geoms])
+    grid = fig.add_gridspec(2, len(rows), height_ratios=[1, 0.16])
+    axes = [fig.add_subplot(grid[0, k]) for k in range(len(rows))]
+    for k, (ax, g) in enumerate(zip(axes, geoms)):
+        arts = _artists(ax, "rear", shapes, [x["rear"] for x in geoms], key=False)
         _update(arts, g["rear"])
         ax.set_title(f"t = {g['rear']['t']:.3f} s, roll {g['rear']['roll_deg']:.0f} deg", fontsize=7)
         ax.set_xlabel("")
         ax.tick_params(labelsize=6)
+        if k:
+            ax.set_ylabel("")
+            ax.tick_params(labelleft=False)
+    key = fig.add_subplot(grid[1, :])
+    key.axis("off")
+    key.legend(handles=_key_handles("rear"), loc="center", ncol=5, fontsize=7, frameon=False)
     return fig
