@@ -35,10 +35,10 @@ def check_budget_args(args):
 
 
 def _num(v, unit, signed=False):
-    if v is None:
-        return "-"
-    spec = {"s": ".4f", "deg": ".2f", "deg/s": ".1f", "m/s": ".3f", "m": ".3f"}.get(unit, ".4g")
-    return f"{v:+{spec}}" if signed else f"{v:{spec}}"
+    # here, not at the top: only a computed budget is printed, so studies is loaded by then
+    from ..studies.budget import budget_text
+
+    return budget_text(v, unit, signed)
 
 
 def budget_lines(b: dict, units: dict, how: dict) -> list[str]:

@@ -20,17 +20,17 @@ from pathlib import Path
 from .._version import __version__
 from ..engine import derived_values, simulate, summarize
 from ..errors import SheetsimError
-from ..model.labels import decimals, fmt
+from ..model.labels import fmt
 from ..outputs import atomic_write, check_output
 from ..params import PARAM_BY_NAME, PARAMS, TABLE_BY_NAME, available
 from ..params.templates import template_dir
-from ..studies.budget import Z95, budget, fit_sampled
+from ..studies.budget import Z95, budget, budget_text, fit_sampled
 from ..workbook.layout import SCHEMA_VERSION
 from . import figures
 from .animate import Animation, filmstrip
 from .comparison import comparison_section
 from .figures import png_uri
-from .uq import band_channels, describe_dist
+from .uq import band_channels, describe_dist, joint_members
 
 GIF_LIMIT = 1_500_000          # bytes: above it the report shows the filmstrip only
 REPORT_ANIMATION = {"fps": 10.0, "slowmo": 2.0, "dpi": 64}
@@ -105,7 +105,7 @@ def build_report(params, *, test=None, uq=None, date: str | None = None, files=(
         "figure_set": figures.figure_set(frame, summary, test),
         "animation": _animation(frame, params, summary) if animation else None,
         "test": comparison_section(frame, test, window) if test is not None else None,
-        "uq": _uq_section(uq, frame, summary, params) if uq is not None else None,
+        "uq": _uq_section(uq, frame, summary, params, units) if uq is not None else None,
         "provenance": {"sheetsim": __version__, "schema": SCHEMA_VERSION, "python": platform.python_version(),
                        "libraries": _versions(), "files": [_file_row(role, p) for role, p in files]},
     }
@@ -119,10 +119,8 @@ def _render(ctx) -> str:
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                              keep_trailing_newline=True)
     env.filters["num"] = num
+    env.filters["budget"] = budget_text          # the command line's digits (cli/budget.py)
     env.filters["exact"] = exact
-    env.filters["signed"] = lambda v, unit: f"{float(v):+.{decimals(unit)}f}"
-    env.filters["q"] = lambda v, unit, extra=0: ("not reached" if v is None else
-                                                f"{float(v):.{max(decimals(unit) + extra, 0)}f}")
     return env.get_template("report.html.j2").render(**ctx)
 
 
@@ -234,7 +232,7 @@ def _animation(frame, params, summary) -> dict:
     return out
 
 
-def _uq_section(uq, frame, summary, params) -> dict:
+def _uq_section(uq, frame, summary, params, units) -> dict:
     meta = uq.meta or {}
     warnings = list(uq.warnings)
     for key, ours in (("vehicle", params.vehicle), ("ramp", params.ramp)):
@@ -242,13 +240,16 @@ def _uq_section(uq, frame, summary, params) -> dict:
             warnings.append(f"the uncertainty results are for {key} {meta[key]!r}; this report's run is {ours!r}")
     uncertain = []
     dists = meta.get("uncertain") or {}
+    members = joint_members(dists)              # a joint entry's parameters, each described
     for name in uq.params:
         v = uq.samples[name].to_numpy(dtype=float)
+        dist = describe_dist(dists[name]) if name in dists else members.get(name, "not given (no meta file)")
         uncertain.append({"name": name, "nominal": params[name], "min": float(min(v)), "max": float(max(v)),
-                          "dist": describe_dist(dists[name]) if name in dists else ""})
+                          "dist": dist, "unit": PARAM_BY_NAME[name].unit})
     channels = band_channels(uq.bands) if uq.bands is not None else []
     return {"file": uq.path.name, "samples": len(uq.samples), "refused": int(uq.samples["refused"].sum()),
             "reasons": uq.refused_reasons(), "spreads": uq.spreads(), "nominal": summary, "uncertain": uncertain,
+            "units": units,
             "meta": {k: meta[k] for k in ("method", "seed", "vehicle", "ramp", "sheetsim_version") if k in meta},
             "histograms": figures.uq_histograms(uq, summary),
             "bands": figures.uq_bands(uq.bands, channels, frame) if channels else None,

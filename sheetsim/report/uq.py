@@ -230,6 +230,31 @@ def describe_dist(spec) -> str:
     return ", ".join(p for p in parts if p)
 
 
+def joint_members(dists: dict) -> dict[str, str]:
+    """{parameter: its distribution in words} for each parameter of a joint entry of the meta
+    file's ``uncertain`` (keyed by the group's name, not the parameter's): its median, sd of
+    ln and its correlation with the others."""
+    out = {}
+    for group, spec in dists.items():
+        if not isinstance(spec, dict) or "names" not in spec:
+            continue
+        names = list(spec["names"])
+        median, sigma, corr = spec.get("median", []), spec.get("sigma", []), spec.get("correlation", [])
+        for j, name in enumerate(names):
+            parts = [f"joint {str(spec.get('dist', '')).replace('joint_', '')} ({group})"]
+            if j < len(median):
+                parts.append(f"median {_short(float(median[j]))}")
+            if j < len(sigma):
+                parts.append(f"sd of ln {_short(float(sigma[j]))}")
+            row = corr[j] if j < len(corr) else []
+            with_others = [f"{float(row[k]):+.2f} with {other}" for k, other in enumerate(names)
+                           if k != j and k < len(row)]
+            if with_others:
+                parts.append("r " + ", ".join(with_others))
+            out[name] = ", ".join(parts)
+    return out
+
+
 def _short(v) -> str:
     if isinstance(v, float) and math.isfinite(v):
         return f"{v:.6g}"

@@ -148,3 +148,16 @@ def budget(base: ParamSet, *, keys=BUDGET_KEYS, uq_stats: dict | None = None, uq
                     "total": total(num, est, cal if cal and cal.get("sd") is not None else None)}
     return out
 
+
+
+# the digits of a budget's numbers in text, per unit: the command line's table and the
+# report's print them alike (a 0.4 ms spread of an event time is 0.0004 s, not 0.000)
+TEXT_FORMAT = {"s": ".4f", "deg": ".2f", "deg/s": ".1f", "m/s": ".3f", "m": ".3f"}
+
+
+def budget_text(v, unit: str, signed: bool = False) -> str:
+    """A value, error, sd or interval end of the budget as text ("-" for None)."""
+    if v is None:
+        return "-"
+    spec = TEXT_FORMAT.get(unit, ".4g")
+    return f"{v:+{spec}}" if signed else f"{v:{spec}}"
