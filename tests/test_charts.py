@@ -148,7 +148,7 @@ def _spans(ax):
 def test_figure_lines_stop_at_first_contact_and_the_rest_is_shaded(book):
     import matplotlib.pyplot as plt
 
-    from sheetsim.report.plots import plot_run
+    from sheetsim.report.plots import plot_run, series_label
 
     _, frame = book
     contact = sheetsim.summarize(frame)["ground_contact_time_s"]
@@ -156,7 +156,7 @@ def test_figure_lines_stop_at_first_contact_and_the_rest_is_shaded(book):
     try:
         specs = chart_specs(frame.attrs["model"])
         for ax, (title, _, series) in zip(fig.axes, specs):
-            names = {name for _, name in series}
+            names = {series_label(column, name, frame) for column, name in series}       # in words
             lines = [ln for ln in ax.get_lines() if ln.get_label() in names]
             assert len(lines) == len(series), title
             assert all(ln.get_xdata()[-1] == contact for ln in lines), title

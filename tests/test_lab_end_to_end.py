@@ -193,7 +193,7 @@ def test_workbook_and_plot_commands_take_the_lab_options(lab_run, tmp_path, caps
 
 
 def test_plot_draws_the_filtered_model_with_cfc_model(lab_run):
-    from sheetsim.report.plots import plot_run
+    from sheetsim.report.plots import plot_run, series_label
 
     ps, frame, folder = lab_run
     test = load_test(folder, ps, t0=T0, cfc=60, cfc_model=60)
@@ -203,6 +203,7 @@ def test_plot_draws_the_filtered_model_with_cfc_model(lab_run):
     drawn = 0
     for _, _, series in chart_specs(frame.attrs["model"]):
         for column, name in series:
+            name = series_label(column, name, frame)                  # the legend's words
             if column not in test.columns:
                 assert f"{name} (CFC 60)" not in labels           # only the measured channels are filtered
                 continue

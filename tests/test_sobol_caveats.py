@@ -58,6 +58,9 @@ def test_the_count_named_is_a_power_of_two_that_narrows_the_widest_interval():
     many = {"y": {f"p{k}": {"S1": 0.1, "S1_conf": 0.2 + k / 100, "ST": 0.2, "ST_conf": 0.01} for k in range(6)}}
     text = sobol_caveat(many, 128)
     assert "y: p5 S1 interval +-0.250" in text and "; and 3 more): use --samples" in text
+    brief = sobol_caveat(many, 128, detail=False)          # a figure's note: no code names
+    assert brief == f"Sobol indices not resolved at 128 samples (6 problems: the command's warning names them): " \
+                    f"use --samples {samples_needed(many, 128)} or more"
 
 
 @pytest.fixture(scope="module")
@@ -68,14 +71,16 @@ def readme_inputs(tmp_path_factory):
     return u
 
 
-def test_the_readmes_study_warns_once_naming_the_count(readme_inputs, capsys):
+def test_the_readmes_study_warns_once_naming_the_count(readme_inputs, capsys, tmp_path):
+    plot = tmp_path / "sobol.png"
     assert main(["sensitivity", "--method", "sobol", "--uncertain", str(readme_inputs), "--samples", "64",
-                 "--workers", "1"]) == 0
+                 "--workers", "1", "--plot", str(plot)]) == 0
     err = capsys.readouterr().err
     warnings = [line for line in err.splitlines() if "warning" in line]
     assert len(warnings) == 1, err
     assert "Sobol indices not resolved at 64 samples (" in warnings[0]
     assert warnings[0].endswith("): use --samples 512 or more")
+    assert plot.exists()
 
 
 def test_the_readmes_study_resolved_gets_no_warning(readme_inputs, capsys):

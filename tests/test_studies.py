@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 import sheetsim
-from sheetsim.report.plots import column_label
+from sheetsim.report.plots import column_label, series_label, tick_words
 from sheetsim.engine import simulate_batch
 from sheetsim.cli import main
 from sheetsim.params import load_params
@@ -141,7 +141,7 @@ def test_sensitivity_tornado(convertible, tmp_path, capsys, saved):
             roll = sheetsim.summarize(sheetsim.simulate(convertible.with_values(**{name: convertible[name] * factor})))
             want += [nominal, roll["roll_at_contact_deg"] - nominal]
     assert bars == pytest.approx(want, rel=1e-12)
-    assert [t.get_text() for t in ax.get_yticklabels()] == ["I_pitch", "h_cg"]
+    assert [t.get_text() for t in ax.get_yticklabels()] == [tick_words("I_pitch"), tick_words("h_cg")]     # in words
 
 
 # tuning: tests/test_tune.py
@@ -163,7 +163,7 @@ def test_plot_writes_the_figure_set(tmp_path, capsys, saved):
     drawn = 0
     for _, _, series in specs:
         for column, name in series:
-            line = lines[name]
+            line = lines[series_label(column, name, frame)]              # in words ("Roll angle", not "roll")
             assert np.array_equal(line.get_xdata(), t[:n])
             assert np.array_equal(line.get_ydata(), frame[column].to_numpy()[:n]), column
             drawn += 1

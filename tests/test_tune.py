@@ -251,7 +251,7 @@ def test_samples_of_the_fitted_normal_follow_its_intervals(base):
 def test_the_fit_figure_shows_each_channel_on_the_model_time_base_and_the_correlations(base):
     import matplotlib.pyplot as plt
 
-    from sheetsim.report.plots import column_label, plot_tune
+    from sheetsim.report.plots import column_label, plot_tune, tick_words
 
     test = synthetic(base.with_values(**FAR[1]), noise=NOISE, seed=9, shift=0.01)
     r = tune(base.with_values(**FAR[1]), test, FREE + ["t_offset"], starts=0, t_offset=0.01)
@@ -266,7 +266,7 @@ def test_the_fit_figure_shows_each_channel_on_the_model_time_base_and_the_correl
         assert measured.get_xdata()[0] == pytest.approx(test["t"].iloc[0] + r.t_offset)   # on the model's base
         shown = {t.get_text() for t in matrix.texts}
         assert f"{r.correlation['k_t_f']['t_offset']:+.2f}" in shown and "+1.00" in shown
-        assert [t.get_text() for t in matrix.get_xticklabels()] == FREE + ["t_offset"]
+        assert [t.get_text() for t in matrix.get_xticklabels()] == [tick_words(n, width=22) for n in FREE + ["t_offset"]]
     finally:
         plt.close(fig)
 

@@ -206,7 +206,8 @@ def _global_sensitivity(args, ps):
         from ..report.plots import save
         from ..report.plots_uq import plot_indices
 
-        wrote(save(plot_indices(indices, args.method), args.plot, args.force))
+        brief = sobol_caveat(indices, args.samples, detail=False) if caveat else None
+        wrote(save(plot_indices(indices, args.method, brief), args.plot, args.force))
     return 0
 
 

@@ -19,6 +19,20 @@ DECIMALS = {"s": 3, "deg": 1, "deg/s": 1, "deg/s^2": 0, "m": 3, "mm": 1, "m/s": 
             "m/s^2": 2, "N": 0, "N/m": 0, "N s/m": 0, "kg": 1, "kg m^2": 1, "-": 0, "%": 1}
 _CUT = re.compile(r" \(|: |; | while | in g$|, until ")
 
+# parameters whose description cuts to no label ("Front: ride stiffness (line 2)" -> "Front")
+LABELS = {
+    "m_wheel_f": "Front unsprung mass, each wheel", "m_wheel_r": "Rear unsprung mass, each wheel",
+    "k_tyre_f": "Front tyre vertical stiffness", "k_tyre_r": "Rear tyre vertical stiffness",
+    "d_e_f": "Front extension travel to full extension", "d_e_r": "Rear extension travel to full extension",
+    "d_t_f": "Front bump travel to the stop", "d_t_r": "Rear bump travel to the stop",
+    "k_e_f": "Front stiffness beyond full extension", "k_e_r": "Rear stiffness beyond full extension",
+    "k_s_f": "Front ride stiffness", "k_s_r": "Rear ride stiffness of the spring",
+    "k_t_f": "Front suspension stop stiffness", "k_t_r": "Rear suspension stop stiffness",
+    "aero_on": "Aerodynamics switch", "rr_coefficient": "Rolling resistance coefficient",
+    "arch_on": "Wheel/arch contact switch", "grip_on": "Lateral tyre grip switch",
+    "arm_on": "Front lower-arm/ramp contact switch", "slide_on": "Ground/sliding phase switch",
+}
+
 
 def decimals(unit: str) -> int:
     return DECIMALS.get(unit, 3)
@@ -65,7 +79,8 @@ def label(name: str, model=None) -> str:
     description, unit = describe(name, model)
     if description is None:
         return name
-    return words(description) + ("" if unit in ("-", "") else f" ({unit})")
+    text = LABELS.get(name) if name in PARAM_BY_NAME else None
+    return (text or words(description)) + ("" if unit in ("-", "") else f" ({unit})")
 
 
 def describe(name: str, model=None) -> tuple[str | None, str]:

@@ -10,7 +10,7 @@ in the table.
 from __future__ import annotations
 
 from ..compare import compared, errors
-from ..model.labels import decimals
+from .plots import error_parts
 from . import figures
 
 
@@ -21,20 +21,18 @@ def comparison_section(frame, test, window=None) -> dict:
     t_test = test["t"].to_numpy()
     attrs = test.attrs
     figure, drawn = figures.comparison(frame, test, errs, rows, applied)
-    return {"channels": [{"name": ch, "unit": model.column(ch).unit, "rms": e["rms"], "peak": e["peak"],
-                          "rms_text": _error_text(e["rms"], model.column(ch).unit),
-                          "peak_text": _error_text(e["peak"], model.column(ch).unit)}
-                         for ch, e in errs.items()],
+    channels = []
+    for ch, e in errs.items():
+        unit = model.column(ch).unit
+        (rms, shown), (peak, _) = error_parts(e["rms"], unit), error_parts(e["peak"], unit)
+        channels.append({"name": ch, "unit": shown, "rms": e["rms"], "peak": e["peak"], "rms_text": rms,
+                         "peak_text": peak})
+    return {"channels": channels,
             "span": (float(t_test[0]), float(t_test[-1])), "rows": int(len(test)),
             "window": applied.to_json(), "window_text": applied.words(), "window_default": window is None,
             "figure": figure, "residual_rms": drawn, "settings": settings(attrs),
             "columns": column_rows(attrs.get("provenance")),
             "filter": _filter_text(attrs), "t0": _t0_text(attrs)}
-
-
-def _error_text(value, unit: str) -> str:
-    # an error is shown one decimal finer than the quantity: it is the smaller number
-    return "no overlap" if value is None else f"{value:.{decimals(unit) + 1}f}"
 
 
 def _filter_text(attrs) -> str | None:

@@ -15,8 +15,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..compare import compared, interpolate, model_values
-from ..model.labels import decimals, label
-from .plots import BEYOND_SHORT, column_label, plot_run, valid_rows  # selects the headless backend (Agg)
+from ..model.labels import label
+from .plots import BEYOND_SHORT, column_label, error_words, plot_run, valid_rows  # selects the headless backend (Agg)
 
 LEFT_OUT = "left out of the errors"
 DETERMINISTIC = {"svg.hashsalt": "sheetsim-report", "svg.fonttype": "path", "path.simplify": True}
@@ -83,9 +83,8 @@ def comparison(frame, test, errors: dict, rows=None, window=None) -> tuple[str, 
             _residual(ax_err, t, err, rows)
             e = errors.get(ch, {})
             if e.get("rms") is not None:
-                n = decimals(unit) + 1
-                ax_err.set_title(f"({model_name}) - test: RMS {e['rms']:.{n}f}, peak {e['peak']:.{n}f} {unit}",
-                                 fontsize=9)
+                ax_err.set_title(f"({model_name}) - test: RMS {error_words(e['rms'], unit)}, "
+                                 f"peak {error_words(e['peak'], unit)}", fontsize=9)
             ax_err.set_ylabel(f"Residual ({unit})", fontsize=8)
             ax_err.grid(alpha=0.3)
         axes[-1][0].set_xlabel(f"Time (s); the errors are {window.words()}")

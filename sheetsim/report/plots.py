@@ -15,7 +15,7 @@ import numpy as np  # noqa: E402
 from ..compare import model_values  # noqa: E402  (--cfc-model: the model as it is compared)
 from ..engine import summarize  # noqa: E402
 from ..model import model_of  # noqa: E402
-from ..model.labels import decimals  # noqa: E402
+from ..model.labels import decimals, describe  # noqa: E402
 from ..model.labels import label as words_label  # noqa: E402
 from ..params import load_params  # noqa: E402
 from ..outputs import FIGURE_SUFFIXES, atomic_write, check_output  # noqa: E402
@@ -41,17 +41,65 @@ def _beyond(ax, t, n_valid, label=BEYOND_SHORT):
 
 
 _DEFAULT_MODEL = []
+STUDY_WORDS = {"t_offset": "Test time shift"}      # a study's own unknowns, not parameters
 
 
 def column_label(name: str, frame=None) -> str:
     """A column, summary key or parameter in words with its unit (``labels.label``), from the
     frame's model or the default one."""
+    return words_label(name, _model(frame))
+
+
+def _model(frame=None):
     model = frame.attrs.get("model") if frame is not None else None
     if model is None:
         if not _DEFAULT_MODEL:
             _DEFAULT_MODEL.append(model_of(load_params("convertible")))
         model = _DEFAULT_MODEL[0]
-    return words_label(name, model)
+    return model
+
+
+def name_words(name: str, frame=None) -> str:
+    """A parameter (or column) in words without its unit, for a tick or a bar: 'Front
+    suspension stop stiffness', not ``k_t_f``; a name the model does not know (a joint
+    entry's group, e.g. ``fit``) as the joint entry it is."""
+    if name in STUDY_WORDS:
+        return STUDY_WORDS[name]
+    text = column_label(name, frame)
+    description, unit = describe(name, _model(frame))
+    if description is None:
+        return f"{name} (joint entry)"
+    suffix = f" ({unit})"
+    return text[:-len(suffix)] if unit not in ("-", "") and text.endswith(suffix) else text
+
+
+def series_label(column: str, name: str, frame) -> str:
+    """A workbook chart's series name for a figure's legend: a raw column name ("roll", "vx")
+    in words, a name already in words ("front left") as it is."""
+    return name_words(column, frame) if name in {c.name for c in _model(frame).columns} else name
+
+
+def tick_words(name: str, frame=None, width: int = 28) -> str:
+    """``name_words`` wrapped for a tick: a long label on two lines rather than squeezing the
+    plot."""
+    import textwrap
+
+    return textwrap.fill(name_words(name, frame), width)
+
+
+def error_parts(value, unit: str) -> tuple[str, str]:
+    """An error (RMS, peak) one decimal finer than its quantity, and the unit it is in: a
+    length in mm (a suspension's RMS of 0.12 mm read "0.0001 m")."""
+    if unit == "m":
+        unit = "mm"
+        value = None if value is None else value * 1000.0
+    return ("no overlap" if value is None else f"{value:.{decimals(unit) + 1}f}"), unit
+
+
+def error_words(value, unit: str) -> str:
+    """``error_parts`` as one text: "0.12 mm"."""
+    text, unit = error_parts(value, unit)
+    return text if value is None or unit in ("-", "") else f"{text} {unit}"
 
 
 def _beyond_note(fig, t, n_valid, what="The lines stop at first ground contact"):
@@ -84,6 +132,7 @@ def plot_run(frame, test=None, summary=None, title: str = ""):
     n_valid = valid_rows(frame)          # the lines stop where the paper's model does
     for ax, (chart_title, y_title, series) in zip(axes, specs):
         for column, name in series:
+            name = series_label(column, name, frame)
             y = frame[column].to_numpy()
             if test is not None and column in test.columns and test.attrs.get("cfc_model"):
                 y, name = model_values(frame, test, column), f"{name} (CFC {test.attrs['cfc_model']:g})"
@@ -161,7 +210,7 @@ def plot_sweep(table, name, outputs=("roll_at_contact_deg", "pitch_at_contact_de
 
 
 def plot_tornado(table, output="roll_at_contact_deg"):
-    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(table) + 1.8), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(8.5, 0.5 * len(table) + 1.8), constrained_layout=True)
     nominal = float(table[f"{output}_nominal"].iloc[0])
     first = table.iloc[0]
     pct = 100 * (first["high_value"] / first["nominal_value"] - 1) if first["nominal_value"] else float("nan")
@@ -169,13 +218,13 @@ def plot_tornado(table, output="roll_at_contact_deg"):
         lo, hi = getattr(row, f"{output}_low"), getattr(row, f"{output}_high")
         ax.barh(i, (lo or nominal) - nominal, left=nominal, color="#4472C4", label=f"-{pct:g} %" if i == 0 else None)
         ax.barh(i, (hi or nominal) - nominal, left=nominal, color="#ED7D31", label=f"+{pct:g} %" if i == 0 else None)
-    ax.set_yticks(range(len(table)), table["parameter"])
+    ax.set_yticks(range(len(table)), [tick_words(n) for n in table["parameter"]], fontsize=8)
     ax.invert_yaxis()
     ax.axvline(nominal, color="k", lw=0.8)
     what = column_label(output)
     ax.set_xlabel(what)
     unit = what.rsplit("(", 1)[-1].rstrip(")") if what.endswith(")") else ""
-    ax.set_title(f"{what.rsplit(' (', 1)[0]}: each parameter {pct:g} % down and up "
+    ax.set_title(f"{what.rsplit(' (', 1)[0]}: each parameter {pct:g} % down and up\n"
                  f"(nominal {nominal:.{decimals(unit)}f} {unit})", fontsize=9)
     ax.legend(title="parameter changed by", fontsize=8)
     ax.grid(alpha=0.3, axis="x")
@@ -211,8 +260,9 @@ def plot_correlation(ax, names, correlation, title="Correlation of the fitted va
             ax.text(j, i, "-" if np.isnan(v) else f"{v:+.2f}", ha="center", va="center", fontsize=9,
                     fontweight="bold" if i != j and abs(v) > 0.95 else "normal",
                     color="white" if not np.isnan(v) and abs(v) > 0.6 else "black")
-    ax.set_xticks(range(n), names, rotation=45, ha="right")
-    ax.set_yticks(range(n), names)
+    words = [tick_words(x, width=22) for x in names]
+    ax.set_xticks(range(n), words, rotation=45, ha="right", fontsize=8)
+    ax.set_yticks(range(n), words, fontsize=8)
     ax.set_title(title, fontsize=10)
     return image
 
@@ -254,7 +304,7 @@ def plot_tune(result, frame, test, title=None):
                     a_.axvspan(a, b, color="0.6", alpha=0.15, lw=0, zorder=0)
             a_.grid(alpha=0.3)
         ax.set_ylabel(column_label(ch, frame), fontsize=8)
-        ax.set_title(f"{column_label(ch, frame)}: residual RMS {result.residual_rms[ch]:.{decimals(unit) + 1}f} {unit}",
+        ax.set_title(f"{column_label(ch, frame)}: residual RMS {error_words(result.residual_rms[ch], unit)}",
                      fontsize=9)
         ax.legend(fontsize=8)
         ax.tick_params(labelbottom=False)
@@ -265,7 +315,8 @@ def plot_tune(result, frame, test, title=None):
     lines = []
     for n in names:
         ci = result.ci95.get(n)
-        lines.append(f"{n} = {result.fitted[n]:.4g}  " + (f"[{ci[0]:.4g}, {ci[1]:.4g}]" if ci else "(not determined)"))
+        lines.append(f"{name_words(n)} = {result.fitted[n]:.4g}  "
+                     + (f"[{ci[0]:.4g}, {ci[1]:.4g}]" if ci else "(not determined)"))
     ax.set_xlabel("fitted, 95 % interval:\n" + "\n".join(lines), fontsize=8)
     fig.suptitle(title or f"Tuned to {result.test_name}")
     return fig

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..studies.uq import BAND_CHANNELS  # noqa: E402
-from .plots import column_label  # noqa: E402
+from .plots import column_label, tick_words  # noqa: E402
 
 
 def plot_uq(result, outputs=("roll_at_contact_deg", "pitch_at_contact_deg", "ground_contact_time_s")):
@@ -60,9 +60,10 @@ def plot_uq(result, outputs=("roll_at_contact_deg", "pitch_at_contact_deg", "gro
     return fig
 
 
-def plot_indices(indices: dict, method: str = "sobol"):
+def plot_indices(indices: dict, method: str = "sobol", caveat: str | None = None):
     """One panel per output: first-order and total Sobol' indices (or Morris mu*) with
-    their 95 % intervals."""
+    their 95 % intervals; ``caveat`` (``studies.sobol_caveats``) printed under them, so the
+    figure says what the command line warned."""
     keys = list(indices)
     fig, axes = plt.subplots(1, len(keys), figsize=(4.2 * len(keys), 0.5 * len(next(iter(indices.values()))) + 2),
                              constrained_layout=True, squeeze=False)
@@ -83,11 +84,16 @@ def plot_indices(indices: dict, method: str = "sobol"):
             ax.bar_label(bars, fmt="%.3g", fontsize=6, padding=3)
             unit = column_label(key).rsplit("(", 1)[-1].rstrip(")")
             ax.set_xlabel(f"Morris mu*: mean absolute elementary effect ({unit})", fontsize=8)
-        ax.set_yticks(y, names, fontsize=8)
+        ax.set_yticks(y, [tick_words(n) for n in names], fontsize=8)
         ax.invert_yaxis()
         ax.set_title(column_label(key), fontsize=9)
         ax.grid(alpha=0.3, axis="x")
         ax.legend(fontsize=8)
     fig.suptitle(("Sobol' indices, first order and total, with 95 % intervals" if method == "sobol" else
                   "Morris screening: mu* with 95 % intervals") + ", largest first", fontsize=10)
+    if caveat:
+        import textwrap
+
+        fig.supxlabel(textwrap.fill(f"Not to be trusted: {caveat}", int(fig.get_figwidth() * 14)), fontsize=8,
+                      color="#C00000")
     return fig

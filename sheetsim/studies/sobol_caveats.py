@@ -53,15 +53,18 @@ def samples_needed(indices: dict, samples: int, width: float = WIDTH) -> int:
     return 1 << max(int(math.ceil(math.log2(need) - 1e-9)), 1)
 
 
-def sobol_caveat(indices: dict, samples: int, width: float = WIDTH) -> str | None:
-    """One warning naming the problems and the sample count to use, or None when every
-    index is resolved."""
+def sobol_caveat(indices: dict, samples: int, width: float = WIDTH, detail: bool = True) -> str | None:
+    """One warning naming the problems (``detail``; else only how many, for a figure's
+    note) and the sample count to use, or None when every index is resolved."""
     problems = sobol_problems(indices, width)
     if not problems:
         return None
-    shown = "; ".join(problems[:SHOWN])
-    more = len(problems) - SHOWN
-    if more > 0:
-        shown += f"; and {more} more"
+    if detail:
+        shown = "; ".join(problems[:SHOWN])
+        more = len(problems) - SHOWN
+        if more > 0:
+            shown += f"; and {more} more"
+    else:
+        shown = f"{len(problems)} problem{'s' if len(problems) > 1 else ''}: the command's warning names them"
     return (f"Sobol indices not resolved at {samples} samples ({shown}): use --samples "
             f"{samples_needed(indices, samples, width)} or more")
