@@ -119,3 +119,26 @@ def test_budget_sd_has_the_command_lines_digits(report, inputs):
     start = report["text"].index("Result Value Timestep error Status Estimates sd")
     row = report["text"][start:start + 400]
     assert f"ramp_exit_time_s 0.2810 +0.0005 converged {shown} - " in row, row
+
+
+def test_a_heading_is_on_the_page_of_what_follows_it(report):
+    import weasyprint
+
+    doc = weasyprint.HTML(string=report["html"])
+    parent = {child: el for el in doc.etree_element.iter() for child in el}
+    first = {}                     # element -> the first page it is on
+    for number, page in enumerate(doc.render().pages):
+        for box in _boxes(page._page_box):
+            element = getattr(box, "element", None)
+            if element is not None and element not in first:
+                first[element] = number
+    headings = [el for el in first if el.tag in ("h2", "h3")]
+    assert len(headings) > 10
+    for heading in headings:
+        siblings = list(parent[heading])
+        after = siblings[siblings.index(heading) + 1:]
+        # what follows: the next element, and past a lead paragraph the table or figure it leads to
+        kept = after[:2] if after and after[0].tag == "p" else after[:1]
+        for el in kept:
+            if el in first:
+                assert first[el] == first[heading], ("".join(heading.itertext()), el.tag)
