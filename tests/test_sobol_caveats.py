@@ -89,3 +89,20 @@ def test_the_readmes_study_resolved_gets_no_warning(readme_inputs, capsys):
     assert main(["sensitivity", "--method", "sobol", "--uncertain", str(readme_inputs), "--samples", "512",
                  "--workers", "2", "--json"]) == 0
     assert "warning" not in capsys.readouterr().err
+
+
+def test_the_figure_of_an_unresolved_study_says_so():
+    import matplotlib.pyplot as plt
+
+    from sheetsim.report.plots_uq import plot_indices
+
+    unresolved = _one(0.30, 0.02, 0.15, 0.02)
+    fig = plot_indices(unresolved, "sobol", sobol_caveat(unresolved, 64, detail=False))
+    note = " ".join(fig._supxlabel.get_text().split())               # wrapped to the figure's width
+    assert note.startswith("Not to be trusted: Sobol indices not resolved at 64 samples")
+    assert note.endswith("use --samples 256 or more")
+    assert "I_roll" not in note                                      # the note in words, the CLI names them
+    plt.close(fig)
+    fig = plot_indices(_one(0.2, 0.05, 0.3, 0.05), "sobol")
+    assert fig._supxlabel is None
+    plt.close(fig)
