@@ -52,7 +52,7 @@ def cmd_workbook(args) -> int:
                 "the timestep error from runs at dt, dt/2 and dt/4 (Richardson)"
                 + (f"; estimates: {how['estimates']}" if how.get("estimates") else "")
                 + (f"; calibration: {how['calibration']}" if how.get("calibration") else "")
-                + ". 95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error) + 1.96 sd (docs/uq.md).")
+                + ". The interval's rule is below (docs/uq.md).")
         budget = (b, units, note)
     timestep = None
     if budget is not None:
@@ -76,11 +76,13 @@ def cmd_verify(args) -> int:
     from ..recalc import RecalcError, recalculate
     from ..studies.budget import budget
     from ..workbook.budget_sheet import flat
-    from ..workbook.reader import budget_rows, read_params
+    from ..workbook.damage import recalc_hazards
+    from ..workbook.reader import budget_rows, hazard_limits, read_params
     from ..workbook.verify import agrees, compare_budget, compare_frames, compare_summary
 
     progress(f"reading {args.workbook}")
     ps = read_params(args.workbook)
+    recalc_hazards(args.workbook, hazard_limits(ps))
     progress("recalculating it in LibreOffice (about half a minute)")
     try:
         sheets = recalculate(args.workbook, sheets=("Simulation", "Summary"))
@@ -156,7 +158,7 @@ def cmd_regen(args) -> int:
                               for e in cells[:20]) + (" ..." if len(cells) > 20 else ""))
         for e in edits:
             if e.kind == "rows":
-                print(f"  resized the Simulation sheet: it had {e.found}")
+                print(f"  resized the Simulation sheet: it had {e.found} (dt or t_end was edited; no formula was)")
     return EXIT_OK
 
 

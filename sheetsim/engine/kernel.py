@@ -14,6 +14,7 @@ the single run's.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from numbers import Real
 
 import numpy as np
@@ -27,6 +28,7 @@ from ..params.paramset import parse_value, unknown_message
 from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
 from .loops import loops_of
 from .run import n_rows, rows_of, run_rows
+from .variants import ColumnRows
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
@@ -39,18 +41,46 @@ def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "au
     as on_invalid).  A breakdown after the model's window is no refusal: its summary stands.
     first_index numbers the variants in messages (a chunk of a larger study); varied names
     parameters the study varies beyond these overrides (the kernel keeps them parameters)."""
+    return summary_arrays(base, overrides, engine=engine, on_invalid=on_invalid, first_index=first_index,
+                          varied=varied, on_breakdown=on_breakdown).frame()
+
+
+@dataclass
+class SummaryArrays:
+    """``kernel_summaries``' numbers before they are a table: the items' values (variants x
+    items), refused (0/1) and the reasons; what a study's chunk sends back and keeps."""
+
+    keys: tuple
+    values: np.ndarray
+    refused: np.ndarray
+    reasons: list
+
+    def frame(self) -> pd.DataFrame:
+        # one table at once (adding columns one by one took as long as a small chunk's runs)
+        columns = {key: self.values[:, k] for k, key in enumerate(self.keys)}
+        columns["refused"] = self.refused
+        columns["refused_reason"] = self.reasons
+        return pd.DataFrame(columns)
+
+    @staticmethod
+    def joined(parts: list) -> "SummaryArrays":
+        """The parts one after the other (a study's chunks, in order)."""
+        return SummaryArrays(parts[0].keys, np.concatenate([p.values for p in parts]),
+                             np.concatenate([p.refused for p in parts]), [r for p in parts for r in p.reasons])
+
+
+def summary_arrays(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
+                   first_index: int = 0, varied=(), on_breakdown: str | None = None) -> SummaryArrays:
+    """``kernel_summaries`` as arrays."""
     _check_choice(on_invalid, on_breakdown)
     job = _Job(base, overrides, on_invalid, first_index, varied, on_breakdown)
-    keys = [item.key for item in job.model.summary]
+    keys = tuple(item.key for item in job.model.summary)
     out = np.full((len(overrides), len(keys)), math.nan)
     if job.ran.size:
         S, _ = job.run(engine)
         out[job.ran] = S
-    # one table at once (adding columns one by one took as long as a small chunk's runs)
-    columns = {key: out[:, k] for k, key in enumerate(keys)}
-    columns["refused"] = np.array([1 if r else 0 for r in job.reasons], dtype=np.int64)
-    columns["refused_reason"] = job.reasons
-    return pd.DataFrame(columns)
+    refused = np.array([1 if r else 0 for r in job.reasons], dtype=np.int64)
+    return SummaryArrays(keys, out, refused, list(job.reasons))
 
 
 def kernel_series(base: ParamSet, overrides: list[dict], record, *, engine: str = "auto",
@@ -83,7 +113,8 @@ class _Job:
     that runs), the inputs of those that run (``ran``) one row each, their rows, the tables."""
 
     def __init__(self, base, overrides, on_invalid, first_index, varied, on_breakdown=None):
-        for i, row in enumerate(overrides):
+        columnar = isinstance(overrides, ColumnRows)          # dicts by construction
+        for i, row in enumerate(() if columnar else overrides):
             if not isinstance(row, dict):
                 raise SheetsimError(f"variant {first_index + i}: expected a dict of overrides, got "
                                     f"{type(row).__name__}")
@@ -92,7 +123,7 @@ class _Job:
         self.model = model_of(base)
         self.on_invalid, self.first_index = on_invalid, first_index
         self.on_breakdown = on_breakdown or on_invalid
-        names = list(dict.fromkeys(k for row in overrides for k in row))
+        names = overrides.names() if columnar else list(dict.fromkeys(k for row in overrides for k in row))
         # the kernel is specialised on the base's switches, less any a variant sets
         self.loops = loops = loops_of(base, self.model, varied=set(varied) | set(names))
         self.reasons = [""] * len(overrides)
@@ -161,6 +192,8 @@ def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[d
     string, a bool), an unknown name or a table leaves its variant to be checked alone."""
     ok = np.ones(len(overrides), dtype=bool)
     columns = {}
+    if isinstance(overrides, ColumnRows):
+        return _given_columns(overrides, ok)
     for name in names:
         has = np.array([name in row for row in overrides])
         spec = PARAM_BY_NAME.get(name)
@@ -183,6 +216,20 @@ def _columns(base: ParamSet, overrides: list[dict], names: list[str]) -> tuple[d
                 pass
         ok &= plain & (rule_ok(spec, values) | ~has)
         columns[name] = values
+    return columns, ok
+
+
+def _given_columns(overrides: ColumnRows, ok: np.ndarray) -> tuple[dict, np.ndarray]:
+    """``_columns`` of variants given as columns: every value a float already, set by every
+    variant (the list path's arrays, without reading each value back)."""
+    columns = {}
+    for name, values in overrides.columns.items():
+        spec = PARAM_BY_NAME.get(name)
+        if spec is None or name in TABLE_BY_NAME:
+            ok[:] = False
+            continue
+        ok &= rule_ok(spec, values)
+        columns[name] = values.copy()          # the caller fills in the values of variants checked alone
     return columns, ok
 
 

@@ -7,18 +7,20 @@ paper's columns compute exactly what they computed before the extension existed.
 from __future__ import annotations
 
 from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
+from . import yaw as yaw_dof
+from .columns import m_prev
 
 P = Param
 
 
 def any_force():
-    """Any extension force: drag and lift, rolling resistance, the arm, the ground, grip."""
-    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("grip_on") > 0)
+    """Any extension force: drag and lift, rolling resistance, the arm, the ground, tyre friction."""
+    return Or(P("aero_on") > 0, P("rr_coefficient") > 0, P("arm_on") > 0, P("slide_on") > 0, P("friction_on") > 0)
 
 
 def at_wheels():
     """A force at a wheel or through its arm: its part along the suspension path is the wheel's."""
-    return Or(P("rr_coefficient") > 0, P("grip_on") > 0, P("arm_on") > 0)
+    return Or(P("rr_coefficient") > 0, P("friction_on") > 0, P("arm_on") > 0)
 
 
 def on_body():
@@ -26,12 +28,15 @@ def on_body():
     return Or(P("aero_on") > 0, P("slide_on") > 0)
 
 
-def path_parts(m, c: str, rolling, grip, arm, ez):
+def path_parts(m, c: str, rolling, friction, arm, ez):
     """The components along the suspension path e_z of the forces at wheel c: rolling
-    resistance and grip at its centre, and (front) the arm/ramp contact, which reaches the
-    body through the wheel's suspension; returns (wheel's, arm's or None)."""
-    wheel = m.col(f"ext_fa_{c}", If(Or(P("rr_coefficient") > 0, P("grip_on") > 0), rolling * ez[0] + grip * ez[1], 0),
-                  "N", f"Rolling resistance and grip at wheel {c}, component along the suspension path (extensions)")
+    resistance and tyre friction (Fx, Fy, Fz) at its tyre, and (front) the arm/ramp contact,
+    which reaches the body through the wheel's suspension; returns (wheel's, arm's or None)."""
+    fx, fy, fz = friction[:3]
+    wheel = m.col(f"ext_fa_{c}", If(Or(P("rr_coefficient") > 0, P("friction_on") > 0),
+                                    (rolling + fx) * ez[0] + fy * ez[1] + fz * ez[2], 0),
+                  "N", f"Rolling resistance and tyre friction at wheel {c}, component along the suspension path "
+                  "(extensions)")
     if arm is None:
         return wheel, None
     along = m.col(f"arm_fa_{c}", If(P("arm_on") > 0, arm[0] * ez[0] + arm[1] * ez[2], 0), "N",
@@ -43,6 +48,12 @@ def moment_of(r, g, ez):
     """r x (g e_z) in ground axes, for a force g along the suspension path at r."""
     (rx, ry, rz), (ex, ey, ez_) = r, ez
     return g * (ry * ez_ - rz * ey), g * (rz * ex - rx * ez_), g * (rx * ey - ry * ex)
+
+
+def moment_of_force(r, f):
+    """r x f in ground axes."""
+    (rx, ry, rz), (fx, fy, fz) = r, f
+    return ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
 
 
 def arch_force(m, c: str, s, sv_prev):
@@ -96,35 +107,19 @@ def aerodynamics(m, pitch, vx_prev, sp, cp):
     return fx, fz, my
 
 
-def lateral_grip(m, c: str, fz, w, p_prev, sp, cp, ez_y, init_p):
-    """The contact patch's lateral velocity brought to zero in one step, limited by
-    friction: F = clamp(-m_corner*vwy/dt, -mu*Fz, +mu*Fz), along ground Y at the wheel."""
-    # omega x r, Y component, with omega = (p cos(pitch), -q, p sin(pitch)); in row 0 the
-    # pitch, vy and sv are 0, so it is the initial roll rate's -p*rz (as bp_vy_k)
-    vwy = m.state(f"vwy_{c}", -(init_p * w["rz"]),
-                  m_prev("vy") + p_prev * sp * w["rx"] - p_prev * cp * w["rz"] + w["sv_prev"] * ez_y,
-                  "m/s", f"Wheel centre {c} velocity, ground Y (grip extension)")
-    limit = P("mu_grip") * fz
-    wanted = -(P("mass") / 4 * vwy / P("dt"))
-    return m.col(f"grip_fy_{c}", If(P("grip_on") > 0, Max(-limit, Min(limit, wanted)), 0), "N",
-                 f"Lateral tyre grip force {c}, ground Y (extension grip_on)")
-
-
-def m_prev(name):
-    return Col(name, 1)
-
-
-def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
+def arm_contact(m, c: str, x, y, z, att, bx, by):
     """Suspension-arm/ramp contact: a body point per front corner (the lower arm, inboard of
     and below the wheel centre) meets the ramp surface with its own stiffness; the force,
     along the surface normal, goes into the body.  Returns (Fx, Fz, rx, ry, rz)."""
+    sr, cr, sp, cp, sy, cy = att
     inward = -1.0 if c[1] == "l" else 1.0
     bx = bx + P("arm_dx")
     by = by + inward * P("arm_inset")
     bz = P("arm_dz") - P("h_cg")
     z1 = by * sr + bz * cr
-    rx = m.col(f"arm_rx_{c}", bx * cp - z1 * sp, "m", f"Lower-arm point {c} from c.g., ground X (arm extension)")
-    ry = m.col(f"arm_ry_{c}", by * cr - bz * sr, "m", f"Lower-arm point {c} from c.g., ground Y")
+    x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+    rx = m.col(f"arm_rx_{c}", x0, "m", f"Lower-arm point {c} from c.g., ground X (arm extension)")
+    ry = m.col(f"arm_ry_{c}", y0, "m", f"Lower-arm point {c} from c.g., ground Y")
     rz = m.col(f"arm_rz_{c}", bx * sp + z1 * cp, "m", f"Lower-arm point {c} from c.g., ground Z")
     ax_, ay_, az_ = x + rx, y + ry, z + rz
     on = m.col(f"arm_on_ramp_{c}", If(And(ax_ >= 0, ax_ <= P("ramp_length"), Abs(ay_ - P("ramp_y")) <= P("ramp_half_width")),
@@ -142,22 +137,24 @@ def arm_contact(m, c: str, x, y, z, sr, cr, sp, cp, bx, by):
     return fx, fz, rx, ry, rz
 
 
-def body_ground(m, k: int, x, y, z, sr, cr, sp, cp, p_prev, q_prev, init_p, init_q):
+def body_ground(m, k: int, x, y, z, att, p_prev, q_prev, omega, init_p, init_q):
     """Ground/sliding phase: body point k (table body_points) against the ground, with
     stiffness, damping (in compression) and Coulomb friction, regularised below
     slide_v_eps so that the car can come to rest.  Returns (rx, ry, rz, Fx, Fy, N)."""
+    sr, cr, sp, cp, sy, cy = att
     bx, by, bz = (TableAt("body_points", f, float(k)) for f in ("x", "y", "z"))
     z1 = by * sr + bz * cr
-    rx = m.col(f"bp_rx_{k}", bx * cp - z1 * sp, "m", f"Body point {k} from c.g., ground X (slide extension)")
-    ry = m.col(f"bp_ry_{k}", by * cr - bz * sr, "m", f"Body point {k} from c.g., ground Y")
+    x0, y0 = yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)
+    rx = m.col(f"bp_rx_{k}", x0, "m", f"Body point {k} from c.g., ground X (slide extension)")
+    ry = m.col(f"bp_ry_{k}", y0, "m", f"Body point {k} from c.g., ground Y")
     rz = m.col(f"bp_rz_{k}", bx * sp + z1 * cp, "m", f"Body point {k} from c.g., ground Z")
     # velocity = v + omega x r, omega = (p cos(pitch), -q, p sin(pitch))
-    vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, m_prev("vx") - q_prev * rz - p_prev * sp * ry, "m/s",
-                 f"Body point {k} velocity, ground X")
-    vy = m.state(f"bp_vy_{k}", -(init_p * rz), m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz, "m/s",
-                 f"Body point {k} velocity, ground Y")
-    vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, m_prev("vz") + p_prev * cp * ry + q_prev * rx, "m/s",
-                 f"Body point {k} velocity, vertical")
+    vel = yaw_dof.velocity((m_prev("vx"), m_prev("vy"), m_prev("vz")), omega, (rx, ry, rz),
+                           (m_prev("vx") - q_prev * rz - p_prev * sp * ry, m_prev("vy") + p_prev * sp * rx - p_prev * cp * rz,
+                            m_prev("vz") + p_prev * cp * ry + q_prev * rx))
+    vx = m.state(f"bp_vx_{k}", P("speed_ms") - init_q * rz, vel[0], "m/s", f"Body point {k} velocity, ground X")
+    vy = m.state(f"bp_vy_{k}", If(Abs(P("initial_vy")) > 0, P("initial_vy") - init_p * rz, -(init_p * rz)), vel[1], "m/s", f"Body point {k} velocity, ground Y")
+    vz = m.state(f"bp_vz_{k}", init_p * ry + init_q * rx, vel[2], "m/s", f"Body point {k} velocity, vertical")
     pen = m.col(f"bp_pen_{k}", -(z + rz), "m", f"Body point {k} depth below the ground (+ inside)")
     n = m.col(f"bp_n_{k}", If(And(P("slide_on") > 0, pen > 0), Max(0, P("k_body") * pen - P("c_body") * vz), 0), "N",
               f"Ground normal force on body point {k} (extension slide_on)")

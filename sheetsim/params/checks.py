@@ -22,7 +22,7 @@ MAX_TIMESTEPS = 1_048_573          # a worksheet's rows less the header rows
 def rule_ok(spec, value):
     """Whether ``value`` (a number, or an array of them) meets ``spec``'s rule."""
     value = np.asarray(value, dtype=float)
-    ok = np.isfinite(value)
+    ok = np.isfinite(value) & np.logical_not(np.abs(value) > spec.limit)
     rule = spec.rule
     if rule in ("positive", "factor"):
         ok &= value > 0
@@ -88,7 +88,18 @@ def physics_conditions(v, tables) -> list[tuple[str, object]]:
         k_total, c, mass, dt = w["k_spring"] + w["k_tyre"], w["c"], w["mass"], w["dt"]
         out.append((f"stable_{axle}", np.logical_not(k_total * dt * dt / mass + 2 * c * dt / mass >= 4)))
         out.append((f"damping_{axle}", np.logical_not(c * dt / mass >= 1)))
+    # tyre friction below tyre_v_eps is a damper of slope mu_tyre*N/tyre_v_eps on the slip
+    # (docs/model.md §7): with N the car's whole weight on one tyre and a quarter of its
+    # mass it must not reverse the slip in one step
+    for axle in ("f",):
+        slope, quarter = friction_slope(v, axle), v["mass"] / 4
+        out.append((f"friction_{axle}", np.logical_not((v["friction_on"] > 0) & (slope * v["dt"] / quarter >= 1))))
     return out
+
+
+def friction_slope(v, axle: str):
+    """The friction law's slope d(force)/d(slip), N s/m, with the car's weight on one tyre."""
+    return v["mu_tyre"] * v["mass"] * v["g"] / v["tyre_v_eps"]
 
 
 def physics_ok(columns: dict, ps) -> np.ndarray:
@@ -104,7 +115,9 @@ def physics_ok(columns: dict, ps) -> np.ndarray:
 
 def check_physics(ps):
     """Raise the first failing check's message (a ParamError naming what to change)."""
-    for check, passes in physics_conditions(ps.values, ps.tables):
+    with np.errstate(all="ignore"):      # an absurd dt overflows t_end/dt: refused below, not warned of
+        conditions = physics_conditions(ps.values, ps.tables)
+    for check, passes in conditions:
         if not passes:
             raise ParamError(_message(check, ps))
 
@@ -127,10 +140,16 @@ def _message(check: str, ps) -> str:
     if check == "t_end":
         return f"t_end = {v['t_end']:g} ({where('t_end')}): expected at least one timestep dt = {v['dt']:g} s"
     if check == "rows":
-        return (f"t_end/dt = {int(v['t_end'] / v['dt'])} rows ({where('t_end')}): a worksheet holds at most "
+        return (f"t_end/dt = {v['t_end'] / v['dt']:.6g} rows ({where('t_end')}): a worksheet holds at most "
                 f"{MAX_TIMESTEPS} timesteps")
     kind, axle = check.split("_")
     label = {"f": "front", "r": "rear"}[axle]
+    if kind == "friction":
+        slope, quarter = float(friction_slope(v, axle)), v["mass"] / 4
+        return (f"dt = {v['dt']:g} s ({where('dt')}) is too coarse for the tyre friction's slope: "
+                f"mu_tyre*mass*g/tyre_v_eps = {slope:.4g} N s/m (the weight on one tyre) on a quarter of the "
+                f"mass ({quarter:g} kg) needs dt < {quarter / slope:.4g} s (lower dt, or raise tyre_v_eps = "
+                f"{v['tyre_v_eps']:g} m/s ({where('tyre_v_eps')}))")
     w = axle_terms(v, ps.tables, axle)
     stiff_name, stiff_culprit = _stiffest_spring(ps, axle)
     damp_name, damp_culprit = _largest_damping(ps, axle)

@@ -25,6 +25,7 @@ from ..expr import to_excel
 from ..model import model_of
 from .budget_sheet import SHEET as BUDGET_SHEET
 from .budget_sheet import budget_state
+from .damage import bad_cell, duplicate_names
 from .testdata_sheet import read_test_data_sheet
 from .formula_text import col_letters, same_formula
 from .simscan import scan
@@ -128,11 +129,12 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
     """Everything an analyst can change in a workbook, checked; parameters validated."""
     path = check_package(path)
     version = schema_version(path)
+    duplicate_names(path)
     wb = _open(path)
     try:
         if L.PARAM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.PARAM_SHEET} sheet (sheets: {', '.join(wb.sheetnames)})")
-        grid = _grid(wb[L.PARAM_SHEET])
+        grid = _param_grid(wb, path)
         ps = ParamSet(values={}, tables={})
         notes = {}
         for spec in PARAMS:
@@ -157,7 +159,7 @@ def read_workbook(path, *, with_test_data: bool = True) -> WorkbookContents:
         if with_test_data and "TestData" in wb.sheetnames:
             ps.validate()
             test_data = read_test_data_sheet(wb["TestData"], path, model_of(ps).column_names())
-        budget = (budget_state(list(wb[BUDGET_SHEET].iter_rows(values_only=True)), ps)
+        budget = (budget_state(_rows_of(wb, path, BUDGET_SHEET), ps)
                   if BUDGET_SHEET in wb.sheetnames else None)
     finally:
         wb.close()
@@ -168,7 +170,7 @@ def budget_rows(path) -> list | None:
     """The Budget sheet's rows (values), or None when the workbook has none."""
     wb = _open(check_package(path))
     try:
-        return list(wb[BUDGET_SHEET].iter_rows(values_only=True)) if BUDGET_SHEET in wb.sheetnames else None
+        return _rows_of(wb, path, BUDGET_SHEET) if BUDGET_SHEET in wb.sheetnames else None
     finally:
         wb.close()
 
@@ -178,44 +180,64 @@ def read_params(path) -> ParamSet:
 
 
 def find_edits(path, params: ParamSet, limit: int | None = None) -> list[Edit]:
-    """Simulation cells that no longer hold the model's formula (overwritten by a value or
-    by another formula), compared after normalising case and spaces."""
+    """Cells that no longer hold the model's formula (overwritten by a value or by another
+    formula), compared by meaning; and, as kind "rows", a Simulation sheet whose row count
+    no longer fits dt and t_end.  The Summary's ranges are checked against the rows the
+    sheet holds: an edit of dt or t_end changes no formula, only what the rows cover."""
     model = model_of(params)
-    lay = L.Layout.plan(model, params, n_rows(params))
-    first, later = _templates(model, L.FormulaNames(lay))
+    want_rows = n_rows(params)
+    names = L.FormulaNames(L.Layout.plan(model, params, want_rows))   # the row formulas ignore the count
+    first, later = _templates(model, names)
     cols = model.column_names()
     wb = _open(path)
-    edits: list[Edit] = []
+    cells: list[Edit] = []
     try:
         if L.SIM_SHEET not in wb.sheetnames:
             raise SheetsimError(f"{path}: no {L.SIM_SHEET} sheet")
         ws = wb[L.SIM_SHEET]
-        header = next(ws.iter_rows(min_row=1, max_row=1, values_only=True), ())
+        try:
+            header = next(ws.iter_rows(min_row=1, max_row=1, values_only=True), ())
+        except Exception as exc:           # openpyxl's parser on a damaged sheet
+            raise bad_cell(path, L.SIM_SHEET, {}, exc) from None
         if list(header[:len(cols)]) != cols:
             raise SheetsimError(f"{path}: the {L.SIM_SHEET} sheet's columns are not this model's "
                                 f"(row 1 was changed, or the parameters need other tables)")
-        edits += _derived_and_summary_edits(wb, path, model, lay)
+        first_row = L.SIM_FIRST_ROW + 1
+        rows = None
+        for r, k, kind, found in scan(path, first, later, first_row, None, limit):
+            if r == "rows":
+                rows = k
+                break
+            cells.append(Edit(L.SIM_SHEET, f"{col_letters(k + 1)}{r}", cols[k], kind, found))
+        sheet_rows = rows if rows else want_rows
+        edits = _derived_and_summary_edits(wb, path, model, L.Layout.plan(model, params, sheet_rows)) + cells
     finally:
         wb.close()
-    first_row = L.SIM_FIRST_ROW + 1
-    for r, k, kind, found in scan(path, first, later, first_row, lay.n_rows,
-                                  None if limit is None else max(limit - len(edits), 1)):
-        if r == "rows":
-            if k != lay.n_rows:
-                edits.append(Edit(L.SIM_SHEET, f"rows {first_row}-{first_row + k - 1}", "(all)", "rows",
-                                  f"{k} timestep rows where dt and t_end now ask for {lay.n_rows}"))
-            break
-        edits.append(Edit(L.SIM_SHEET, f"{col_letters(k + 1)}{r}", cols[k], kind, found))
+    if rows is not None and rows != want_rows:
+        edits.append(Edit(L.SIM_SHEET, f"rows {first_row}-{first_row + rows - 1}", "(all)", "rows",
+                          f"{rows} timestep rows where dt and t_end now ask for {want_rows}"))
     if limit and len(edits) >= limit:
         return edits[:limit]
     return edits
+
+
+def rows_note(edits, params: ParamSet) -> str | None:
+    """What a "rows" edit means, in words: the time the sheet's rows cover against t_end."""
+    e = next((e for e in edits if e.kind == "rows"), None)
+    if e is None:
+        return None
+    had = int(e.found.split()[0])
+    covered = (had - 1) * params["dt"]
+    how = "fall short of" if had < n_rows(params) else "run past"
+    return (f"the Simulation sheet's {had} rows cover {covered:g} s at dt {params['dt']:g} s: they {how} t_end "
+            f"{params['t_end']:g} s ({n_rows(params)} rows)")
 
 
 def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
     """Derived cells on Parameters and the Summary formulas, against the model's."""
     names = L.FormulaNames(lay)
     out = []
-    grid = _grid(wb[L.PARAM_SHEET])
+    grid = _param_grid(wb, path)
     for d in model.derived:
         try:
             c0, r0, _, _ = _target(wb, path, d.name)
@@ -228,7 +250,7 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
             out.append(Edit(L.PARAM_SHEET, _cell(c0, r0), d.name, "value" if not isinstance(found, str) else "formula",
                             found))
     if L.SUMMARY_SHEET in wb.sheetnames:
-        rows = {r[0]: (i, r[1]) for i, r in enumerate(wb[L.SUMMARY_SHEET].iter_rows(values_only=True), 1)
+        rows = {r[0]: (i, r[1]) for i, r in enumerate(_rows_of(wb, path, L.SUMMARY_SHEET), 1)
                 if r and isinstance(r[0], str)}
         for item in model.summary:
             if item.key not in rows:
@@ -239,6 +261,39 @@ def _derived_and_summary_edits(wb, path, model, lay) -> list[Edit]:
                 out.append(Edit(L.SUMMARY_SHEET, f"B{r}", item.key, "value" if not isinstance(found, str) else "formula",
                                 found))
     return out
+
+
+def hazard_limits(params: ParamSet) -> dict[str, tuple[int, int]]:
+    """How far (rows, columns) the cells verify recalculates may reach: the model's own, with
+    room for an analyst's notes beside them."""
+    model = model_of(params)
+    lay = L.Layout.plan(model, params, n_rows(params))
+    return {L.SIM_SHEET: (L.SIM_FIRST_ROW + lay.n_rows + 100, len(model.columns) + 100),
+            L.SUMMARY_SHEET: (10_000, 100)}
+
+
+def _rows_of(wb, path, sheet) -> list:
+    """A sheet's rows as values; a damaged sheet is one line (where it is cut short)."""
+    try:
+        return list(wb[sheet].iter_rows(values_only=True))
+    except Exception as exc:        # openpyxl's parser: ValueError, ParseError and others
+        raise bad_cell(path, sheet, {}, exc) from None
+
+
+def _param_grid(wb, path) -> dict:
+    """The Parameters sheet's cells; a sheet openpyxl cannot parse (a NaN in a number cell,
+    the XML cut short) is one line naming the cell and its parameter."""
+    try:
+        return _grid(wb[L.PARAM_SHEET])
+    except Exception as exc:        # openpyxl's parser: ValueError, ParseError and others
+        names = {}
+        for name in [p.name for p in PARAMS]:
+            try:
+                c0, r0, _, _ = _target(wb, path, name)
+            except SheetsimError:
+                continue
+            names[(r0, c0)] = name
+        raise bad_cell(path, L.PARAM_SHEET, names, exc) from None
 
 
 def _grid(sheet) -> dict:
