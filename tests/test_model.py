@@ -100,10 +100,13 @@ def test_model_valid_up_to_and_including_the_contact_row_then_zero(convertible):
 def test_model_valid_throughout_with_the_sliding_phase_on(convertible):
     df = sheetsim.simulate(convertible.with_values(slide_on=1.0))
     s = sheetsim.summarize(df)
-    # the first contact is the one without the sliding phase (it begins there), to the row
+    # the first contact is the one without the sliding phase (it begins there), to the row;
+    # its angles to round-off: with an extension on, the force sums add left and right first
+    # (mirror-exact, docs/model.md §10), which rounds in the last bits otherwise
     plain = sheetsim.summarize(sheetsim.simulate(convertible))
-    for key in ("ground_contact_time_s", "roll_at_contact_deg", "pitch_at_contact_deg"):
-        assert s[key] == plain[key] and plain[key] is not None, key
+    assert s["ground_contact_time_s"] == plain["ground_contact_time_s"] is not None
+    for key in ("roll_at_contact_deg", "pitch_at_contact_deg"):
+        assert s[key] == pytest.approx(plain[key], rel=1e-12, abs=1e-12), key
     assert (df.model_valid == 1).all()
     assert s["model_valid_until_s"] == df.t.iloc[-1]
 

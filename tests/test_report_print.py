@@ -16,7 +16,7 @@ import sheetsim
 from sheetsim.report import build_report, read_uq
 from sheetsim.report import html as report_html
 from sheetsim.report.uq import OUTPUTS, sidecar
-from sheetsim.compare import load_test_data
+from sheetsim.lab import load_test_data
 from sheetsim.studies.budget import budget_text
 
 DATE = "2026-03-04"
