@@ -297,6 +297,8 @@ def test_cli_tunes_writes_a_partial_file_that_predicts_another_vehicle(base, tmp
     # the paper's prediction: the tuned values unchanged on the mid-size car
     assert main(["run", "--json", "--params", str(out), "--vehicle", "midsize"]) == 0
     got = json.loads(capsys.readouterr().out)
+    # what the file changes of the mid-size template: the three tuned values, said
+    assert {c["name"] for c in got.pop("differs_from_template")} == set(FREE)
     sets = [f"--set={n}={data['params'][n]['value']!r}" for n in FREE]
     assert main(["run", "--json", "--vehicle", "midsize", *sets]) == 0
     assert got == json.loads(capsys.readouterr().out)
