@@ -11,12 +11,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from openpyxl import load_workbook
 
 from sheetsim.params import load_params
 from sheetsim.params.files import load_toml_params
 from sheetsim.params.fit import read_fit
 from sheetsim.studies.global_sensitivity import analyse
 from sheetsim.studies.uncertain import load_uncertain, sample
+from sheetsim.workbook.budget_sheet import SHEET, read_budget
 
 from helpers import console_script
 
@@ -173,3 +175,18 @@ def test_sobol_indices_treat_the_joint_entry_as_one_factor(tmp_path):
     result = analyse(entries, evaluate, 256, seed=1)["y"]
     assert set(result) == {"I_pitch", "fit"}
     assert result["fit"]["S1"] == pytest.approx(1.0, abs=0.05) and result["I_pitch"]["ST"] < 0.01
+
+
+def test_the_budget_sheet_of_a_tuned_file_carries_its_calibration_part(tuned):
+    """workbook --budget --params tuned.toml: the Budget sheet's calibration sd is the one
+    run --budget gives (the fit's covariance, linearised), and its interval obeys the rule."""
+    where, _, _ = tuned
+    _cli("workbook", "--params", "tuned.toml", "--budget", "-o", "tuned.xlsx", cwd=where)
+    rows = list(load_workbook(where / "tuned.xlsx", read_only=True)[SHEET].iter_rows(values_only=True))
+    values, _ = read_budget(rows)
+    want = json.loads(_cli("run", "--params", "tuned.toml", "--budget", "--json", cwd=where).stdout)["budget"]
+    for key in ("roll_at_contact_deg", "roll_at_exit_deg"):
+        sd = values[f"budget.{key}.calibration.sd"]
+        assert sd is not None and sd > 0 and sd == pytest.approx(want[key]["calibration"]["sd"], rel=1e-9), key
+        assert values[f"budget.{key}.total.low"] == pytest.approx(want[key]["total"]["low"], rel=1e-9)
+        assert values[f"budget.{key}.total.high"] == pytest.approx(want[key]["total"]["high"], rel=1e-9)
