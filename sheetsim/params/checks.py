@@ -140,7 +140,11 @@ def _message(check: str, ps) -> str:
     if check == "t_end":
         return f"t_end = {v['t_end']:g} ({where('t_end')}): expected at least one timestep dt = {v['dt']:g} s"
     if check == "rows":
-        return (f"t_end/dt = {v['t_end'] / v['dt']:.6g} rows ({where('t_end')}): a worksheet holds at most "
+        with np.errstate(all="ignore"):
+            rows = np.float64(v["t_end"]) / np.float64(v["dt"])
+        # a whole count of rows where it is one (an overflowing one as a number: inf, 1e+308)
+        text = f"{rows:.0f}" if rows < 1e15 else f"{rows:.6g}"
+        return (f"t_end/dt = {text} rows ({where('t_end')}): a worksheet holds at most "
                 f"{MAX_TIMESTEPS} timesteps")
     kind, axle = check.split("_")
     label = {"f": "front", "r": "rear"}[axle]

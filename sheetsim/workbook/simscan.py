@@ -195,11 +195,11 @@ class _Shared:
         return translate(text, row - r0, col - c0)
 
 
-def data_rows(xml: bytes, first_row: int) -> int:
+def data_rows(xml: bytes, first_row: int, where: str = "the Simulation sheet") -> int:
     """How many timestep rows the sheet holds: up to the last row whose column A has a
     formula or a value (a client may write empty, styled rows past it)."""
     n = 0
-    for r, row_xml in _rows(xml):
+    for r, row_xml in _rows(xml, where):
         i = r - first_row
         if i < 0 or b"<c" not in row_xml:
             continue
@@ -222,7 +222,7 @@ def scan(path, first: list[str], later: list[str], first_row: int, n_rows: int |
         except (zipfile.BadZipFile, OSError) as exc:
             raise SheetsimError(f"{path}: damaged package: {member} ({exc})") from None
         if n_rows is None:
-            n_rows = data_rows(xml, first_row)
+            n_rows = data_rows(xml, first_row, f"{path}: the Simulation sheet")
         strings = None
 
         def strings_():
