@@ -311,10 +311,13 @@ def test_the_first_body_contact_means_the_same_with_the_sliding_phase_on_as_off(
     on = sheetsim.summarize(sheetsim.simulate(load_params(vehicle, sets={"speed_kmh": speed, "slide_on": 1})))
     keys = ("first_body_contact_time_s", "first_body_contact_point", "roll_at_first_body_contact_deg",
             "pitch_at_first_body_contact_deg")
-    assert [off[k] for k in keys] == [on[k] for k in keys] and off[keys[0]] is not None
+    # the time and the point exactly; the angles to round-off (with an extension on, the force
+    # sums add left and right first, docs/model.md §10)
+    assert [off[k] for k in keys[:2]] == [on[k] for k in keys[:2]] and off[keys[0]] is not None
+    assert [on[k] for k in keys[2:]] == pytest.approx([off[k] for k in keys[2:]], rel=1e-12)
     if vehicle == "suv":      # no hull point touches before the landing: the first contact is the landing
         assert off["first_body_contact_time_s"] == off["ground_contact_time_s"] == on["ground_contact_time_s"]
-        assert on["roll_at_contact_deg"] == off["roll_at_contact_deg"]
+        assert on["roll_at_contact_deg"] == pytest.approx(off["roll_at_contact_deg"], rel=1e-12)
 
 
 # sha256 of the summary values (JSON, sorted keys) of the keys that existed before this work,

@@ -17,7 +17,9 @@ from sheetsim.errors import SheetsimError
 from sheetsim.lab import load_mapping, read_test, source_kind
 
 DATA = Path(__file__).parent / "data" / "nhtsa"
-GUIDE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "nhtsa" / "test-reference-guide-vol1-vehicle-v5.txt"
+# the guide's example as the guide prints it (section 2.2.2, wrapped, with its page headers),
+# cut from NHTSA's Test Reference Guide Vol. I v5 so the suite needs nothing beside the checkout
+GUIDE = DATA / "guide_example_wrapped.txt"
 Y = np.sin(np.arange(400) / 17.0) * 123.456 + 0.5
 
 
@@ -45,7 +47,6 @@ def test_the_guides_own_example_reads_all_76_instrumentation_records():
     assert sum("VEHICLE record of 80 fields (81 defined)" in n for n in test.notes) == 2
 
 
-@pytest.mark.skipif(not GUIDE.is_file(), reason="the guide's text is not beside the checkout")
 def test_the_committed_example_is_the_guides_text_unwrapped_by_the_rule():
     import runpy
     unwrap = runpy.run_path(str(DATA / "unwrap_guide_example.py"))["unwrap"]
