@@ -184,7 +184,9 @@ def test_two_studies_on_one_output_one_refuses(tmp_path):
         assert code == 2 and "belongs to a study still running" in one_line(err)
         first.send_signal(signal.SIGINT)                # no need to wait for all of it: stopped, chunks kept
         _, first_err = first.communicate(timeout=600)
-        assert first.returncode == 130 and "--resume" in one_line(first_err)
+        # (after the compile notice, on a machine that has not compiled this study's kernel)
+        said = [x for x in first_err.splitlines() if not x.startswith("sheetsim: compiling ")]
+        assert first.returncode == 130 and len(said) == 1 and "--resume" in said[0], first_err
         code, _, err = sheetsim(*args[:-1], "--resume", cwd=tmp_path)      # and it resumes
         assert code == 0, err
     finally:

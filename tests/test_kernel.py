@@ -3,6 +3,7 @@ bit for bit, including runs it ends early once the summary is settled."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -73,14 +74,18 @@ def test_invalid_variants_are_refused_with_their_reason_or_raise(convertible):
 
 
 def test_a_run_that_breaks_down_is_refused_naming_the_row(convertible):
-    # an enormous initial roll rate: the values overflow within a few rows
-    table = kernel_summaries(convertible, [{"initial_roll_rate": 1e306}, {}], on_invalid="refuse")
+    # a near-rigid arch contact with 1 cm of clearance: the values overflow on the ramp
+    tight = {"arch_on": 1, "k_arch": 1e10, "arch_clearance_f": 0.01, "arch_clearance_r": 0.01, "speed_kmh": 95}
+    table = kernel_summaries(convertible, [tight, {}], on_invalid="refuse")
     assert table["refused"].tolist() == [1, 0]
     # the run alone's words (docs/model.md §5.9): the column, the time and the row
-    assert table.loc[0, "refused_reason"] == ("variant 0: column tyre_fz_fl is not finite at t = 0.002 s (row 2), "
-                                             "while the model applies; check the parameters (dt, stiffnesses)")
-    with pytest.raises(SimulationError, match="column tyre_fz_fl is not finite at t = 0.002 s"):
-        sheetsim.simulate(convertible.with_values(initial_roll_rate=1e306), engine="python")
+    reason = table.loc[0, "refused_reason"]
+    assert re.fullmatch(r"variant 0: column \w+ is not finite at t = [\d.]+ s \(row \d+\), while the model applies; "
+                        r"check the parameters \(dt, stiffnesses\)", reason), reason
+    for engine in ("python", "compiled"):
+        with pytest.raises(SimulationError) as alone:
+            sheetsim.simulate(convertible.with_values(**tight), engine=engine)
+        assert str(alone.value) == reason[len("variant 0: "):]
 
 
 def test_the_batch_refuses_exactly_the_variants_a_single_run_refuses(convertible):
