@@ -266,7 +266,9 @@ def test_switches_on_agree_with_libreoffice(switches, workbook_dir, convertible)
     if "slide_on" in switches:
         # no hull point touches before the landing (docs/model.md §5.8): the sliding phase
         # changes the run from the landing on, where the body no longer passes through the floor
-        assert sheetsim.summarize(frame)["roll_at_contact_deg"] == sheetsim.summarize(paper)["roll_at_contact_deg"]
+        # (to round-off: with an extension on the force sums add left and right first, §10)
+        assert sheetsim.summarize(frame)["roll_at_contact_deg"] == pytest.approx(
+            sheetsim.summarize(paper)["roll_at_contact_deg"], rel=1e-12)
         after = frame.t > sheetsim.summarize(frame)["ground_contact_time_s"] + 0.05
         assert frame.rear_min_z[after].min() > -0.1 > paper.rear_min_z[after].min()
     else:
