@@ -26,7 +26,6 @@ the same to the bit as the generic loop's.
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 from dataclasses import dataclass, field, replace

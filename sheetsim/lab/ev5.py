@@ -30,7 +30,7 @@ from pathlib import Path, PurePosixPath
 import numpy as np
 
 from ..errors import SheetsimError
-from .archive import MAX_TEXT_BYTES, Refused
+from .archive import Refused
 from .channels import Channel, LabTest, norm
 from .isomme import TestFiles, decode
 from .nhtsa_codes import NhtsaCode, field, status_of, test_kind, unit_of

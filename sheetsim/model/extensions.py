@@ -6,7 +6,7 @@ paper's columns compute exactly what they computed before the extension existed.
 """
 from __future__ import annotations
 
-from ..expr import Abs, And, Col, If, Match, Max, Min, Or, Param, Sqrt, TableAt
+from ..expr import Abs, And, If, Match, Max, Or, Param, Sqrt, TableAt
 from . import yaw as yaw_dof
 from .columns import m_prev
 
