@@ -158,16 +158,11 @@ def _without_root_override():
 
 
 def _read_only_run(cache, out):
-    if os.name != "posix":
-        pytest.skip("POSIX permissions")
+    assert os.name == "posix", "the cache's permission cases need POSIX permissions"
     preexec = _without_root_override if os.geteuid() == 0 else None
     cache.chmod(0o500)
     try:
         return _run(cache, out, preexec_fn=preexec)
-    except subprocess.SubprocessError as e:
-        if "prctl" in str(e) or "preexec" in str(e):
-            pytest.skip(f"root cannot give up its permission override here: {e}")
-        raise
     finally:
         cache.chmod(0o700)
 

@@ -9,11 +9,10 @@ import pytest
 from openpyxl import load_workbook
 
 from sheetsim.cli import main
-from sheetsim.recalc import libreoffice_available, save_as
+from sheetsim.recalc import save_as
 from sheetsim.workbook import write_workbook
 from sheetsim.workbook.reader import find_edits, read_workbook
 
-pytestmark = pytest.mark.skipif(not libreoffice_available(), reason="needs LibreOffice")
 
 
 @pytest.fixture(scope="module")

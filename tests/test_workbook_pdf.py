@@ -6,16 +6,12 @@ from __future__ import annotations
 
 import html
 import re
-import shutil
 import subprocess
 
 import pytest
 
 from sheetsim.cli import main
-from sheetsim.recalc import libreoffice_available
 
-pytestmark = pytest.mark.skipif(not libreoffice_available() or shutil.which("pdftotext") is None,
-                                reason="needs LibreOffice and pdftotext (scripts/install-poppler.sh)")
 MIN_PT = 8.0
 _WORD = re.compile(r'<word xMin="([\d.]+)" yMin="([\d.]+)" xMax="([\d.]+)" yMax="([\d.]+)">([^<]*)</word>')
 
