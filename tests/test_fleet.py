@@ -1,5 +1,6 @@
 """The measured fleet shipped with sheetsim (NHTSA's LVIPD): the table, `sheetsim fleet`, and
-the regression `vehicle new` estimates with (its prediction interval's coverage held out)."""
+the fit `vehicle new` estimates with (the inertias' dimensional model and the c.g. regression,
+their prediction intervals' coverage held out)."""
 from __future__ import annotations
 
 import json
@@ -66,7 +67,7 @@ def test_a_wrong_body_names_itself_and_what_was_expected():
     assert proc.stderr.count("\n") == 1 and "--body 'boat'" in proc.stderr and "4S" in proc.stderr
 
 
-# ------------------------------------------------------------------------ the regression
+# ------------------------------------------------------------------------ the fit
 
 def test_the_prediction_interval_covers_held_out_vehicles_at_its_nominal_rate():
     """Leave one vehicle out, fit on the rest, ask whether its measured value is in the 95 %
@@ -90,10 +91,41 @@ def test_the_prediction_interval_covers_held_out_vehicles_at_its_nominal_rate():
 def test_groups_large_enough_have_their_own_fit_and_vans_pool_with_the_mpvs():
     assert [fleet_fit.fleet_fit(g).pooled for g in ("car", "mpv", "pickup", "van")] == [False, False, False, True]
     van = fleet_fit.fleet_fit("van")
-    assert {v.group for v in van.members} == {"van", "mpv"} and van.columns[-1] == "van"
+    assert {v.group for v in van.members} == {"van", "mpv"} and van.groups == ("mpv", "van")
+    assert van.designs["regression"].shape[1] == 5 and van.designs["dimensional"].shape[1] == 2
     car = fleet_fit.fleet_fit("car")
-    assert car.n == 52 and car.df == 48
-    assert 0.06 < car.residual_sd("I_roll") < 0.10                      # about the roll index's 9 %
+    assert car.n == 52 and car.df("cg_height") == car.df("a_cg") == 48          # the regression: 4 columns
+    assert car.df("I_roll") == car.df("I_pitch") == car.df("I_yaw") == 51       # the dimensional model: 1
+    # the cars' roll index: the roll radius of gyration 0.41 tracks, its sd of ln(I_roll) twice
+    # the index's relative sd (0.0188 / 0.410)
+    cars = [v for v in fleet.vehicles() if v.group == "car"]
+    k = [math.sqrt(v.I_roll / v.mass) / v.track for v in cars]
+    mean = sum(k) / len(k)
+    sd = math.sqrt(sum((x - mean) ** 2 for x in k) / (len(k) - 1))
+    assert car.ratio("I_roll") == pytest.approx(0.410, abs=0.001) and mean == pytest.approx(0.410, abs=0.0005)
+    assert car.residual_sd("I_roll") == pytest.approx(2 * sd / mean, rel=0.02)
+    assert car.ratio("I_yaw") == pytest.approx(0.51, abs=0.005)                 # S3.6's 0.51 wheelbases
+
+
+def test_a_group_takes_an_inertia_from_the_dimensional_model_where_it_predicts_as_well_held_out():
+    """The rule of fleet_fit's docstring and docs/sources.md S3.5: held out, the dimensional
+    model's RMS log error within 10 % of the regression's and its 95 % coverage at least 90 %;
+    it picks all three inertias for cars, MPVs and pickups, and only roll for the vans."""
+    chosen = {}
+    for group in fleet.GROUP_WORDS:
+        regression = fleet_fit.held_out(group, 0.95, ())
+        dimensional = fleet_fit.held_out(group, 0.95, fleet_fit.RESPONSES)
+        chosen[group] = tuple(name for name in ("I_roll", "I_pitch", "I_yaw")
+                              if dimensional.rms[name] <= fleet_fit.COMPARABLE * regression.rms[name]
+                              and dimensional.coverage[name] >= 0.90)
+        if group == "car":        # the numbers docs/sources.md S3.5 gives
+            assert [round(regression.rms[n], 4) for n in fleet_fit.RESPONSES] == [0.0862, 0.0757, 0.0751, 0.0289,
+                                                                                 0.1381]
+            assert [round(dimensional.rms[n], 4) for n in fleet_fit.RESPONSES] == [0.0921, 0.0720, 0.0711, 0.0412,
+                                                                                  0.1337]
+            # the c.g. height: the regression is clearly better held out
+            assert regression.rms["cg_height"] < 0.75 * dimensional.rms["cg_height"]
+    assert chosen == fleet_fit.DIMENSIONAL
 
 
 def test_a_fleet_vehicle_predicted_from_the_rest_lies_in_its_interval():
@@ -106,16 +138,33 @@ def test_a_fleet_vehicle_predicted_from_the_rest_lies_in_its_interval():
         assert low <= measured <= high, (name, low, measured, high)
 
 
-def test_the_prediction_is_the_fit_widened_by_the_leverage():
+def test_the_prediction_is_the_fit_widened_by_each_responses_leverage():
+    import numpy as np
+
     fit = fleet_fit.fleet_fit("car")
     middle = fit.predict(1300, 1.45, 2.55)
     edge = fit.predict(1514, 1.494, 2.51)
-    assert middle.leverage < edge.leverage
+    assert middle.leverage("cg_height") < edge.leverage("cg_height")            # the regression's x0'(X'X)^-1 x0
+    assert middle.leverage("I_roll") == edge.leverage("I_roll") == pytest.approx(1 / 52)   # a constant's 1/n
+    S = fit.covariance()
     for j, name in enumerate(fleet_fit.RESPONSES):
-        assert middle.log_sd[j] == pytest.approx(fit.residual_sd(name) * (1 + middle.leverage) ** 0.5)
+        assert middle.log_sd[j] == pytest.approx(fit.residual_sd(name) * (1 + middle.leverage(name)) ** 0.5)
+        assert S[j, j] == pytest.approx(fit.residual_sd(name) ** 2)
         low, high = middle.interval(name)
         assert low < middle.median[j] < high
         assert middle.place(name, high) == pytest.approx(0.975)
+        assert middle.df(name) == (51 if name.startswith("I_") else 48)
+    # a constant and the regression share the constant's leverage 1/n in their errors' covariance
+    roll, cg, pitch = (fleet_fit.RESPONSES.index(n) for n in ("I_roll", "cg_height", "I_pitch"))
+    sd = edge.log_sd
+    assert edge.correlation[roll][cg] * sd[roll] * sd[cg] == pytest.approx(S[roll, cg] * (1 + 1 / 52))
+    assert edge.correlation[roll][pitch] * sd[roll] * sd[pitch] == pytest.approx(S[roll, pitch] * (1 + 1 / 52))
+    assert min(np.linalg.eigvalsh(np.array(edge.correlation))) > 0
+    # the dimensional model is I = mass (k L)^2: twice the mass, twice the inertia
+    heavy = fit.predict(2 * 1300, 1.45, 2.55)
+    assert heavy.value("I_roll") == pytest.approx(2 * middle.value("I_roll"))
+    assert middle.value("I_roll") == pytest.approx(1300 * (fit.ratio("I_roll") * 1.45) ** 2)
+    assert middle.value("I_pitch") == pytest.approx(1300 * (fit.ratio("I_pitch") * 2.55) ** 2)
 
 
 # ------------------------------------------------------------------------ vehicle new
@@ -141,14 +190,14 @@ def test_vehicle_new_writes_a_partial_file_over_the_nearest_template_that_runs(b
     assert ps.vehicle == "convertible"
     assert ps["mass"] == 1514 and ps["track_f"] == ps["track_r"] == 1.494 and ps["wheelbase"] == 2.51
     assert ps["h_cg"] == pytest.approx(0.523 - ps["tyre_radius"])      # published: above the ground
-    # I_roll from the cars: the roll index (0.41 x track)^2 x mass = 568 lies well inside its interval
-    roll_index = 0.410 ** 2 * 1.494 ** 2 * 1514
+    # I_roll from the cars' roll index: mass (0.410 track)^2 = 568, sd about 9 %
     pred = fleet_fit.fleet_fit("car").predict(1514, 1.494, 2.51)
-    low, high = pred.interval("I_roll")
-    assert low < roll_index < high and 0.4 < pred.place("I_roll", roll_index) < 0.95
     assert ps["I_roll"] == pytest.approx(pred.value("I_roll"), rel=1e-6)
-    assert 0.07 < ps.spreads["I_roll"] < 0.11                                # about the cars' 9 %
+    assert ps["I_roll"] == pytest.approx(1514 * (0.410 * 1.494) ** 2, rel=0.05)
+    assert 0.08 < ps.spreads["I_roll"] < 0.11                                # the roll index's 9 %
     assert "n 52" in ps.notes["I_roll"] and "residual sd" in ps.notes["I_roll"]
+    assert "roll radius of gyration 0.4094 tracks" in ps.notes["I_roll"]
+    assert "regression of ln value on ln mass" in ps.notes["a_cg"]
     # h_cg was given; I_yaw is a parameter since the yaw degree of freedom (issue 31)
     assert set(ps.correlated["fleet"]["names"]) == {"I_roll", "I_pitch", "I_yaw", "a_cg"}
     assert ps["I_yaw"] == pytest.approx(pred.value("I_yaw"), rel=1e-6)
@@ -195,6 +244,32 @@ def test_uq_init_takes_the_fleets_spreads_as_one_joint_entry(beetle, tmp_path):
         assert median == ps[n] and sigma == ps.spreads[n]
     assert not any(k in u for k in ("I_roll", "I_pitch", "a_cg"))          # no generic percentage for them
     assert "pct" in u["k_s_f"]                                               # the template's own estimates keep theirs
+
+
+def test_the_2004_new_beetle_convertible_from_its_static_stability_figures(beetle, tmp_path):
+    """Issue 34's acceptance: 1514 kg, c.g. 0.523 m above the ground, track 1.494 m, wheelbase
+    2.51 m give a file that runs, h_cg from the wheel centres, I_roll near the cars' roll index
+    (mass (0.410 track)^2 = 568 kg m^2, sd about 9 %) and the fleet's spreads as one joint entry."""
+    import tomllib
+
+    from sheetsim.params.files import load_toml_params
+
+    path, _ = beetle
+    ps = load_toml_params(path)
+    assert ps["h_cg"] == pytest.approx(0.523 - ps["tyre_radius"]) and ps["h_cg"] < 0.3
+    assert abs(ps["I_roll"] / 568 - 1) < 0.05
+    run = sheetsim("run", "--params", str(path), "--json", "--no-budget")
+    assert run.returncode == 0, run.stderr
+    summary = json.loads(run.stdout)
+    assert summary["roll_at_contact_deg"] is not None and math.isfinite(summary["roll_at_contact_deg"])
+    proc = sheetsim("uq", "--init", "--params", str(path), "-o", str(tmp_path / "u.toml"))
+    assert proc.returncode == 0, proc.stderr
+    joint = tomllib.loads((tmp_path / "u.toml").read_text())["uncertain"]["fleet"]
+    assert joint["dist"] == "joint_lognormal"
+    sigma = dict(zip(joint["names"], joint["sigma"]))
+    median = dict(zip(joint["names"], joint["median"]))
+    assert 0.08 <= sigma["I_roll"] <= 0.11 and abs(median["I_roll"] / 568 - 1) < 0.05
+    assert set(sigma) == {"I_roll", "I_pitch", "I_yaw", "a_cg"}             # h_cg was given
 
 
 def test_vehicle_new_for_a_fleet_car_recovers_its_measured_inertias(tmp_path):
@@ -276,7 +351,7 @@ def test_params_fleet_places_each_template_estimate_in_the_fleets_interval(vehic
     proc = sheetsim("params", "--vehicle", vehicle, "--fleet")
     assert proc.returncode == 0, proc.stderr
     placed = against_fleet(load_params(vehicle), TEMPLATE_GROUP[vehicle])
-    assert [p.name for p in placed] == ["mass", "I_roll", "I_pitch", "h_cg", "a_cg"]
+    assert [p.name for p in placed] == ["mass", "I_roll", "I_pitch", "I_yaw", "h_cg", "a_cg"]
     for p in placed:
         assert p.low < p.median < p.high and (p.low <= p.value <= p.high) == p.inside
         line = next(line for line in proc.stdout.splitlines() if line.split()[:1] == [p.name])

@@ -1,21 +1,52 @@
-"""The fleet's regression: inertias and c.g. of a vehicle from its mass, track and wheelbase,
-learnt from NHTSA's unloaded measured fleet (``params.fleet.vehicles``; docs/sources.md S3.5).
+"""The fleet's model: inertias and c.g. of a vehicle from its mass, track and wheelbase, learnt
+from NHTSA's unloaded measured fleet (``params.fleet.vehicles``; docs/sources.md S3.5).
 
-One multivariate linear regression in logarithms, fitted by ordinary least squares (numpy):
+Two linear models in logarithms, fitted by ordinary least squares (numpy) on the same vehicles:
 
-    ln y_j = b_j0 + b_j1 ln(mass) + b_j2 ln(track) + b_j3 ln(wheelbase) + e_j
+- the **regression** (c.g. height above the ground and a_cg everywhere; the vans' pitch and yaw):
+  ``ln y = b0 + b1 ln(mass) + b2 ln(track) + b3 ln(wheelbase) + e``;
+- the **dimensional model** (the inertias, ``DIMENSIONAL``): a radius of gyration a constant
+  share of a length, ``I = mass (k L)^2`` with L the track for roll and the wheelbase for pitch
+  and yaw: ``ln(I / (mass L^2)) = c + e``.  One parameter instead of four, and it extrapolates
+  as the physics says (I proportional to mass); the regression's exponents, from collinear
+  predictors, are far from it (the cars' roll: mass^0.60 track^1.96 wheelbase^1.31).
 
-for the responses y = (I_roll, I_pitch, I_yaw, c.g. height above the ground, a_cg), with
-track the mean of the front and rear tracks.  All responses share the design X, so the
-residuals e = (e_1..e_5) of one vehicle have one covariance S (estimated from the residual
-matrix, n - p degrees of freedom).  A new vehicle x0's prediction errors are jointly
+with track the mean of the front and rear tracks.  Each response j has its design X_j (the four
+columns, or the constant) and its residuals r_j on the n vehicles, ``df_j = n - p_j`` degrees of
+freedom, ``s_j^2 = r_j'r_j / df_j``; the five residual vectors give one covariance
+``S_jk = r_j'r_k / sqrt(df_j df_k)`` (positive semi-definite; its correlation is the residuals').
+A new vehicle x0's log prediction errors have the covariance
 
-    e0 ~ t_{n-p}(0, S (1 + h0)),    h0 = x0' (X'X)^-1 x0 (its leverage),
+    C_jk = S_jk (1 + h_jk),    h_jk = x0_j' (X_j'X_j)^-1 X_j'X_k (X_k'X_k)^-1 x0_k,
 
-so the 100(1-alpha) % prediction interval of y_j is exp(x0 b_j +- t_{n-p,1-alpha/2} sqrt(S_jj (1 + h0)))
-and the correlation of the errors is S's.  It is fitted by body group (cars; multipurpose
-vehicles; pickups) where the group has at least ``MIN_GROUP`` vehicles, otherwise (vans) together
-with its nearest group (``POOL_WITH``: vans with the multipurpose vehicles), one intercept each.
+h_jj = h_j the response's own leverage (1/n for a constant, x0'(X'X)^-1 x0 for the regression;
+a constant and the regression share 1/n, the constant lying in the regression's span).  The
+marginal 95 % interval of y_j is exp(mu_j +- t_{df_j, 0.975} sqrt(C_jj)), each response with its
+own model's degrees of freedom; the joint errors carry C's correlation (``uq`` samples them as
+one joint lognormal whose marginal 95 % intervals are these t intervals: ``sigma_lognormal``).
+
+The fit is by body group (cars; multipurpose vehicles; pickups) where the group has at least
+``MIN_GROUP`` vehicles, otherwise (vans) with its nearest group (``POOL_WITH``: vans with the
+multipurpose vehicles), an intercept (a constant) each.  A group takes an inertia from the
+dimensional model where, held out (``held_out``: each vehicle left out, the model fitted on the
+rest), its RMS log error is within ``COMPARABLE`` of the regression's and its 95 % interval
+covers at least 90 %:
+
+    RMS log error held out, dimensional / regression   I_roll          I_pitch         I_yaw
+    cars (52)                                          0.0921/0.0862   0.0720/0.0757   0.0711/0.0751
+    multipurpose vehicles (34)                         0.1362/0.1349   0.0738/0.0710   0.0634/0.0656
+    pickups (34)                                       0.1132/0.1155   0.0644/0.0684   0.0627/0.0608
+    vans (13, with the MPVs)                           0.1233/0.1188   0.1396/0.1098   0.1216/0.0999
+
+    95 % interval's coverage held out, %, the same     I_roll          I_pitch         I_yaw
+    cars                                               92/92           94/96           92/90
+    multipurpose vehicles                              94/94           97/97           94/94
+    pickups                                            94/97           91/91           91/94
+    vans                                               100/100         69/92           69/92
+
+so every group but the vans takes all three from it; the vans take roll (their pitch and yaw
+from the constant are 22-27 % worse and cover 69 %: the regression).  The c.g. height stays
+with the regression (cars 0.0289 against the constant share of the track's 0.0412).
 """
 from __future__ import annotations
 
@@ -34,6 +65,14 @@ RESPONSES = ("I_roll", "I_pitch", "I_yaw", "cg_height", "a_cg")
 PREDICTORS = ("mass", "track", "wheelbase")
 UNITS = {"I_roll": "kg m^2", "I_pitch": "kg m^2", "I_yaw": "kg m^2", "cg_height": "m", "a_cg": "m",
          "mass": "kg", "track": "m", "wheelbase": "m"}
+# the dimensional model of each response: y / (mass^a L^b) is a constant; (a, L, b)
+SCALE = {"I_roll": (1, "track", 2), "I_pitch": (1, "wheelbase", 2), "I_yaw": (1, "wheelbase", 2),
+         "cg_height": (0, "track", 1), "a_cg": (0, "wheelbase", 1)}
+# the responses each group takes from the dimensional model (the module's docstring: held out, it
+# predicts them as well as the regression; tests/test_fleet.py checks the rule still picks these)
+DIMENSIONAL = {"car": ("I_roll", "I_pitch", "I_yaw"), "mpv": ("I_roll", "I_pitch", "I_yaw"),
+               "pickup": ("I_roll", "I_pitch", "I_yaw"), "van": ("I_roll",)}
+COMPARABLE = 1.10          # held out, the dimensional model's RMS log error at most 10 % above the regression's
 Z95 = 1.959963984540054
 
 
@@ -46,19 +85,25 @@ def _t_quantile(q: float, df: int) -> float:
 @dataclass(frozen=True)
 class Prediction:
     """A new vehicle's estimates: the median (exp of the fitted log), the sd of the log
-    prediction error (the residual sd widened by the leverage), its t quantile and the errors'
-    correlation."""
+    prediction error (the residual sd widened by the leverage), each response's degrees of
+    freedom and leverage, and the errors' correlation."""
     names: tuple[str, ...]
     median: tuple[float, ...]
-    log_sd: tuple[float, ...]               # sqrt(S_jj (1 + h0))
+    log_sd: tuple[float, ...]               # sqrt(C_jj) = sqrt(s_j^2 (1 + h_j))
     correlation: tuple[tuple[float, ...], ...]
-    df: int
-    leverage: float
+    dfs: tuple[int, ...]
+    leverages: tuple[float, ...]
     fit: "Fit"
+
+    def df(self, name: str) -> int:
+        return self.dfs[self.names.index(name)]
+
+    def leverage(self, name: str) -> float:
+        return self.leverages[self.names.index(name)]
 
     def interval(self, name: str, level: float = 0.95) -> tuple[float, float]:
         j = self.names.index(name)
-        t = _t_quantile(0.5 + level / 2, self.df)
+        t = _t_quantile(0.5 + level / 2, self.dfs[j])
         return (self.median[j] * math.exp(-t * self.log_sd[j]), self.median[j] * math.exp(t * self.log_sd[j]))
 
     def value(self, name: str) -> float:
@@ -66,9 +111,9 @@ class Prediction:
 
     def sigma_lognormal(self, name: str) -> float:
         """The sd of ln(value) a lognormal with this median needs for its 95 % interval to be the
-        t prediction interval (the t's heavier tails at n - p degrees of freedom)."""
+        t prediction interval (the t's heavier tails at the response's degrees of freedom)."""
         j = self.names.index(name)
-        return self.log_sd[j] * _t_quantile(0.975, self.df) / Z95
+        return self.log_sd[j] * _t_quantile(0.975, self.dfs[j]) / Z95
 
     def place(self, name: str, value: float) -> float:
         """Where a value falls in the prediction: the t distribution's probability below it
@@ -76,52 +121,89 @@ class Prediction:
         from scipy.stats import t
 
         j = self.names.index(name)
-        return float(t.cdf((math.log(value) - math.log(self.median[j])) / self.log_sd[j], self.df))
+        return float(t.cdf((math.log(value) - math.log(self.median[j])) / self.log_sd[j], self.dfs[j]))
 
 
 @dataclass(frozen=True)
 class Fit:
     group: str                      # the body group asked for
-    pooled: bool                    # fitted on the whole fleet with group intercepts
+    pooled: bool                    # fitted with the nearest group, an intercept each
     members: tuple[Measured, ...]   # the vehicles it was fitted on
-    columns: tuple[str, ...]        # the design's columns
-    coef: np.ndarray                # p x k
-    cov: np.ndarray                 # k x k residual covariance (of the logs)
-    xtx_inv: np.ndarray             # p x p
+    groups: tuple[str, ...]         # the groups among the members (pooled: the first has no column of its own)
+    dimensional: tuple[str, ...]    # the responses from the dimensional model
+    designs: dict                   # "regression" / "dimensional" -> n x p design
+    coef: tuple[np.ndarray, ...]    # per response
+    resid: np.ndarray               # n x k residuals (of the logs)
 
     @property
     def n(self) -> int:
         return len(self.members)
 
-    @property
-    def df(self) -> int:
-        return self.n - len(self.columns)
+    def model(self, name: str) -> str:
+        return "dimensional" if name in self.dimensional else "regression"
+
+    def _design(self, name: str) -> np.ndarray:
+        return self.designs[self.model(name)]
+
+    def df(self, name: str) -> int:
+        return self.n - self._design(name).shape[1]
 
     def residual_sd(self, name: str) -> float:
-        j = RESPONSES.index(name)
-        return float(math.sqrt(self.cov[j, j]))
+        r = self.resid[:, RESPONSES.index(name)]
+        return float(math.sqrt(r @ r / self.df(name)))
+
+    def covariance(self) -> np.ndarray:
+        """S: the residuals' covariance, S_jk = r_j'r_k / sqrt(df_j df_k)."""
+        d = np.array([1 / math.sqrt(self.df(name)) for name in RESPONSES])
+        return (self.resid.T @ self.resid) * np.outer(d, d)
+
+    def ratio(self, name: str) -> float:
+        """The dimensional model's constant for the group asked for: a radius of gyration over
+        its length (sqrt of exp c) for an inertia, the share of the length for a c.g. value."""
+        a, _, b = SCALE[name]
+        c = float(self.coef[RESPONSES.index(name)] @ self._row("dimensional", 1.0, 1.0, 1.0))
+        return math.exp(c / b) if a else math.exp(c)
 
     def describe(self) -> str:
         other = GROUP_WORDS[POOL_WITH[self.group]]
         where = (f"{self.n} unloaded {GROUP_WORDS[self.group]} and {other}, an intercept each (fewer than "
                  f"{MIN_GROUP} {GROUP_WORDS[self.group]})" if self.pooled
                  else f"{self.n} unloaded {GROUP_WORDS[self.group]}")
-        return f"NHTSA LVIPD regression on {where}"
+        return f"NHTSA LVIPD fit on {where}"
 
-    def row(self, mass: float, track: float, wheelbase: float) -> np.ndarray:
-        x = [1.0, math.log(mass), math.log(track), math.log(wheelbase)]
-        if self.pooled:
-            x += [1.0 if self.group == g else 0.0 for g in self.columns[4:]]
-        return np.array(x)
+    def said(self, name: str) -> str:
+        """The response's model in words."""
+        if name not in self.dimensional:
+            return "regression of ln value on ln mass, ln track, ln wheelbase"
+        a, length, _ = SCALE[name]
+        k = self.ratio(name)
+        if a:
+            return (f"dimensional: the {name[2:]} radius of gyration {k:.4f} {length}s, {name} = mass ({k:.4f} "
+                    f"{length})^2")
+        return f"dimensional: {k:.4f} {length}s"
+
+    def _row(self, model: str, mass: float, track: float, wheelbase: float) -> np.ndarray:
+        x = [1.0] if model == "dimensional" else [1.0, math.log(mass), math.log(track), math.log(wheelbase)]
+        return np.array(x + [1.0 if self.group == g else 0.0 for g in self.groups[1:]])
 
     def predict(self, mass: float, track: float, wheelbase: float) -> Prediction:
-        x = self.row(mass, track, wheelbase)
-        h0 = float(x @ self.xtx_inv @ x)
-        mu = x @ self.coef
-        sd = np.sqrt(np.diag(self.cov) * (1 + h0))
-        r = self.cov / np.sqrt(np.outer(np.diag(self.cov), np.diag(self.cov)))
-        return Prediction(RESPONSES, tuple(float(v) for v in np.exp(mu)), tuple(float(v) for v in sd),
-                          tuple(tuple(float(v) for v in row) for row in r), self.df, h0, self)
+        size = {"mass": mass, "track": track, "wheelbase": wheelbase}
+        rows = [self._row(self.model(name), mass, track, wheelbase) for name in RESPONSES]
+        # A_j x0_j with A_j = (X_j'X_j)^-1: then h_jk = (X_j A_j x0_j)' (X_k A_k x0_k)
+        inv = {m: np.linalg.inv(X.T @ X) for m, X in self.designs.items()}
+        u = np.array([self._design(name) @ (inv[self.model(name)] @ x) for name, x in zip(RESPONSES, rows)])
+        h = u @ u.T
+        C = self.covariance() * (1 + h)
+        mu = []
+        for name, x, b in zip(RESPONSES, rows, self.coef):
+            a, length, p = SCALE[name]
+            offset = a * math.log(mass) + p * math.log(size[length]) if name in self.dimensional else 0.0
+            mu.append(float(x @ b) + offset)
+        sd = np.sqrt(np.diag(C))
+        r = C / np.outer(sd, sd)
+        return Prediction(RESPONSES, tuple(math.exp(v) for v in mu), tuple(float(v) for v in sd),
+                          tuple(tuple(float(v) for v in row) for row in r),
+                          tuple(self.df(name) for name in RESPONSES), tuple(float(v) for v in np.diag(h)), self)
 
     def ranges(self) -> dict[str, tuple[float, float]]:
         """The predictors' range over the vehicles fitted."""
@@ -137,27 +219,39 @@ def _responses(v: Measured) -> tuple[float, ...]:
     return v.I_roll, v.I_pitch, v.I_yaw, v.cg_height, v.a_cg
 
 
-def fit_on(members, group: str, pooled: bool) -> Fit:
-    """The regression on these vehicles (``pooled``: with an intercept per group beyond the first)."""
+def _offset(v: Measured, name: str) -> float:
+    a, length, b = SCALE[name]
+    return a * math.log(v.mass) + b * math.log(getattr(v, length))
+
+
+def fit_on(members, group: str, pooled: bool, dimensional=None) -> Fit:
+    """The model on these vehicles (``pooled``: with an intercept per group beyond the first);
+    ``dimensional`` the responses from the dimensional model (default: the group's, ``DIMENSIONAL``)."""
     members = tuple(members)
-    groups = sorted({v.group for v in members}) if pooled else []
-    columns = ("1", "ln mass", "ln track", "ln wheelbase") + tuple(groups[1:])
-    X = np.array([[1.0, *(math.log(p) for p in _predictors(v))] + [1.0 if v.group == g else 0.0 for g in groups[1:]]
-                  for v in members])
-    Y = np.log(np.array([_responses(v) for v in members]))
+    dimensional = tuple(DIMENSIONAL[group] if dimensional is None else dimensional)
+    groups = tuple(sorted({v.group for v in members})) if pooled else (group,)
+    G = np.array([[1.0] + [1.0 if v.group == g else 0.0 for g in groups[1:]] for v in members])
+    X = np.hstack([G[:, :1], np.log(np.array([_predictors(v) for v in members])), G[:, 1:]])
+    designs = {"regression": X, "dimensional": G}
     n, p = X.shape
     if n <= p + 2:
         raise ParamError(f"the fleet regression needs more than {p + 2} vehicles, got {n}")
-    coef, *_ = np.linalg.lstsq(X, Y, rcond=None)
-    resid = Y - X @ coef
-    cov = resid.T @ resid / (n - p)
-    return Fit(group, pooled, members, columns, coef, cov, np.linalg.inv(X.T @ X))
+    coef, resid = [], []
+    for j, name in enumerate(RESPONSES):
+        D = G if name in dimensional else X
+        y = np.log([_responses(v)[j] for v in members])
+        if name in dimensional:
+            y = y - np.array([_offset(v, name) for v in members])
+        b, *_ = np.linalg.lstsq(D, y, rcond=None)
+        coef.append(b)
+        resid.append(y - D @ b)
+    return Fit(group, pooled, members, groups, dimensional, designs, tuple(coef), np.array(resid).T)
 
 
 @lru_cache(maxsize=None)
 def fleet_fit(group: str) -> Fit:
-    """The regression for a body group: on the group's vehicles when it has ``MIN_GROUP``, else
-    on them and the nearest group's (``POOL_WITH``), with an intercept each."""
+    """The model for a body group: on the group's vehicles when it has ``MIN_GROUP``, else on
+    them and the nearest group's (``POOL_WITH``), with an intercept each."""
     if group not in GROUP_WORDS:
         raise ParamError(f"unknown body group {group!r}; expected {', '.join(GROUP_WORDS)}")
     members = [v for v in vehicles() if v.group == group]
@@ -172,19 +266,36 @@ def fleet_range() -> dict[str, tuple[float, float]]:
     return {p: (min(x[i] for x in values), max(x[i] for x in values)) for i, p in enumerate(PREDICTORS)}
 
 
-def leave_one_out(group: str, level: float = 0.95) -> dict[str, float]:
-    """The fraction of the group's vehicles whose measured value falls in the prediction
-    interval of the regression fitted without that vehicle, per response."""
+@dataclass(frozen=True)
+class HeldOut:
+    """Each of a group's vehicles predicted by the model fitted without it: per response, the
+    share inside the prediction interval and the RMS log error."""
+    coverage: dict
+    rms: dict
+
+
+def held_out(group: str, level: float = 0.95, dimensional=None) -> HeldOut:
+    """Leave-one-out over the group's vehicles, with the group's models or ``dimensional``'s
+    (``()``: the regression for all five; ``RESPONSES``: the dimensional model for all five)."""
     fit = fleet_fit(group)
     hits = {name: 0 for name in RESPONSES}
+    squares = {name: 0.0 for name in RESPONSES}
     members = [v for v in fit.members if v.group == group]
     for v in members:
         rest = [w for w in fit.members if w is not v]
-        pred = fit_on(rest, group, fit.pooled).predict(*_predictors(v))
+        pred = fit_on(rest, group, fit.pooled, dimensional).predict(*_predictors(v))
         for name, measured in zip(RESPONSES, _responses(v)):
             low, high = pred.interval(name, level)
             hits[name] += low <= measured <= high
-    return {name: hits[name] / len(members) for name in RESPONSES}
+            squares[name] += math.log(measured / pred.value(name)) ** 2
+    return HeldOut({name: hits[name] / len(members) for name in RESPONSES},
+                   {name: math.sqrt(squares[name] / len(members)) for name in RESPONSES})
+
+
+def leave_one_out(group: str, level: float = 0.95, dimensional=None) -> dict[str, float]:
+    """The fraction of the group's vehicles whose measured value falls in the prediction
+    interval of the model fitted without that vehicle, per response (``held_out``)."""
+    return held_out(group, level, dimensional).coverage
 
 
 def nearest(mass: float, track: float, wheelbase: float, group: str | None = None, k: int = 5) -> list[Measured]:
@@ -248,10 +359,11 @@ def against_fleet(ps, group: str, level: float = 0.95) -> list[Placed]:
     out.append(Placed("mass", ps["mass"], median, median * math.exp(-q * sd), median * math.exp(q * sd),
                       float(t.cdf(math.log(ps["mass"] / median) / sd, df)), "kg",
                       f"ln mass on ln track, ln wheelbase; {fit.describe()}"))
-    said = f"from mass, track, wheelbase; {fit.describe()}"
     for name, response, value in (("I_roll", "I_roll", ps["I_roll"]), ("I_pitch", "I_pitch", ps["I_pitch"]),
+                                  ("I_yaw", "I_yaw", ps["I_yaw"]),
                                   ("h_cg", "cg_height", ps["h_cg"] + ps["tyre_radius"]), ("a_cg", "a_cg", ps["a_cg"])):
         low, high = pred.interval(response, level)
+        said = f"{fit.said(response)}; {fit.describe()}"
         out.append(Placed(name, value, pred.value(response), low, high, pred.place(response, value), UNITS[response],
                           said + (" (h_cg + tyre_radius: the c.g. above the ground)" if name == "h_cg" else "")))
     return out

@@ -3,7 +3,8 @@ over the nearest bundled template, with
 
 - what was given, in the model's definitions (a published c.g. height is above the ground; the
   model's ``h_cg`` is above the wheel centres, so the tyre radius comes off);
-- each inertia and c.g. value not given estimated by the fleet's regression (``fleet_fit``),
+- each inertia and c.g. value not given estimated by the fleet's fit (``fleet_fit``: the inertias
+  from a radius of gyration a constant share of the track or wheelbase, the c.g. by regression),
   its source naming the fit (n, residual sd, the 95 % prediction interval) and its spread
   beside it (``log_sd``), the estimates' correlation as one ``[correlation.fleet]`` group;
 - the hull, rear points and outline scaled from the template's to the car's length, width and
@@ -24,7 +25,7 @@ from .fleet_fit import Prediction, fleet_fit, fleet_range, nearest
 from .schema import PARAM_BY_NAME
 from .spreads import correlation_toml
 
-# the estimates, by the model's name, and the regression's response each comes from
+# the estimates, by the model's name, and the fleet fit's response each comes from
 ESTIMATED = (("I_roll", "I_roll"), ("I_pitch", "I_pitch"), ("I_yaw", "I_yaw"), ("h_cg", "cg_height"),
              ("a_cg", "a_cg"))
 OPTION = {"mass": "--mass", "track": "--track", "wheelbase": "--wheelbase"}
@@ -96,7 +97,7 @@ def new_vehicle(*, mass: float, wheelbase: float, body: Body, track: float | Non
             said = f"{OPTION[key]} {value:g}" if key != "track" else f"the track {value:g}"
             if not widen:
                 raise ParamError(f"{said} {unit} is outside the measured fleet ({low:g}-{high:g} {unit}); its "
-                                 "regression would extrapolate (--widen to go on, its interval widened by the "
+                                 "fit would extrapolate (--widen to go on, its interval widened by the "
                                  "leverage)")
             warnings.append(f"{said} {unit} is outside the measured fleet ({low:g}-{high:g} {unit}): extrapolated")
         elif not own[key][0] <= value <= own[key][1]:
@@ -118,8 +119,11 @@ def new_vehicle(*, mass: float, wheelbase: float, body: Body, track: float | Non
         sources["tyre_radius"] = "given (vehicle new --tyre-radius): static loaded radius"
     spreads: dict[str, float] = {}
     estimated: dict[str, tuple[float, float, float]] = {}
-    fit_said = (f"{fit.describe()} (docs/sources.md S3.5): ln value on ln mass, ln track, ln wheelbase; "
-                f"n {fit.n}, residual sd {{sd:.3f}} in ln, leverage {pred.leverage:.3f}")
+
+    def fit_said(response):
+        return (f"{fit.describe()} (docs/sources.md S3.5): {fit.said(response)}; n {fit.n}, residual sd "
+                f"{fit.residual_sd(response):.3f} in ln, {fit.df(response)} degrees of freedom, leverage "
+                f"{pred.leverage(response):.3f}")
 
     given_inertia = {"I_roll": I_roll, "I_pitch": I_pitch, "I_yaw": I_yaw}
     for name, response in ESTIMATED:
@@ -144,7 +148,7 @@ def new_vehicle(*, mass: float, wheelbase: float, body: Body, track: float | Non
             estimated["h_cg"] = (h, low - r, high - r)
             sources["h_cg"] = (f"fleet estimate: c.g. {H:.3f} m above the ground (95 % prediction interval "
                                f"{low:.3f}-{high:.3f}) less the tyre radius {r:g} m; "
-                               + fit_said.format(sd=fit.residual_sd("cg_height")))
+                               + fit_said("cg_height"))
             continue
         supplied = a_cg if name == "a_cg" else given_inertia.get(name)
         if supplied is not None:
@@ -157,7 +161,7 @@ def new_vehicle(*, mass: float, wheelbase: float, body: Body, track: float | Non
         estimated[name] = (value, low, high)
         unit = "kg m^2" if name.startswith("I_") else "m"
         sources[name] = (f"fleet estimate, 95 % prediction interval {low:.4g}-{high:.4g} {unit}; "
-                         + fit_said.format(sd=fit.residual_sd(response)))
+                         + fit_said(response))
 
     # the body: length, width and roof height given or from the fleet's nearest vehicles
     def from_neighbours(attr):
@@ -225,8 +229,8 @@ def new_vehicle(*, mass: float, wheelbase: float, body: Body, track: float | Non
     placement = [f"among the {len(pool)} unloaded {GROUP_WORDS[body.group]}: mass at the "
                  f"{_percentile(mass, [v.mass for v in pool])} percentile, track "
                  f"{_percentile(mean_track, [v.track for v in pool])}, wheelbase "
-                 f"{_percentile(wheelbase, [v.wheelbase for v in pool])}; leverage {pred.leverage:.3f} "
-                 f"(mean {len(fit.columns) / fit.n:.3f})"]
+                 f"{_percentile(wheelbase, [v.wheelbase for v in pool])}; the regression's leverage "
+                 f"{pred.leverage('cg_height'):.3f} (mean {fit.designs['regression'].shape[1] / fit.n:.3f})"]
     if cg_height is not None:
         placement.append(f"the c.g. height given, {cg_height:g} m, is at {100 * pred.place('cg_height', cg_height):.0f} % "
                          "of the fleet's prediction for this car")
@@ -249,7 +253,7 @@ def _file_text(base, body, values, sources, spreads, pred, tables, geometry_said
     lines = [f"# A new vehicle from the measured fleet, written by 'sheetsim vehicle new' over the {base} template",
              f"# ({body.word}: {GROUP_WORDS[body.group]}). Given values are in the model's definitions; the",
              "# estimates carry their fleet spread (log_sd: the sd of ln(value)); 'sheetsim uq --init --params",
-             "# THIS.toml' samples them, the ones from one regression together ([correlation.fleet]).",
+             "# THIS.toml' samples them, the ones from the fleet's fit together ([correlation.fleet]).",
              "# Everything else (suspension, tyres, ramp) is the template's: edit what you know.",
              "#", "# the five nearest measured vehicles (NHTSA LVIPD, unloaded; sheetsim fleet NAME):"]
     lines += ["#   " + _neighbour(v) for v in neighbours]
@@ -283,9 +287,9 @@ def _file_text(base, body, values, sources, spreads, pred, tables, geometry_said
         response = dict(ESTIMATED)
         idx = [pred.names.index(response[n]) for n in joint]
         corr = [[pred.correlation[i][j] for j in idx] for i in idx]
-        lines += ["", "# the estimates' prediction errors are correlated: they came from one regression"]
-        lines += correlation_toml("fleet", joint, corr, f"{fit.describe()}: the residuals' correlation "
-                                  "(docs/sources.md S3.5)")
+        lines += ["", "# the estimates' prediction errors are correlated: they came from one fit on the same vehicles"]
+        lines += correlation_toml("fleet", joint, corr, f"{fit.describe()}: the prediction errors' correlation "
+                                  "(the residuals' on the same vehicles, widened by the leverages; docs/sources.md S3.5)")
     return "\n".join(lines) + "\n"
 
 

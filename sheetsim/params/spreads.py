@@ -1,13 +1,13 @@
 """Spreads a parameter file carries beside its estimates (docs/uq.md "Spreads in a parameter file"):
 
     [params]
-    I_roll  = { value = 507.3, estimate = true, log_sd = 0.089, source = "..." }
-    I_pitch = { value = 2516.0, estimate = true, log_sd = 0.079, source = "..." }
+    I_roll  = { value = 566.3, estimate = true, log_sd = 0.094, source = "..." }
+    I_pitch = { value = 2436.7, estimate = true, log_sd = 0.074, source = "..." }
 
     [correlation.fleet]          # these estimates' errors are correlated (one regression)
     names = ["I_roll", "I_pitch"]
-    correlation = [[1.0, 0.34], [0.34, 1.0]]
-    source = "NHTSA LVIPD regression on 52 unloaded cars ..."
+    correlation = [[1.0, 0.21], [0.21, 1.0]]
+    source = "NHTSA LVIPD fit on 52 unloaded cars ..."
 
 ``log_sd`` is the sd of ln(value): the estimate is lognormal with its value as the median.
 ``uq --init --params FILE`` samples each such estimate with its own spread instead of a default
