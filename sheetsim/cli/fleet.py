@@ -155,9 +155,13 @@ def print_against_fleet(ps, body_text, toml=False) -> int:
         group = TEMPLATE_GROUP[ps.vehicle]
     else:
         raise SheetsimError(f"--fleet: which body is {ps.vehicle!r}? give --body (a word or a code: sedan, suv, 4S, MP)")
+    from ..params.fleet_fit import fleet_fit
+
     placed = against_fleet(ps, group)
+    dimensional = fleet_fit(group).dimensional
     print(f"# {ps.vehicle} against the measured fleet (NHTSA LVIPD, docs/sources.md S3.5): "
-          f"{placed[1].said.split('; ', 1)[1]}")
+          f"{placed[1].said.split('; ', 1)[1]}; {', '.join(dimensional)} dimensional (mass (k L)^2), the rest "
+          "by regression on mass, track, wheelbase")
     print(f"# {'name':<8} {'value':>9} {'fleet':>9} {'95 % interval':>21} {'place':>6}  unit    note")
     for p in placed:
         where = "inside" if p.inside else ("BELOW the interval" if p.value < p.low else "ABOVE the interval")
