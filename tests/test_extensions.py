@@ -152,10 +152,18 @@ def test_tyre_friction_is_regularised_coulomb_on_the_lateral_slip(convertible):
         assert np.allclose(f, -mu * n * v / np.maximum(np.abs(v), eps), rtol=1e-12, atol=1e-9)
         sliding = np.abs(v) > eps
         assert np.allclose(np.abs(f[sliding]), mu * n[sliding], rtol=1e-12) and sliding.any()
-        # in the contact plane and across the wheel's heading: l . n = 0 and l . e_x = 0
+        # in the contact plane (l . n = 0) and at right angles to the wheel's rolling line
+        # e_y x n (l . (e_y x n) = 0), on the axle's side (l . e_y > 0)
         lx, ly, lz = (df[f"fric_l{a}_{c}"].to_numpy() for a in "xyz")
         assert np.allclose(lx * lx + ly * ly + lz * lz, 1.0, rtol=1e-12)
-        assert np.allclose(-df[f"slope_{c}"].to_numpy() * lx + lz, 0.0, atol=1e-12)
+        slope = df[f"slope_{c}"].to_numpy()
+        assert np.allclose(-slope * lx + lz, 0.0, atol=1e-12)
+        ey = np.stack([df[f"ey_{a}"].to_numpy() for a in "xyz"], axis=1)
+        n = np.stack([-slope, np.zeros_like(slope), np.ones_like(slope)], axis=1)
+        rolling = np.cross(ey, n)
+        l_ = np.stack([lx, ly, lz], axis=1)
+        assert np.allclose((l_ * rolling).sum(axis=1), 0.0, atol=1e-12)
+        assert ((l_ * ey).sum(axis=1) > 0).all()
     assert (df.fric_f_fr != 0).any()
 
 

@@ -366,18 +366,36 @@ def test_the_batch_kernel_ending_runs_early_gives_every_new_item_as_the_full_run
 
 # ------------------------------------------------------------------------ the stiff tyre limit
 
-def test_beyond_p_max_the_stiff_tyre_is_k_tyre_then_k_rim(convertible):
+def test_beyond_p_max_the_stiff_tyre_is_k_tyre_then_the_damped_rim(convertible):
     ps = convertible.with_values(tyre_limit="stiff")
     df = sheetsim.simulate(ps)
     for c in CORNERS:
         a = c[0]
         pen, fz = df[f"pen_{c}"].to_numpy(), df[f"tyre_fz_{c}"].to_numpy()
-        k, pmax, rim = ps[f"k_tyre_{a}"], ps[f"p_max_{a}"], ps[f"k_rim_{a}"]
-        want = np.where(pen <= 0, 0.0, np.where(pen < pmax, k * pen, k * pmax + rim * (pen - pmax)))
+        k, pmax, k_rim, mw = ps[f"k_tyre_{a}"], ps[f"p_max_{a}"], ps[f"k_rim_{a}"], ps[f"m_wheel_{a}"]
+        approach = df[f"slope_{c}"].to_numpy() * df[f"vwx_{c}"].to_numpy() - df[f"vwz_{c}"].to_numpy()
+        rim = k_rim * (pen - pmax) + 2 * ps["rim_damping_ratio"] * np.sqrt(k_rim * mw) * approach
+        want = np.where(pen <= 0, 0.0, np.where(pen < pmax, k * pen, k * pmax + np.maximum(0, rim)))
         # (times the part of the step before the lip: step_events auto is fraction with this law)
         assert np.array_equal(fz, want * df[f"lip_share_{c}"].to_numpy())
+        beyond = pen >= pmax
+        assert (fz[beyond] >= k * pmax * df[f"lip_share_{c}"].to_numpy()[beyond] - 1e-9).all()     # never pulls
     assert (df.pen_fl > ps["p_max_f"]).sum() > 10                         # the rim was reached
-    assert ps["k_rim_f"] == 10 * ps["k_tyre_f"]
+    assert ps["k_rim_f"] == 10 * ps["k_tyre_f"] and ps["rim_damping_ratio"] == 1.0
+
+
+def test_the_damped_rim_takes_the_approach_speed_the_elastic_one_returns_it(convertible):
+    """The front-left wheel's rim strike on the ramp's second stage: the wheel's speed into the
+    surface when the rim is reached and when it leaves it (pen back through p_max), as a
+    coefficient of restitution: about 0 critically damped, large undamped."""
+    def restitution(zeta):
+        df = sheetsim.simulate(convertible.with_values(tyre_limit="stiff", rim_damping_ratio=zeta, t_end=0.3))
+        on = (df.pen_fl >= convertible["p_max_f"]).to_numpy()
+        start = int(np.argmax(on))
+        end = start + int(np.argmax(~on[start:]))
+        approach = (df.slope_fl * df.vwx_fl - df.vwz_fl).to_numpy()
+        return -approach[end] / approach[start]
+    assert restitution(1.0) < 0.2 < 0.5 < restitution(0.0)
 
 
 def _roll(vehicle, law, dt):
@@ -389,11 +407,9 @@ def _roll(vehicle, law, dt):
 def test_the_stiff_tyre_limit_converges_as_dt_halves(vehicle):
     stiff = [_roll(vehicle, "stiff", dt) for dt in (0.001, 0.0005, 0.00025)]
     d1, d2 = abs(stiff[1] - stiff[0]), abs(stiff[2] - stiff[1])
-    assert d2 < 2.0                                                       # 0.5 -> 0.25 ms: under 2 degrees
-    assert d2 < d1                                                        # less each time
-    # and as a first-order scheme converges: each halving halves the change (order 0.8 to 1.3;
-    # 1.08, 0.88, 1.01 for the three vehicles), so the extrapolated value means something
-    assert 0.8 < math.log2(d1 / d2) < 1.3
+    # with the damped rim, 1 -> 0.5 -> 0.25 ms moves roll at contact by 0.01-0.3 degrees
+    # (226.26, 226.39, 226.46; 217.13, 217.44, 217.44; 188.13, 188.38, 188.49)
+    assert d1 < 0.5 and d2 < 0.5
     paper = [_roll(vehicle, "paper", dt) for dt in (0.001, 0.0005, 0.00025)]
     if vehicle != "suv":                                                  # the paper's law: 11-14, then 6-7 degrees
         assert abs(paper[1] - paper[0]) > 10 and abs(paper[2] - paper[1]) > 5
@@ -401,13 +417,20 @@ def test_the_stiff_tyre_limit_converges_as_dt_halves(vehicle):
 
 
 def test_k_rim_beyond_the_stability_limit_is_refused_naming_it(capsys):
-    assert main(["run", "--set", "tyre_limit=stiff", "--set", "k_rim_f=2e8"]) == 2
+    assert main(["run", "--set", "tyre_limit=stiff", "--set", "rim_damping_ratio=0", "--set", "k_rim_f=2e8"]) == 2
     err = capsys.readouterr().err.strip()
     m, c, k = 35.0, 8000.0, 2.0e6 + 2.0e8
     limit = 4 * m / (c + math.sqrt(c * c + 4 * m * k))
     assert len(err.splitlines()) == 1
     assert "k_rim_f = 2e+08 N/m (tyre_limit stiff)" in err and f"need dt < {limit:.4g} s" in err
     assert err.endswith("(lower dt or k_rim_f)")
+    # critically damped, the same rim's damper (2 sqrt(k_rim m_wheel)) is what fails first
+    assert main(["run", "--set", "tyre_limit=stiff", "--set", "k_rim_f=2e8"]) == 2
+    err = capsys.readouterr().err.strip()
+    c = 8000.0 + 2 * math.sqrt(2.0e8 * m)
+    limit = 4 * m / (c + math.sqrt(c * c + 4 * m * k))
+    assert f"need dt < {limit:.4g} s" in err and err.endswith("(lower dt or rim_damping_ratio)")
+    assert "plus the rim's 1.673e+05 N s/m (rim_damping_ratio = 1 (simulation.toml:" in err
     assert main(["run", "--set", "k_rim_f=2e8"]) == 0                    # the paper's limit does not use it
     capsys.readouterr()
     assert main(["run", "--set", "tyre_limit=soft"]) == 2

@@ -41,9 +41,10 @@ GOLDEN = {
                  "(H10-d_t_f,0))",
     "damper_fl": "=IF(damper_tables_on>0,IF(step_fraction>0,DL10+DG10*((c_t_f-c_n_f)*OX9),IF(H10>d_t_f,DL10-c_n_f*"
                  "OX9+c_t_f*OX9,DL10)),IF(step_fraction>0,c_n_f+(c_t_f-c_n_f)*DG10,IF(H10>d_t_f,c_t_f,c_n_f))*OX9)",
-    "tyre_fz_fl": "=IF(tyre_limit>0,IF(BZ10<=0,0,IF(BZ10<p_max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+k_rim_f*(BZ10-p_max"
-                  "_f))),IF(BZ10<=0,0,IF(BZ10<p_max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BX10*AO10-AP1"
-                  "0)/dt))))*CA10",
+    # the stiff law's rim: a spring and a damper on the approach speed, never pulling
+    "tyre_fz_fl": "=IF(tyre_limit>0,IF(BZ10<=0,0,IF(BZ10<p_max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+MAX(0,k_rim_f*(BZ10"
+                  "-p_max_f)+2*rim_damping_ratio*SQRT(k_rim_f*m_wheel_f)*(BX10*AO10-AP10)))),IF(BZ10<=0,0,IF(BZ10<p_"
+                  "max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BX10*AO10-AP10)/dt))))*CA10",
     "susp_fl": "=IF(arch_on>0,DF10+DM10+DN10,DF10+DM10)",
     # less the parts along the suspension paths, which the wheels carry (ext_fa_c, arm_fa_c)
     # with an extension force on, the corners add left and right first (mirror-exact, model.md §10.2)

@@ -127,15 +127,17 @@ def test_under_the_stiff_law_roll_at_contact_is_smooth_in_dt_and_under_row_switc
     """Eight steps from 0.6 to 0.95 ms: a first-order scheme gives a value that moves one way
     as dt shrinks; a force switched at the first row past a threshold scatters it."""
     dts = np.linspace(0.6e-3, 0.95e-3, 8)
-    fraction = _rolls("convertible", dts, tyre_limit="stiff")
+    # the elastic rim (no rim damper): its first-order drift in dt is large enough to see the
+    # step events' effect on; with the damped rim roll at contact moves under 0.2 deg here
+    fraction = _rolls("convertible", dts, tyre_limit="stiff", rim_damping_ratio=0)
     assert (np.diff(fraction) < 0).all()                        # monotone: less roll as dt grows
-    row = _rolls("convertible", dts, tyre_limit="stiff", step_events="row")
+    row = _rolls("convertible", dts, tyre_limit="stiff", rim_damping_ratio=0, step_events="row")
     assert np.ptp(np.diff(row)) > 5 * np.ptp(np.diff(fraction))
     assert ((np.diff(row) > 0).any() and (np.diff(row) < 0).any())
 
 
 def test_the_dt_study_reads_interpolated_events_as_values_not_row_times():
-    ps = load_params("midsize", sets={"tyre_limit": "stiff"})
+    ps = load_params("midsize", sets={"tyre_limit": "stiff", "rim_damping_ratio": 0})    # elastic rim: first order
     study = dt_study(ps, keys=["ground_contact_time_s", "rear_exit_time_s", "roll_at_contact_deg"], engine="python")
     assert study.time_keys == ("rear_exit_time_s",)
     times = study.values["ground_contact_time_s"]

@@ -13,7 +13,9 @@ lies in 181..197 with probability 99 % (binomial).
 - The power: the same intervals stretched by 0.7 or by 1.5 fail these checks.
 
 The model runs with tyre_limit = stiff (so step_events fraction: every force and event moves
-smoothly with the parameters).  Under the paper's law forces switch at whole rows and the cost
+smoothly with the parameters) and an elastic rim (rim_damping_ratio 0: the damped rim's damper
+stops where its force would pull, a kink in the cost the trials' Gauss-Newton fits do not settle
+through in 8 iterations).  Under the paper's law forces switch at whole rows and the cost
 is rugged at the scale of one row, so the linearised interval holds less well: the
 Gauss-Newton fits of tune_trials do not converge there (steps of ~1 standard error go on), and
 tune's own c_t_f scatters by ~1.25 of its standard errors with white noise (measured on this
@@ -60,7 +62,7 @@ def true_correlation(dt: float, lags: int = 60) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def setting():
-    truth = load_params("convertible").with_values(t_end=T_END, tyre_limit=1.0, **TRUTH)
+    truth = load_params("convertible").with_values(t_end=T_END, tyre_limit=1.0, rim_damping_ratio=0.0, **TRUTH)
     start = truth.with_values(**{n: 1.15 * v for n, v in TRUTH.items()})    # tune's bounds: /10..x10 around it
     return truth, start, clean_test(truth, list(NOISE))
 

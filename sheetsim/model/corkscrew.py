@@ -12,7 +12,7 @@ Body-to-ground rotation: roll about the body x axis, then pitch about the ground
 """
 from __future__ import annotations
 
-from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Sin, TableAt, flag
+from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Sin, Sqrt, TableAt, flag
 from . import body_contact
 from .derived import derived as _derived
 from . import extensions as ext
@@ -134,9 +134,12 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         paper = If(pen <= 0, 0,
                    If(pen < pmax, k * pen,
                       k * pmax + Max(0, mw * (slope * w["vwx"] - w["vwz"]) / P("dt"))))
-        # tyre_limit = stiff (ours): beyond p_max the tyre stiffens to the rim contact's k_rim,
-        # a force that depends on the compression only, so it converges as dt falls
-        stiff = If(pen <= 0, 0, If(pen < pmax, k * pen, k * pmax + P(f"k_rim_{axle}") * (pen - pmax)))
+        # tyre_limit = stiff (ours): beyond p_max the rim meets the surface, a spring k_rim with
+        # a damper on the approach speed (rim_damping_ratio of critical on the wheel; never
+        # pulling), a force of the state alone, so it converges as dt falls
+        k_rim = P(f"k_rim_{axle}")
+        rim = k_rim * (pen - pmax) + 2 * P("rim_damping_ratio") * Sqrt(k_rim * mw) * (slope * w["vwx"] - w["vwz"])
+        stiff = If(pen <= 0, 0, If(pen < pmax, k * pen, k * pmax + Max(0, rim)))
         # running off the lip within the step: the force for the part of it still on the ramp
         share = events.lip_share(m, c, on_ramp, w["wx"], w["vwx"])
         fz = m.col(f"tyre_fz_{c}", If(P("tyre_limit") > 0, stiff, paper) * share,
@@ -192,7 +195,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
     fric = {c: friction.tyre_friction(m, c, contact[c]["fz"], contact[c]["slope"], contact[c]["surface"], wheel[c], z,
-                                      omega, e_x) for c in CORNERS}
+                                      omega, e_y) for c in CORNERS}
     aero_fx, aero_fz, aero_my = ext.aerodynamics(m, pitch, m_prev("vx"), sp, cp)
     att = (sr, cr, sp, cp, sy, cy)
     arm = {c: ext.arm_contact(m, c, x, y, z, att, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}

@@ -67,6 +67,8 @@ def axle_terms(v, tables, axle: str) -> dict:
     else:
         c_lines = v["c_n_r"]
     c = np.where(v["damper_tables_on"] > 0, table_c, c_lines)
+    # the rim's damper (tyre_limit = stiff) acts on the wheel beside the suspension's
+    c = c + np.where(v["tyre_limit"] > 0, 2 * v["rim_damping_ratio"] * np.sqrt(v[f"k_rim_{axle}"] * v[f"m_wheel_{axle}"]), 0.0)
     return {"k_spring": k_spring, "k_tyre": k_tyre, "rim": rim, "c": c, "mass": v[f"m_wheel_{axle}"], "dt": v["dt"]}
 
 
@@ -162,7 +164,8 @@ def _message(check: str, ps) -> str:
     if kind == "damping":
         at = "" if "(" in damp_name else f" ({where(damp_name)})"
         return (f"{damp_name} = {c:g} N s/m{at} on m_wheel_{axle} = {mass:g} kg reverses the travel speed every "
-                f"step at dt = {dt:g} s: needs {damp_culprit} < {mass / dt:.4g} N s/m or a smaller dt")
+                f"step at dt = {dt:g} s: needs " + (f"{damp_culprit} < " if damp_culprit.startswith("c_") else
+                f"the damping below (lower {damp_culprit}) ") + f"{mass / dt:.4g} N s/m or a smaller dt")
     k_total = k_spring + k_tyre
     limit = 4 * mass / (c + math.sqrt(c * c + 4 * mass * k_total))   # root of the condition in dt
     if k_total * dt * dt / mass >= 2 * c * dt / mass:
@@ -191,6 +194,17 @@ def _stiffest_spring(ps, axle: str) -> tuple[str, str]:
 
 def _largest_damping(ps, axle: str) -> tuple[str, str]:
     """(what is named, what to lower) of an axle's largest damping coefficient."""
+    v = ps.values
+    label, culprit = _suspension_damping(ps, axle)
+    if v["tyre_limit"] <= 0:
+        return label, culprit
+    c_rim = 2 * v["rim_damping_ratio"] * math.sqrt(v[f"k_rim_{axle}"] * v[f"m_wheel_{axle}"])
+    rim = f"rim_damping_ratio = {v['rim_damping_ratio']:g} ({ps.where('rim_damping_ratio')})"
+    label += f" plus the rim's {c_rim:.4g} N s/m ({rim})"
+    return label, (culprit if axle_terms(v, ps.tables, axle)["c"] - c_rim > c_rim else "rim_damping_ratio")
+
+
+def _suspension_damping(ps, axle: str) -> tuple[str, str]:
     v = ps.values
     if v["damper_tables_on"] > 0:
         name = f"damper_table_{axle}"

@@ -90,6 +90,8 @@ PARAMS: list[ParamSpec] = [
     _p("tyre_limit", "-", "Tyre beyond p_max: paper (0, Fig. 5: the one-step velocity constraint) or stiff "
        "(1, rim contact with stiffness k_rim)", "switch", (("paper", 0.0), ("stiff", 1.0))),
     _p("k_rim_f", "N/m", "Front tyre stiffness beyond p_max with tyre_limit = stiff (rim contact)"),
+    _p("rim_damping_ratio", "-", "Rim contact's damping with tyre_limit = stiff, a fraction of critical on the wheel "
+       "(1: inelastic)", "nonnegative"),
     _p("k_rim_r", "N/m", "Rear tyre stiffness beyond p_max with tyre_limit = stiff (rim contact)"),
     _p("step_events", "-", "Forces that switch within a step (tyre off the lip, front damper past d_t_f) and "
        "the events the summary reads: row (0, the paper's spreadsheet: at the first row past the threshold) or "

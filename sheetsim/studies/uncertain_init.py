@@ -46,7 +46,8 @@ _SWITCH_OF = {"air_density": "aero_on", "frontal_area": "aero_on", "arch_clearan
               "arch_clearance_r": "arch_on", "k_arch": "arch_on", "c_arch": "arch_on", "mu_tyre": "friction_on", "I_yaw": "yaw_on",
               "arm_dx": "arm_on", "arm_inset": "arm_on", "arm_dz": "arm_on", "k_arm": "arm_on",
               "k_body": "slide_on", "c_body": "slide_on", "mu_slide": "slide_on",
-              "k_rim_f": "tyre_limit", "k_rim_r": "tyre_limit"}
+              "k_rim_f": "tyre_limit", "k_rim_r": "tyre_limit",
+              "rim_damping_ratio": "tyre_limit"}
 # the body's outline: it checks the hull (tests, docs) and enters no column
 NOT_MODEL_INPUTS = ("body_length", "body_width", "front_overhang")
 
