@@ -62,7 +62,10 @@ GOLDEN = {
     "damper_v_fl": "=IF(damper_extrapolate>0,MIN(MAX(OX9,damper_v_min_f),damper_v_max_f),OX9)",
     "body_contact": "=IF(QR10>0,MAX(QV9,IF(QT10>=0,1,0)),QV9)",
     # thresholds within a step (step_events): a share of 1 and the paper's switch otherwise
-    "lip_share_fl": "=IF(AND(step_fraction>0,BV10>0,AL10+AO10*dt>ramp_length),MAX(0,(ramp_length-AL10)/(AO10*dt)),1)",
+    # the part of the step before the lip or the strip's side edge, whichever comes first
+    "lip_share_fl": "=MIN(IF(AND(step_fraction>0,BV10>0,AL10+AO10*dt>ramp_length),MAX(0,(ramp_length-AL10)/(AO10*dt)),"
+                    "1),IF(AND(step_fraction>0,BV10>0,ABS(AM10+AQ10*dt-ramp_y)>ramp_half_width),MAX(0,(IF(AM10+AQ10*"
+                    "dt>ramp_y,ramp_y+ramp_half_width,ramp_y-ramp_half_width)-AM10)/(AQ10*dt)),1))",
     "stop_share_fl": "=IF(step_fraction>0,IF(ABS(OX9*dt)>0,MIN(1,MAX(0,(MAX(H10,H10+OX9*dt)-d_t_f)/ABS(OX9*dt))),IF(H1"
                      "0>d_t_f,1,0)),IF(H10>d_t_f,1,0))",
     "contact_share": "=IF(step_fraction>0,IF(AND(PU9>0,PU10<=0),PU9/(PU9-PU10),1),1)",

@@ -140,8 +140,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         k_rim = P(f"k_rim_{axle}")
         rim = k_rim * (pen - pmax) + 2 * P("rim_damping_ratio") * Sqrt(k_rim * mw) * (slope * w["vwx"] - w["vwz"])
         stiff = If(pen <= 0, 0, If(pen < pmax, k * pen, k * pmax + Max(0, rim)))
-        # running off the lip within the step: the force for the part of it still on the ramp
-        share = events.lip_share(m, c, on_ramp, w["wx"], w["vwx"])
+        # off the lip or the strip's side within the step: the force for the part still on it
+        share = events.lip_share(m, c, on_ramp, w["wx"], w["vwx"], w["wy"], w["vwy"])
         fz = m.col(f"tyre_fz_{c}", If(P("tyre_limit") > 0, stiff, paper) * share,
                    "N", f"Contact force {c}, vertical part (the surface normal force's Z component)")
         # along the surface normal: horizontal part = -slope x vertical part

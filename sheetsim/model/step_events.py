@@ -37,14 +37,21 @@ def on():
     return P("step_fraction") > 0
 
 
-def lip_share(m, c: str, on_ramp, wx, vwx):
-    """Column: the part of the coming step wheel c's centre is still over the ramp, before
-    the lip (1 with step_events row, on the ground, or when the step stays on the ramp)."""
+def lip_share(m, c: str, on_ramp, wx, vwx, wy, vwy):
+    """Column: the part of the coming step wheel c's centre is still over the ramp strip,
+    before the lip or its side edge, whichever it crosses first (1 with step_events row, on
+    the ground, or when the step stays on the strip)."""
     travel = vwx * P("dt")
     leaves = And(on(), on_ramp > 0, wx + travel > P("ramp_length"))
     # leaving the lip forward means travel > 0 here: wx <= ramp_length < wx + travel
-    return m.col(f"lip_share_{c}", If(leaves, Max(0.0, (P("ramp_length") - wx) / travel), 1.0), "-",
-                 f"Part of the coming step wheel {c} is still over the ramp before the lip "
+    ahead = If(leaves, Max(0.0, (P("ramp_length") - wx) / travel), 1.0)
+    # off the side: the edge on the side the step ends, |wy - ramp_y| <= half width < |wy' - ramp_y|
+    side = vwy * P("dt")
+    edge = If(wy + side > P("ramp_y"), P("ramp_y") + P("ramp_half_width"), P("ramp_y") - P("ramp_half_width"))
+    off = And(on(), on_ramp > 0, Abs(wy + side - P("ramp_y")) > P("ramp_half_width"))
+    aside = If(off, Max(0.0, (edge - wy) / side), 1.0)
+    return m.col(f"lip_share_{c}", Min(ahead, aside), "-",
+                 f"Part of the coming step wheel {c} is still over the ramp strip, before the lip or its side "
                  "(step_events fraction; 1 otherwise)")
 
 
