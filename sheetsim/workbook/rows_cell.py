@@ -7,6 +7,7 @@ with the time the rows cover and what to do (``sheetsim regen`` writes the right
 from __future__ import annotations
 
 from . import layout as L
+from .printing import fit_row
 
 CELL = (1, 0)            # Summary!A2, under the title
 
@@ -34,6 +35,9 @@ def write_rows_cell(ws, lay: L.Layout, dt: float, fmt):
     # merged over A2:D2 and wrapped, so the words print whole inside the page
     ws.merge_range(*CELL, CELL[0], CELL[1] + 3, "", fmt["para"])
     ws.write_formula(*CELL, rows_formula(lay), fmt["para"], cached)
+    longest = (f"Too many rows: the {lay.n_rows} rows run to 99.999 s, past t_end 99.999 s (dt and t_end ask for "
+               f"{lay.n_rows}0): run sheetsim regen; a workbook has fixed rows")
+    fit_row(ws, CELL[0], [(longest, 30 + 12 + 7 + 40)])          # Summary's A-D
 
 
 def _text(x: float) -> str:

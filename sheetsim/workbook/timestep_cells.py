@@ -14,6 +14,7 @@ from xlsxwriter.utility import xl_rowcol_to_cell
 
 from ..params import PARAMS, ParamSet
 from . import layout as L
+from .printing import fit_row
 
 VALUE_COL, STATUS_COL = 4, 5                  # E, F: beside the Summary's Key, Value, Unit, Description
 COUNT_CELL = (0, 7)                           # H1: how many written parameters now differ
@@ -42,6 +43,9 @@ def write_timestep_parts(ws, params: ParamSet, model, lay, parts: dict, fmt):
                      f'workbook again")', fmt["para"],
                      "Timestep parts: the value at dt -> 0 less the value, computed by sheetsim (runs at dt, dt/2, "
                      "dt/4) for these parameters")
+    # as tall as the longer note needs (Stale: with a count of two digits)
+    fit_row(ws, 1, [(f"Stale: 99 parameter(s) differ from those the timestep parts were computed for (parameter cells "
+                     "and table columns): run sheetsim workbook again", 13 + 12)])
     units = {item.key: item.unit for item in model.summary}
     for key, part in parts.items():
         r = lay.summary_rows[key]

@@ -31,7 +31,11 @@ from .budget_sheet import write_budget
 from .rows_cell import write_rows_cell
 from .timestep_cells import write_timestep_parts
 from .corridor_sheet import write_corridor
-from .printing import page_setup, page_setup_rest
+from .printing import fit_row, page_setup, page_setup_rest
+
+PARAM_WIDTHS = (19, 12, 8, 44, 40)          # Name, Value, Unit, Description, Source / note
+COLUMN_WIDTHS = (20, 18, 8, 40, 48)         # Column, Paper step, Unit, Description, Formula
+SUMMARY_WIDTHS = (30, 12, 7, 40)            # Key, Value, Unit, Description
 
 # fixed document time: the same inputs give the same bytes
 _FIXED_TIME = _dt.datetime(2000, 1, 1, 0, 0, 0)
@@ -92,12 +96,14 @@ def _write(params: ParamSet, model: Model, values: np.ndarray, filename: str, se
         for key, (formula, cached) in items.items():
             ch = key.split("_", 2)[2]
             what = "RMS" if key.startswith("test_rms_") else "Peak"
-            summary_ws.write_string(row, 0, key)
+            summary_ws.write_string(row, 0, key, fmt["name"])
             summary_ws.write_formula(row, 1, formula, fmt["number"](excel_format(model.column(ch).unit), "value"),
                                      ("" if cached is None else cached) if sentinel is None else sentinel)
             summary_ws.write_string(row, 2, model.column(ch).unit, fmt["unit"])
-            summary_ws.write_string(row, 3, f"{what} error of {ch}, model - test, on the model's time base while the "
-                                            "model applies (the rows TestData marks compared: model_valid = 1)")
+            words = (f"{what} error of {ch}, model - test, on the model's time base while the model applies "
+                     "(the rows TestData marks compared: model_valid = 1)")
+            summary_ws.write_string(row, 3, words, fmt["para"])
+            fit_row(summary_ws, row, [(words, SUMMARY_WIDTHS[3])])
             row += 1
     summary_ws.print_area(0, 0, 2 + len(model.summary) + len(items), 5)   # A-F: not the hidden H-K
     charted = charts.add_charts(wb, model, lay, summary_cells, fmt, overlays, frame, results)
@@ -123,9 +129,14 @@ def _formats(wb):
         "header": wb.add_format({"bold": True, "bottom": 1}),
         "header_wrap": wb.add_format({"bold": True, "bottom": 1, "text_wrap": True, "valign": "bottom"}),
         "section": wb.add_format({"bold": True, "font_color": "#1F4E78"}),
-        "input": wb.add_format({"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF"}),
-        "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2"}),
-        "unit": wb.add_format({"italic": True, "font_color": "#595959"}),
+        "section_wrap": wb.add_format({"bold": True, "font_color": "#1F4E78", "text_wrap": True, "valign": "top"}),
+        # the cells of a row whose description wraps: at its top, beside the description's first line
+        "name": wb.add_format({"valign": "top"}),
+        "input": wb.add_format({"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF",
+                                "valign": "top"}),
+        "calc": wb.add_format({"font_color": "#000000", "bg_color": "#F2F2F2", "valign": "top"}),
+        "unit": wb.add_format({"italic": True, "font_color": "#595959", "valign": "top"}),
+        "note": wb.add_format({"italic": True, "font_color": "#595959", "text_wrap": True, "valign": "top"}),
         "wrap": wb.add_format({"text_wrap": False, "font_color": "#404040"}),
         # a description column: wrapped, so the sheet prints at full size one page across
         "para": wb.add_format({"text_wrap": True, "valign": "top"}),
@@ -138,8 +149,10 @@ def _formats(wb):
 class _NumberFormats:
     """One xlsxwriter format per (number format, cell kind), made once: the Parameters inputs
     keep their yellow, the derived values their grey."""
-    KINDS = {"input": {"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF"},
-             "calc": {"font_color": "#000000", "bg_color": "#F2F2F2"}, "value": {"align": "right"}}
+    KINDS = {"input": {"bg_color": "#FFF2CC", "font_color": "#0000FF", "border": 1, "border_color": "#BFBFBF",
+                       "valign": "top"},
+             "calc": {"font_color": "#000000", "bg_color": "#F2F2F2", "valign": "top"},
+             "value": {"align": "right", "valign": "top"}}
 
     def __init__(self, wb):
         self.wb, self.made = wb, {}
@@ -159,11 +172,10 @@ def _define(wb, name: str, ref: str):
 
 def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
     ws = wb.add_worksheet(L.PARAM_SHEET)
-    ws.set_column(0, 0, 22)
-    ws.set_column(1, 1, 14)
-    ws.set_column(2, 2, 9)
-    ws.set_column(3, 3, 50)
-    ws.set_column(4, 4, 44)
+    # narrow enough that one page across prints at about 9 pt (LibreOffice; larger in Excel)
+    widths = PARAM_WIDTHS
+    for c, w in enumerate(widths):
+        ws.set_column(c, c, w)
     ws.write(0, 0, f"Parameters: {params.vehicle} on {params.ramp}", fmt["title"])
     ws.write(1, 0, "Yellow cells are inputs: edit them and the whole workbook recalculates. "
                    "Each is a defined name used in the formulas.", fmt["wrap"])
@@ -171,29 +183,36 @@ def _parameters_sheet(wb, params, model, lay, derived, names, fmt, sentinel):
         ws.write(L.PARAM_FIRST_ROW - 1, c, text, fmt["header"])
     for spec in PARAMS:
         r = lay.param_rows[spec.name]
-        ws.write_string(r, 0, spec.name)
+        ws.write_string(r, 0, spec.name, fmt["name"])
         value = params.values[spec.name]
         ws.write_number(r, 1, value, fmt["number"](sig_format(value), "input"))
         ws.write_string(r, 2, spec.unit, fmt["unit"])
         ws.write_string(r, 3, spec.description, fmt["para"])
         ws.write_string(r, 4, params.notes.get(spec.name, ""), fmt["para"])
+        fit_row(ws, r, [(spec.description, widths[3]), (params.notes.get(spec.name, ""), widths[4])])
         _define(wb, spec.name, lay.param_cell(spec.name))
     first = min(lay.derived_rows.values())
     ws.write(first - 1, 0, "Derived (calculated from the inputs; do not edit)", fmt["section"])
     for d in model.derived:
         r = lay.derived_rows[d.name]
-        ws.write_string(r, 0, d.name)
+        ws.write_string(r, 0, d.name, fmt["name"])
         text = "=" + to_excel(d.expr, names).replace("{r}", "").replace("{p}", "")
         ws.write_formula(r, 1, text, fmt["number"](sig_format(derived[d.name], 4), "calc"),
                          derived[d.name] if sentinel is None else sentinel)
         ws.write_string(r, 2, d.unit, fmt["unit"])
         ws.write_string(r, 3, d.description, fmt["para"])
+        fit_row(ws, r, [(d.description, widths[3])])
         _define(wb, d.name, lay.param_cell(d.name))
     for table, fields in model.tables.items():
         spec = TABLE_BY_NAME[table]
         r0, c0, r1, c1 = lay.table_blocks[table]
-        ws.write(r0 - 2, 0, f"Table {table}: {spec.description}", fmt["section"])
-        ws.write_string(r0 - 1, 0, params.notes.get(table, ""), fmt["wrap"])
+        # the title merged across and wrapped: a long one ran past column E, and one page
+        # across then printed smaller; the table's note wraps in column A above its values
+        title = f"Table {table}: {spec.description}"
+        ws.merge_range(r0 - 2, 0, r0 - 2, len(widths) - 1, title, fmt["section_wrap"])
+        fit_row(ws, r0 - 2, [(title, sum(widths) / 1.1)])               # bold: a tenth wider
+        ws.write_string(r0 - 1, 0, params.notes.get(table, ""), fmt["para"])
+        fit_row(ws, r0 - 1, [(params.notes.get(table, ""), widths[0])])
         for k, (f, unit) in enumerate(zip(fields, spec.units)):
             ws.write_string(r0 - 1, 1 + k, f"{f} ({unit})", fmt["header"])
             col_values = params.tables[table][f]
@@ -260,10 +279,8 @@ def summary_formula(item, lay, model) -> str:
 
 def _summary_sheet(wb, model, lay, results, fmt, sentinel):
     ws = wb.add_worksheet(L.SUMMARY_SHEET)
-    ws.set_column(0, 0, 30)
-    ws.set_column(1, 1, 12)
-    ws.set_column(2, 2, 7)
-    ws.set_column(3, 3, 40)
+    for c, w in enumerate(SUMMARY_WIDTHS):
+        ws.set_column(c, c, w)
     ws.write(0, 0, "Summary: headline results (formulas over the Simulation sheet)", fmt["title"])
     for c, text in enumerate(("Key", "Value", "Unit", "Description")):
         ws.write(2, c, text, fmt["header"])
@@ -271,30 +288,29 @@ def _summary_sheet(wb, model, lay, results, fmt, sentinel):
         r = lay.summary_rows[item.key]
         cached = results[item.key]
         cached = NOT_REACHED if cached is None else cached
-        ws.write_string(r, 0, item.key)
+        ws.write_string(r, 0, item.key, fmt["name"])
         ws.write_formula(r, 1, summary_formula(item, lay, model), fmt["number"](excel_format(item.unit), "value"),
                          cached if sentinel is None else sentinel)
         ws.write_string(r, 2, item.unit, fmt["unit"])
         ws.write_string(r, 3, item.description, fmt["para"])
+        fit_row(ws, r, [(item.description, SUMMARY_WIDTHS[3])])
     page_setup(ws, landscape=True, wide=1, titles=(2, 2))
     return ws
 
 
 def _columns_sheet(wb, model, names, fmt):
     ws = wb.add_worksheet(L.COLUMNS_SHEET)
-    ws.set_column(0, 0, 20)
-    ws.set_column(1, 1, 22)
-    ws.set_column(2, 2, 9)
-    ws.set_column(3, 3, 44)
-    ws.set_column(4, 4, 60)
+    for c, w in enumerate(COLUMN_WIDTHS):
+        ws.set_column(c, c, w)
     for c, text in enumerate(("Column", "Paper step", "Unit", "Description", "Formula in row n ((n-1) is the previous row)")):
         ws.write(0, c, text, fmt["header"])
     for k, c in enumerate(model.columns, 1):
-        ws.write_string(k, 0, c.name)
-        ws.write_string(k, 1, STEPS[c.step], fmt["para"])
-        ws.write_string(k, 2, c.unit, fmt["para"])
-        ws.write_string(k, 3, c.description, fmt["para"])
-        ws.write_string(k, 4, to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)"), fmt["para"])
+        ws.write_string(k, 0, c.name, fmt["name"])
+        formula = to_excel(c.expr, names).replace("{r}", "n").replace("{p}", "(n-1)")
+        cells = (STEPS[c.step], c.unit, c.description, formula)
+        for j, text in enumerate(cells, 1):
+            ws.write_string(k, j, text, fmt["para"])
+        fit_row(ws, k, [(text, COLUMN_WIDTHS[j]) for j, text in enumerate(cells, 1)])
     ws.freeze_panes(1, 1)
     page_setup(ws, landscape=True, wide=1, titles=(0, 0))
 
