@@ -13,6 +13,7 @@ import hashlib
 import json
 
 from ..params import ParamSet
+from .printing import fit_row, page_setup
 
 SHEET = "Budget"
 PREFIX = "budget."
@@ -32,6 +33,8 @@ RULE = ("95 % interval: value + min(0, error) - 1.96 sd to value + max(0, error)
         "sqrt(estimates sd^2 + calibration sd^2): the timestep error is a bias with a sign, on its own side only. "
         "When its sign is unknown (shown +-, status rough): value - |error| - 1.96 sd to value + |error| + 1.96 sd. "
         "Numbers are rounded by their cell's format; each cell keeps its full value.")
+# column widths (characters): the hidden key, then each column of COLUMNS after it
+WIDTHS = (8, 26, 6, 10, 10, 12, 10, 9, 12, 12, 10, 10)
 _DIGITS = {"s": "0.0000", "deg": "0.00", "deg/s": "0.0", "m/s": "0.000", "m": "0.000"}
 
 
@@ -67,19 +70,22 @@ def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt
     the headline in words), the keys in hidden column A and the parts in a hidden row."""
     labels = labels or {}
     ws = wb.add_worksheet(SHEET)
-    widths = (8, 34, 7, 11, 11, 16, 11, 9, 11, 15, 11, 11)
+    # narrow, the words wrapped: one page across prints at about 9 pt
+    widths = WIDTHS
     for c, w in enumerate(widths):
         ws.set_column(c, c, w, None, {"hidden": True} if c == 0 else None)
     last = len(COLUMNS) - 1
     ws.write_string(0, 1, "Error budget of the headline values (values, not formulas)", fmt["title"])
     ws.merge_range(1, 1, 1, last, note, fmt["para"])
-    ws.set_row(1, 45)
+    fit_row(ws, 1, [(note, sum(widths[1:]))])
     ws.write_string(2, 0, FINGERPRINT)
     ws.write_string(2, 1, fingerprint(params))
-    ws.merge_range(2, 2, 2, last, "the parameters these values were computed for (a fingerprint); after an edit "
-                                  "they no longer apply: run 'sheetsim workbook --budget' again", fmt["unit"])
+    stale = ("the parameters these values were computed for (a fingerprint); after an edit they no longer apply: "
+             "run 'sheetsim workbook --budget' again")
+    ws.merge_range(2, 2, 2, last, stale, fmt["note"])
+    fit_row(ws, 2, [(stale, sum(widths[2:]))])
     ws.merge_range(3, 1, 3, last, RULE, fmt["para"])
-    ws.set_row(3, 45)
+    fit_row(ws, 3, [(RULE, sum(widths[1:]))])
     ws.write_string(4, 0, PARTS)
     for c, (_, part) in enumerate(COLUMNS):
         if part:
@@ -87,6 +93,7 @@ def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt
     ws.set_row(4, None, None, {"hidden": True})
     for c, (text, _) in enumerate(COLUMNS):
         ws.write_string(FIRST_ROW - 1, c, text, fmt["header_wrap"])
+    fit_row(ws, FIRST_ROW - 1, [(text, widths[c]) for c, (text, _) in enumerate(COLUMNS) if c])
     for row, (key, entry) in enumerate(budget.items(), FIRST_ROW):
         unit, num = units[key], entry["numerical"]
         digits = _DIGITS.get(unit, "0.0000")
@@ -97,6 +104,7 @@ def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt
         ws.write_string(row, 0, key)
         ws.write_string(row, 1, labels.get(key, key), fmt["para"])
         ws.write_string(row, 2, unit, fmt["unit"])
+        words = [(labels.get(key, key), widths[1])]
         for c, (_, part) in enumerate(COLUMNS):
             if not part:
                 continue
@@ -105,15 +113,13 @@ def write_budget(wb, params: ParamSet, budget: dict, units: dict, note: str, fmt
             if value is not None:
                 ws.write_number(row, c, float(value), fmt["number"](shown[part], "value"))
             else:
-                ws.write_string(row, c, _missing(section, entry), fmt["unit"])
+                ws.write_string(row, c, _missing(section, entry), fmt["note"])
+                words.append((_missing(section, entry), widths[c]))
         status = num["status"] + (", sign unknown (+-)" if num.get("two_sided") else "")
         ws.write_string(row, 5, status, fmt["para"])
+        fit_row(ws, row, words + [(status, widths[5])])
     ws.freeze_panes(FIRST_ROW, 2)
-    ws.set_landscape()
-    ws.set_paper(9)
-    ws.repeat_rows(FIRST_ROW - 1, FIRST_ROW - 1)
-    ws.fit_to_pages(1, 0)
-    ws.sheetsim_page_set = True
+    page_setup(ws, landscape=True, wide=1, titles=(FIRST_ROW - 1, FIRST_ROW - 1))
     return ws
 
 
