@@ -18,8 +18,11 @@ from ..errors import SheetsimError
 from ..lab.simcsv import parse_frame
 from . import layout as L
 from .cfc_formulas import write_cfc_block
+from .printing import fit_row, page_setup
 
 SHEET = "TestData"
+EXCERPT_ROWS = 60       # the rows in print
+MODEL_WIDTH = 12        # the model time base block's columns (characters)
 FIRST_ROW = 3           # 0-based row of the first measurement (header in row 2)
 PROVENANCE = "provenance: column"
 COMPARED = "compared"
@@ -43,6 +46,7 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
     ws.write(0, 0, "Test data: measured channels (left) and the same on the model's time base (right)", fmt["title"])
     for k, name in enumerate(test.columns):
         ws.write_string(FIRST_ROW - 1, k, str(name), fmt["header"])
+        ws.set_column(k, k, max(9, len(str(name)) + 2))       # the name whole in print
     for i, row in enumerate(test.itertuples(index=False)):
         for k, v in enumerate(row):
             ws.write_number(FIRST_ROW + i, k, float(v))
@@ -55,14 +59,16 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
     c0 = len(test.columns) + 1
     cfc = test.attrs.get("cfc_model")
     model_label = f"model CFC {cfc:g}" if cfc else "model"
-    ws.write_string(FIRST_ROW - 1, c0, "t (model)", fmt["header"])
-    ws.write_string(FIRST_ROW - 1, c0 + 1, "segment", fmt["header"])
-    for j, ch in enumerate(channels):
-        ws.write_string(FIRST_ROW - 1, c0 + 2 + 2 * j, f"{ch} measured", fmt["header"])
-        ws.write_string(FIRST_ROW - 1, c0 + 3 + 2 * j, f"{ch} error ({model_label} - measured)", fmt["header"])
+    headers = ["t (model)", "segment"] + [h for ch in channels
+                                          for h in (f"{ch} measured", f"{ch} error ({model_label} - measured)")]
     cm = c0 + 2 + 2 * len(channels)               # the mask of the rows the errors are over
-    ws.write_string(FIRST_ROW - 2, cm, "1: in the errors (measured, and model_valid = 1)", fmt["section"])
-    ws.write_string(FIRST_ROW - 1, cm, COMPARED, fmt["header"])
+    ws.set_column(c0, cm, MODEL_WIDTH)
+    for k, h in enumerate(headers + [COMPARED]):  # wrapped: each prints whole
+        ws.write_string(FIRST_ROW - 1, c0 + k, h, fmt["header_wrap"])
+    fit_row(ws, FIRST_ROW - 1, [(h, MODEL_WIDTH) for h in headers])
+    # right-aligned, the words run to the left over the empty cells, inside the print
+    ws.write_string(FIRST_ROW - 2, cm, "1: in the errors (measured, and model_valid = 1)",
+                    wb.add_format({"bold": True, "font_color": "#1F4E78", "align": "right"}))
     cp = cm + 2                                   # provenance block, then the CFC filter block
     _write_provenance(ws, test, cp, fmt)
     filtered = {}
@@ -108,6 +114,7 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
         col = xl_col_to_name(c0 + 3 + 2 * j)
         err_ranges[ch] = f"{SHEET}!${col}${FIRST_ROW + 1}:${col}${FIRST_ROW + lay.n_rows}"
     ws.freeze_panes(FIRST_ROW, 1)
+    _print_excerpt(ws, test, lay, cm, cp)
     mc = xl_col_to_name(cm)
     mask = f"{SHEET}!${mc}${FIRST_ROW + 1}:${mc}${FIRST_ROW + lay.n_rows}"
     items = {}
@@ -121,6 +128,21 @@ def write_test_data(wb, test, model, lay, fmt, errors, frame):
                                     errors[ch]["peak"])
     overlays = {ch: ("=" + raw["t"], "=" + raw[ch]) for ch in channels}
     return overlays, items
+
+
+def _print_excerpt(ws, test, lay, cm, cp):
+    """TestData in print: its first rows, the measurements and the model's time base (up to
+    the compared column), and the header says so; the provenance and the CFC-filtered model
+    columns to the right, and every row, are on screen."""
+    rows = min(EXCERPT_ROWS, max(len(test), lay.n_rows))
+    last_row = FIRST_ROW + rows - 1
+    ws.print_area(0, 0, last_row, cm)
+    t = test["t"].to_numpy()
+    shown = min(rows, len(test))
+    header = (f"TestData, an excerpt for print: rows {FIRST_ROW + 1}-{last_row + 1} (measurements 1-{shown} of "
+              f"{len(test)}, t = {t[0]:.3f} to {t[shown - 1]:.3f} s), columns A-{xl_col_to_name(cm)}; the "
+              f"provenance (from column {xl_col_to_name(cp)}) and every row are on screen")
+    page_setup(ws, landscape=True, wide=None, titles=(FIRST_ROW - 1, FIRST_ROW - 1), columns=(0, 0), header=header)
 
 
 def _write_provenance(ws, test, col, fmt):
