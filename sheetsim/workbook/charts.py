@@ -14,11 +14,15 @@ from xlsxwriter.utility import xl_col_to_name, xl_rowcol_to_cell
 
 from . import layout as L
 from . import sheetdata
-from .printing import page_setup
+from .printing import fit_row, page_setup
 
 CHART_DATA_SHEET = "ChartData"
+# the time axis of every time chart: its tick labels below the plot area ("low"), not beside
+# the axis line where it crosses y = 0, through the lines and beside the y tick labels
+TIME_AXIS = {"name": "Time (s)", "min": 0, "label_position": "low", "major_gridlines": {"visible": True}}
 CHARTS_SHEET = "Charts"
 FRAMES = 8
+NO_MARKER = "not reached: no line"
 BEYOND = "beyond the paper's model: no ground contact forces (slide_on = 0)"
 
 # (title, y-axis title, [(column, legend name)])
@@ -64,18 +68,40 @@ def _print_charts(sheet, n_charts: int, cross_row: int):
     page_setup(sheet, landscape=True, wide=None, titles=None)
 
 
+def study_grid(sheet, charts, first_col: int, title: str, what: str, fmt):
+    """A study sheet's charts (Corridor, Bands) in print: the Charts sheet's grid, two across
+    and four to a landscape page, each whole, in columns from ``first_col`` (to the right of
+    the study's values, which are left out of print: ``what`` says what they are), under
+    ``title``; the cell holding it stops the sheet's own title, in A1, running into the print."""
+    sheet.set_default_row(15)
+    last_col = first_col + 2 * CHART_COLS - 1
+    sheet.set_column(first_col, last_col, COL_WIDTH)
+    words = f"the charts; {what} are left out of print"
+    sheet.write_string(0, first_col, title, fmt["title"])
+    sheet.write_string(1, first_col, "In print: " + words, fmt["section"])
+    for i, chart in enumerate(charts):
+        chart.set_size({"width": CHART_W, "height": CHART_H})
+        row, col = chart_cell(i)
+        sheet.insert_chart(row, first_col + col, chart, {"x_offset": 4, "y_offset": 4})
+    pages = (len(charts) + PER_PAGE - 1) // PER_PAGE
+    sheet.print_area(0, first_col, _page_top(pages) - 1, last_col)
+    sheet.set_h_pagebreaks([_page_top(p) for p in range(1, pages)])
+    page_setup(sheet, landscape=True, wide=None, titles=None, header=f"{sheet.name} in print: {words}")
+
+
 def _print_chart_data(data, model, fmt):
     """ChartData prints its event markers and filmstrip frames; the charted values below them
     (one row per timestep) are left out of print, and the sheet says so."""
     end = _valid_top(model) - 1
     data.set_column(0, 0, 24)
-    data.set_column(1, 5, 11)
+    data.set_column(1, 1, 15)
+    data.set_column(2, 5, 11)
     data.set_column(7, 7, 60)
     words = (f"In print: rows 1-{end} (the event markers and the filmstrip frames); the charted values "
              f"from row {end + 2} (one row per timestep) are left out of print")
     data.write_string(0, 7, words, fmt["para"])
     data.print_area(0, 0, end - 1, 5)
-    page_setup(data, landscape=False, wide=None, titles=None,
+    page_setup(data, landscape=True, wide=None, titles=None,
                header=f"ChartData in print: the event markers and filmstrip frames; the charted values (from row "
                       f"{end + 2}) are left out")
 
@@ -135,9 +161,9 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
                               f'"The paper\'s model applies over the whole run (model_valid = 1 in every row)")',
                         fmt["section"], cache.note(BEYOND))
     charted_rows = _valid_data(wb, data, model, lay, fmt, cache)
-    data.write(0, 0, "Event markers: vertical lines from each chart's lowest to highest value while the "
-                     "paper's model applies", fmt["section"])
-    data.write_row(1, 0, ["chart", "event", "t (s)", "y"], fmt["header"])
+    _section(data, 0, "Event markers: vertical lines from each chart's lowest to highest value while the "
+                      "paper's model applies", fmt)
+    data.write_row(1, 0, ["chart", "event", "t (s)", "y", "note"], fmt["header"])
     # the rows where model_valid = 1: the first n rows (it only ever falls from 1 to 0)
     n_valid = f"COUNTIF({valid},1)"
     specs = chart_specs(model)
@@ -159,9 +185,15 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
             for k, agg in enumerate(("MIN", "MAX")):
                 data.write_string(row + k, 0, title)
                 data.write_string(row + k, 1, label)
-                # NA() draws no point where the event did not happen within t_end
-                data.write_formula(row + k, 2, f'=IF(ISNUMBER({cell}),{cell},NA())', None, cache.event(key))
-                data.write_formula(row + k, 3, f"={agg}({ranges})", None, cache.bound(agg, [c for c, _ in series]))
+                # an event that did not happen within t_end: NA() in y draws no line; x is 0, not
+                # NA(), since LibreOffice draws a series whose x are all #N/A at x = 1, 2 (and
+                # stretches the time axis to 2.5 s)
+                reached = cache.event(key) != "#N/A"
+                data.write_formula(row + k, 2, f'=IF(ISNUMBER({cell}),{cell},0)', None, cache.event(key) if reached else 0)
+                data.write_formula(row + k, 3, f"=IF(ISNUMBER({cell}),{agg}({ranges}),NA())", None,
+                                   cache.bound(agg, [c for c, _ in series]) if reached else "#N/A")
+                data.write_formula(row + k, 4, f'=IF(ISNUMBER({cell}),"","{NO_MARKER}")', None,
+                                   "" if reached else NO_MARKER)
             chart.add_series({
                 "name": label,
                 "categories": f"={CHART_DATA_SHEET}!$C${row + 1}:$C${row + 2}",
@@ -170,7 +202,7 @@ def add_charts(wb, model, lay, summary_cells: dict[str, str], fmt, overlays=None
             })
             row += 2
         chart.set_title({"name": title, "name_font": {"size": 11}})
-        chart.set_x_axis({"name": "Time (s)", "min": 0, "major_gridlines": {"visible": True}})
+        chart.set_x_axis(TIME_AXIS)
         chart.set_y_axis({"name": y_title, "major_gridlines": {"visible": True}})
         chart.set_legend({"position": "bottom"})
         chart.set_size({"width": CHART_W, "height": CHART_H})
@@ -235,8 +267,8 @@ def _filmstrip_data(data, model, lay, summary_cells, fmt, top, cache):
     """FRAMES snapshots of the rear points, evenly spaced from t = 0 to first ground contact
     (to the end of the run if there is none); each frame closes its outline."""
     n = rear_point_count(model)
-    data.write(top, 0, "Rear cross-section frames (lateral Y, height Z of each rear point). Choose the "
-                       "instants in the yellow cells: fractions of the time to first ground contact.", fmt["section"])
+    _section(data, top, "Rear cross-section frames (lateral Y, height Z of each rear point). Choose the "
+                        "instants in the yellow cells: fractions of the time to first ground contact.", fmt)
     data.write_row(top + 1, 0, ["frame", "row", "Y (m)", "Z (m)", "t (s)", "fraction"], fmt["header"])
     t_range = _range(lay, "t").lstrip("=")
     contact = summary_cells["ground_contact_time_s"]
@@ -258,6 +290,13 @@ def _filmstrip_data(data, model, lay, summary_cells, fmt, top, cache):
             z_range = _range(lay, f"rear_z_{point}").lstrip("=")
             data.write_formula(r0 + k, 2, f"=INDEX({y_range},{row_cell})", None, cache.at(f"rear_y_{point}", row_f))
             data.write_formula(r0 + k, 3, f"=INDEX({z_range},{row_cell})", None, cache.at(f"rear_z_{point}", row_f))
+
+
+def _section(data, row, text, fmt):
+    """A section title of ChartData's printed part: merged over A-F and wrapped, so it
+    prints whole inside the print area."""
+    data.merge_range(row, 0, row, 5, text, fmt["section_wrap"])
+    fit_row(data, row, [(text, (24 + 15 + 4 * 11) / 1.1)])          # bold: a tenth wider
 
 
 def _range(lay, column: str) -> str:
