@@ -19,16 +19,6 @@ from sheetsim.report.geometry import Body, frame_geometry, tilt_deg, to_ground
 
 
 @pytest.fixture(scope="module")
-def params():
-    return sheetsim.load_params("convertible")
-
-
-@pytest.fixture(scope="module")
-def run(params):
-    return sheetsim.simulate(params)
-
-
-@pytest.fixture(scope="module")
 def summary(run):
     return sheetsim.summarize(run)
 

@@ -25,16 +25,6 @@ NAMED = re.compile(r"[A-Za-z][A-Za-z0-9]*_[A-Za-z0-9_]+")      # a token that lo
 
 
 @pytest.fixture(scope="module")
-def params():
-    return sheetsim.load_params("convertible")
-
-
-@pytest.fixture(scope="module")
-def run(params):
-    return sheetsim.simulate(params)
-
-
-@pytest.fixture(scope="module")
 def raw(run):
     """Every raw name: parameters, Simulation columns, summary keys, derived values."""
     model = run.attrs["model"]

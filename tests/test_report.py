@@ -40,16 +40,6 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-
 # -- inputs ------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def params():
-    return sheetsim.load_params("convertible")
-
-
-@pytest.fixture(scope="module")
-def run(params):
-    return sheetsim.simulate(params)
-
-
-@pytest.fixture(scope="module")
 def inputs(tmp_path_factory, run):
     """A test CSV (the run, scaled and offset, on a 4 ms base) and uncertainty results in the
     `sheetsim uq` contract: RESULTS.csv, RESULTS.bands.csv, RESULTS.meta.json."""

@@ -24,11 +24,6 @@ CHANNELS = ("roll_deg", "pitch_deg", "roll_rate_deg", "pitch_rate_deg", "s_fl", 
 
 
 @pytest.fixture(scope="module")
-def params():
-    return sheetsim.load_params("convertible")
-
-
-@pytest.fixture(scope="module")
 def inputs(tmp_path_factory, params):
     """Six measured channels (a comparison figure taller than a page's width allows) and uq
     results whose ramp exit varies by 0.4 ms, with a joint fitted entry in the meta file."""
