@@ -9,14 +9,18 @@ asked for wins. A CSV that states no class is compared as before, and a note say
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
 from ..lab.cfc import cfc_filter, check_cfc
 from ..lab.csvheader import Stated
 from ..lab.filterclass import plan
 from ..lab.load import STANDARD_NAMES
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 NO_CLASS = "states no filter class (a '# cfc = N' line above the header)"
 

@@ -8,12 +8,15 @@ y[i] + (t - T[i]) * (y[i+1] - y[i]) / (T[i+1] - T[i]).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..lab.cfc import cfc_filter
 from .window import compared
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def interpolate(test_t: np.ndarray, test_y: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
 from ..lab.cfc import check_cfc
@@ -27,6 +27,9 @@ from ..lab.timezero import parse_t0
 from ..model import model_of
 from ..params import load_params
 from .csvclass import class_notes, refilter, stated_model_class, stated_text
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def load_test(path, params=None, *, channels=None, cfc=None, standard: str = "J211", cfc_model="same",
@@ -126,6 +129,8 @@ def prepare(lab: LabTest, params, *, mapping: Mapping | None = None, cfc=None, s
 
 
 def _resample(processed, t0, dt, lab) -> pd.DataFrame:
+    import pandas as pd
+
     lo = max(0.0, max(p.t[0] - t0 for p in processed))
     hi = min(p.t[-1] - t0 for p in processed)
     k0, k1 = int(math.ceil(lo / dt - 1e-9)), int(math.floor(hi / dt + 1e-9))

@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 import sys
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError, SimulationError
 from ..expr.to_numpy import compile_vector_loop, vector_loop_source
@@ -23,6 +23,9 @@ from .kernel import kernel_summaries
 from .loops import loops_for, loops_of
 from .run import as_frame, n_rows, run_rows
 from .summary import summarize_array, summary_columns
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 INT_ITEMS = ("contact_point", "first_body_contact_point")      # a point's number
 
@@ -36,6 +39,8 @@ class BatchResult:
 
 def variants_from(spec, base: ParamSet | None = None) -> tuple[list[ParamSet], pd.DataFrame]:
     """ParamSets and a table of what each variant overrides."""
+    import pandas as pd             # here, as in every function that makes a table: start-up
+
     base = base or load_params()
     rows = _variants(spec)
     sets, overrides = [], []
@@ -67,6 +72,8 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
     variant whose parameters are wrong is an error naming it.
 
     progress: None shows a progress bar only on a terminal and for long batches; False never."""
+    import pandas as pd
+
     spec = _variants(spec)                 # once: a generator is read once
     if not series and engine != "numpy":
         rows = _override_rows(spec)
@@ -115,6 +122,8 @@ def simulate_batch(spec, base: ParamSet | None = None, *, series=False, engine: 
 
 def _variants(spec) -> list:
     """The batch's variants as a list: a DataFrame's rows as dicts, any other iterable's items."""
+    import pandas as pd
+
     if isinstance(spec, pd.DataFrame):
         return spec.to_dict("records")
     if isinstance(spec, (str, bytes, dict, ParamSet)) or not hasattr(spec, "__iter__"):
@@ -131,6 +140,8 @@ def _override_rows(rows: list) -> list[dict] | None:
 def _kernel_batch(rows: list[dict], base: ParamSet, engine: str) -> BatchResult:
     if not rows:
         raise SheetsimError("the batch is empty")
+    import pandas as pd
+
     table = kernel_summaries(base, rows, engine=engine, on_breakdown="refuse")
     overrides = pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="variant"))
     out = pd.concat([overrides, _summary_rows(table, overrides.index, model_of(base))], axis=1)
@@ -151,6 +162,8 @@ def _frame(items: dict, stops, refused, reasons, index, model) -> pd.DataFrame:
     """Floats, NaN where an event did not happen (also when no variant reached it), a
     point's number an int where every variant has one; then stops_reached, refused and
     refused_reason.  Built at once: a column set at a time cost more than a small batch's runs."""
+    import pandas as pd
+
     columns = {}
     for k in _keys(model):
         v = items[k]
@@ -162,6 +175,8 @@ def _frame(items: dict, stops, refused, reasons, index, model) -> pd.DataFrame:
 
 
 def _table(rows: list[dict], sets: list[ParamSet]) -> pd.DataFrame:
+    import pandas as pd
+
     return _typed(pd.DataFrame(rows, index=pd.RangeIndex(len(rows), name="variant")), model_of(sets[0]))
 
 

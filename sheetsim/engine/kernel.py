@@ -16,9 +16,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from numbers import Real
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import ParamError, SheetsimError, SimulationError
 from ..model import model_of
@@ -29,6 +29,9 @@ from ..params.schema import PARAM_BY_NAME, TABLE_BY_NAME
 from .loops import loops_of
 from .run import n_rows, rows_of, run_rows
 from .variants import ColumnRows
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def kernel_summaries(base: ParamSet, overrides: list[dict], *, engine: str = "auto", on_invalid: str = "raise",
@@ -56,6 +59,8 @@ class SummaryArrays:
     reasons: list
 
     def frame(self) -> pd.DataFrame:
+        import pandas as pd         # the arrays need none: only the table does
+
         # one table at once (adding columns one by one took as long as a small chunk's runs)
         columns = {key: self.values[:, k] for k, key in enumerate(self.keys)}
         columns["refused"] = self.refused

@@ -6,8 +6,9 @@ expression tree the workbook formulas come from.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from ..errors import SimulationError
 from ..model import Model, model_of
@@ -15,6 +16,9 @@ from ..params import ParamSet, load_params
 from .breakdown import Breakdown, find_breakdown
 from .derived import derived_values
 from .loops import loops_for, loops_of
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def n_rows(params: ParamSet) -> int:
@@ -48,6 +52,8 @@ def as_frame(values: np.ndarray, model: Model, broke: Breakdown | None = None) -
     """A run's rows as ``simulate`` gives them: the Simulation sheet's columns, the model in
     ``attrs["model"]``, and ``attrs["breakdown"]`` (None, or a breakdown after the model's
     window: the rows stop before it, and the answer stands)."""
+    import pandas as pd             # here: a run's numbers need no pandas, only its table does
+
     frame = pd.DataFrame(values, columns=model.column_names(), copy=False)   # a fresh array: no copy
     frame.attrs["model"] = model
     frame.attrs["breakdown"] = broke

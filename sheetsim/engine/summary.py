@@ -2,15 +2,21 @@
 flag is 1, or the last row), as plain numbers, None where an event did not happen."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
 from ..model import Model
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 
 def summarize(frame: pd.DataFrame, model: Model | None = None) -> dict:
     """Headline results: plain numbers, None where an event did not happen."""
+    import pandas as pd             # loaded already when ``frame`` is a DataFrame
+
     if model is None:
         model = frame.attrs.get("model") if isinstance(frame, pd.DataFrame) else None
         if model is None:

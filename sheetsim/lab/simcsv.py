@@ -9,8 +9,7 @@ import difflib
 import math
 from dataclasses import dataclass
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..errors import SheetsimError
 from . import units
@@ -18,6 +17,9 @@ from .codes import ChannelCode
 from .csvheader import Stated
 from .dialect import read_table
 from .labcsv import read_csv_header
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass
@@ -76,6 +78,8 @@ def load_test_data(path, columns, units_of=None) -> pd.DataFrame:
 
 def parse_frame(header, body, columns, where, first_line, header_line=None):
     """Rows of cells under ``header`` as a frame of floats; ``where(line)`` names a line."""
+    import pandas as pd
+
     header_line = header_line or first_line - 1
     if not header or header[0] != "t":
         raise SheetsimError(f"{where(header_line)}: the first column must be 't' (time, s), got "

@@ -9,11 +9,14 @@ import csv
 import io
 import math
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 NOVALUE = "NOVALUE"
 NOVALUES = ["NOVALUE", "novalue", "NoValue", "Novalue"]
@@ -80,6 +83,8 @@ class _Lines:
 
     def add(self, chunk: bytes, last: bool):
         """The lines of ``chunk`` (whole lines; the last one may lack its line end)."""
+        import pandas as pd
+
         n = chunk.count(b"\n") + (0 if chunk.endswith(b"\n") else 1)
         if self.pending is None:
             try:

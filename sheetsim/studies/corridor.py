@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import itertools
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..errors import SheetsimError
 from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import CORRIDOR_CHANNELS, check_name
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def parse_vary(spec: str) -> tuple[str, float, float]:
@@ -53,6 +56,8 @@ def corridor(base: ParamSet, varies, samples: int = 3, channels=CORRIDOR_CHANNEL
     returns (envelope DataFrame with t, <ch>, <ch>_min, <ch>_max, model_valid; batch
     summaries).  model_valid is 1 while every run (nominal and variants) is within the
     paper's model (its model_valid column)."""
+    import pandas as pd
+
     combos = corridor_variants(base, varies, samples)
     # the nominal run is the batch's first variant: one path for every line of the figure
     result = simulate_batch([{}] + combos, base, series=True, progress=progress)

@@ -29,7 +29,8 @@ import json
 import math
 from dataclasses import dataclass, field
 
-from ..engine import as_summary, derived_values, kernel_summaries, n_rows
+from ..engine import as_summary, derived_values, n_rows
+from ..engine.kernel import summary_arrays
 from ..errors import SheetsimError
 from ..model import model_of
 from ..params import ParamSet
@@ -176,10 +177,10 @@ def dt_study(base: ParamSet, keys=None, halvings: int = 2, engine: str = "auto")
     # (each summary equals its single run's, bit for bit)
     variants = [{}] + [{"dt": ps["dt"]} for ps in runs[1:]]
     try:
-        table = kernel_summaries(base, variants, engine=engine, varied=["dt"])
+        table = summary_arrays(base, variants, engine=engine, varied=["dt"])      # arrays: no pandas
     except SheetsimError as exc:
         raise SheetsimError("timestep study: " + str(exc)) from None
-    summaries = [as_summary(row, model) for row in table.to_dict("records")]
+    summaries = [as_summary(dict(zip(table.keys, row)), model) for row in table.values]
     study = DtStudy(dts=[ps["dt"] for ps in runs], t_end=base["t_end"],
                     t_last=[(n_rows(ps) - 1) * ps["dt"] for ps in runs],
                     units={k: items[k].unit for k in keys},

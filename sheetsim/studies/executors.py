@@ -19,9 +19,9 @@ from collections import deque
 from concurrent.futures import ProcessPoolExecutor
 from itertools import accumulate
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..engine import loops_of, n_rows, resolve
 from ..engine.kernel import SummaryArrays, summary_arrays
@@ -30,6 +30,9 @@ from ..errors import Interrupted, SheetsimError
 from ..outputs import atomic_write
 from ..params import ParamSet
 from .stopping import Stops, die_with_parent, is_interrupt
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 CHUNK = 1000
 
@@ -302,6 +305,8 @@ class _Parts:
                                 "again") from None
 
     def _load_csv(self, i: int) -> SummaryArrays:
+        import pandas as pd
+
         table = pd.read_csv(self._path(i, ".csv"), keep_default_na=False, na_values=["nan", "NaN"])
         keys = tuple(c for c in table.columns if c not in ("refused", "refused_reason"))
         return SummaryArrays(keys, table[list(keys)].to_numpy(dtype=float), table["refused"].to_numpy(dtype=np.int64),

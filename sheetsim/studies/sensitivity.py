@@ -2,17 +2,21 @@
 from __future__ import annotations
 
 import math
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..errors import SheetsimError
 from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import HEADLINE, check_name
 
+if TYPE_CHECKING:
+    import pandas as pd
+
 
 def sensitivity(base: ParamSet, names, pct: float = 10.0, outputs=HEADLINE) -> pd.DataFrame:
     """Each parameter at -pct% and +pct%: the change in each output from the nominal run."""
+    import pandas as pd
+
     for n in names:
         check_name(n)
     if not 0 < pct < 100:

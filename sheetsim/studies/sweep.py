@@ -1,11 +1,14 @@
 """A sweep: headline results against one parameter."""
 from __future__ import annotations
 
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..engine import simulate_batch
 from ..params import ParamSet
 from .common import check_name
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def sweep(base: ParamSet, name: str, values, progress=None) -> pd.DataFrame:

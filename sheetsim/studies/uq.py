@@ -12,9 +12,9 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from .._version import __version__
 from ..engine import kernel_series, kernel_summaries, rows_of
@@ -23,6 +23,9 @@ from ..outputs import atomic_write, check_output, write_table
 from ..params import ParamSet
 from .executors import run_variants
 from .uncertain import Uncertain, columns_of, sample
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 HEADLINE_OUTPUTS = ("ramp_exit_time_s", "rear_exit_time_s", "roll_at_exit_deg", "roll_rate_at_exit_deg_s", "pitch_at_exit_deg",
                     "peak_roll_rate_on_ramp_deg_s", "ground_contact_time_s", "roll_at_contact_deg",
@@ -49,22 +52,24 @@ class UQResult:
 
 def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: str = "sobol", seed: int | None = 0,
            band_samples: int = 256, outputs=HEADLINE_OUTPUTS, **run) -> UQResult:
-    """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress)."""
+    """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress).
+    Up to the last chunk the study is numpy arrays: its tables (pandas) are made after it."""
     rows = sample(entries, samples, method, seed)
     # the bands' runs while the workers run the study: the first samples, a few more than the
     # bands take in case some are refused (those that are come back all NaN), and the bands
-    # of those that ran (kept if the study refuses the same ones); and the inputs' table
+    # of those that ran (kept if the study refuses the same ones)
     head, early = rows[:band_samples + BAND_MARGIN] if band_samples else [], {}
 
     def meanwhile():
-        early["inputs"] = _inputs(rows, entries)
         if head:
             early["series"] = series = kernel_series(base, head, _band_record(), on_invalid="refuse")
             early["chosen"] = chosen = np.flatnonzero(~np.isnan(series[:, 0, -1]))[:band_samples]
             if chosen.size == band_samples or len(head) == len(rows):
-                early["bands"] = bands_table(base, [head[i] for i in chosen], series[chosen])
+                early["bands"] = band_columns(base, [head[i] for i in chosen], series[chosen])
     table = run_variants(base, rows, meanwhile=meanwhile, **run)
-    inputs = early["inputs"] if "inputs" in early else _inputs(rows, entries)
+    import pandas as pd
+
+    inputs = pd.DataFrame({name: rows.columns[name] for name in columns_of(entries)})
     results = pd.concat([pd.DataFrame({"sample": np.arange(len(rows)), "refused": table["refused"].to_numpy(),
                                        "refused_reason": table["refused_reason"].to_numpy()}),
                          inputs, table[list(outputs)]], axis=1)
@@ -83,7 +88,8 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
             later = [rows[i] for i in chosen if i >= len(head)]          # more refused than the margin
             parts = [early["series"][chosen[chosen < len(head)]]] + (
                 [kernel_series(base, later, _band_record())] if later else [])
-            bands = bands_table(base, [rows[i] for i in chosen], _stacked(parts))
+            bands = band_columns(base, [rows[i] for i in chosen], _stacked(parts))
+        bands = None if bands is None else pd.DataFrame(bands)
     meta = {"samples": len(rows), "refused": int(results.refused.sum()), "method": method, "seed": seed,
             "uncertain": {e.name: e.spec() for e in entries}, "vehicle": base.vehicle, "ramp": base.ramp,
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
@@ -91,13 +97,11 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
     return UQResult(results, stats, bands, meta)
 
 
-def _inputs(rows, entries) -> pd.DataFrame:
-    return pd.DataFrame({name: rows.columns[name] for name in columns_of(entries)})
-
-
 def describe(values) -> dict:
     """Mean, sd and percentiles of the finite values; ``n`` of them (an event that did not
     happen in a run is NaN there and not counted)."""
+    import pandas as pd
+
     v = pd.to_numeric(pd.Series(values), errors="coerce").to_numpy(dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:
@@ -118,8 +122,9 @@ def _stacked(parts: list[np.ndarray]) -> np.ndarray:
                            for p in parts])
 
 
-def bands_table(base: ParamSet, rows: list[dict], series: np.ndarray, channels=BAND_CHANNELS) -> pd.DataFrame | None:
-    """The bands from ``series`` (``kernel_series`` of ``rows`` with ``_band_record``)."""
+def band_columns(base: ParamSet, rows: list[dict], series: np.ndarray, channels=BAND_CHANNELS) -> dict | None:
+    """The bands' columns (t, <ch>_p5 .. <ch>_p95, runs_in_model) from ``series``
+    (``kernel_series`` of ``rows`` with ``_band_record``)."""
     if not rows:
         return None
     length = int(min(rows_of(r.get("t_end", base["t_end"]), r.get("dt", base["dt"])) for r in rows))
@@ -133,7 +138,7 @@ def bands_table(base: ParamSet, rows: list[dict], series: np.ndarray, channels=B
     # the bands' population: past first ground contact runs leave it one by one, and the
     # median of those left is not the median of all (it falls as the early rollers leave)
     out["runs_in_model"] = valid.sum(axis=0).astype(float)
-    return pd.DataFrame(out)
+    return out
 
 
 def nan_percentiles(stack: np.ndarray, percentiles) -> np.ndarray:
@@ -163,6 +168,7 @@ def speed_for_roll_spread(base: ParamSet, entries: list[Uncertain], samples: int
     """For each sample, the entry speed giving ``target_deg`` of roll at first contact
     (scan then Brent, as ``speed_for_roll``, on the batch kernel); its statistics, and the
     samples for which the target is out of reach counted."""
+    import pandas as pd
     from scipy.optimize import brentq
 
     rows = sample(entries, samples, method, seed)

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ...compare.window import ALL, parse_window
 from ...errors import ParamError, SheetsimError
@@ -27,6 +27,9 @@ from ...model import model_of
 from ...params import PARAM_BY_NAME, ParamSet
 from ..common import check_name
 from ...lab.cfc import cfc_filter
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 T_OFFSET = "t_offset"          # not a model parameter: a shift of the measured time base (s)
 DEFAULT_FACTOR = 10.0          # default bounds: start / 10 .. start x 10

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ...errors import SheetsimError
 from ...params import ParamSet
@@ -27,6 +27,9 @@ from .fit import check_starts, global_stage, local_fit, pick_starts, start_point
 from .problem import T_OFFSET, Problem, contact_end, free_parameters
 from .stats import CORRELATED_NOISE, agreement, uncertainty
 from .stats import profile as profile_of
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 ON_BOUND = 1e-3         # a fitted value this close to a bound (unit cube) is flagged
 
