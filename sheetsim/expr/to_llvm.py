@@ -19,14 +19,40 @@ operation for operation, so the numbers are the Python engine's to the bit:
 """
 from __future__ import annotations
 
+import importlib
 import math
-
-import llvmlite.ir as ir
+from functools import cached_property
 
 from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
 
-F64, I64, I1 = ir.DoubleType(), ir.IntType(64), ir.IntType(1)
-PF64, PI64 = F64.as_pointer(), I64.as_pointer()
+
+class _Module:
+    """A module imported at the first name read from it."""
+
+    def __init__(self, name: str):
+        self._name = name
+
+    def __getattr__(self, attr):
+        value = getattr(importlib.import_module(self._name), attr)
+        setattr(self, attr, value)              # read once
+        return value
+
+
+class _Types:
+    """The IR types every function here uses, made at the first read."""
+
+    F64 = cached_property(lambda self: ir.DoubleType())
+    I64 = cached_property(lambda self: ir.IntType(64))
+    I32 = cached_property(lambda self: ir.IntType(32))
+    I1 = cached_property(lambda self: ir.IntType(1))
+    PF64 = cached_property(lambda self: self.F64.as_pointer())
+    PI64 = cached_property(lambda self: self.I64.as_pointer())
+
+
+# llvmlite is imported when the first IR is built, to compile a loop: importing the engine
+# (every command's start) loads none of it
+ir = _Module("llvmlite.ir")
+IRT = _Types()
 # the C library's functions, by the names the JIT maps to their addresses (engine.jit)
 LIBM = {"SIN": ("sin", 1), "COS": ("cos", 1), "ATAN2": ("atan2", 2), "^": ("pow", 2)}
 _ORDERED = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "=": "=="}
@@ -40,22 +66,22 @@ def libm_symbol(name: str) -> str:
 def loop_ir(columns, order, params, tables) -> str:
     """IR of ``void rows(double* P, double** T, i64* Tn, double* out, i64 n_rows,
     i64 n_columns)``: ``out`` (row-major) filled row by row, as ``loop_source``'s rows."""
-    module, fn = _module("rows", [PF64, PF64.as_pointer(), PI64, PF64, I64, I64])
+    module, fn = _module("rows", [IRT.PF64, IRT.PF64.as_pointer(), IRT.PI64, IRT.PF64, IRT.I64, IRT.I64])
     P, T, Tn, out, n_rows, n_cols = fn.args
     e = _Emitter(module, fn, columns, order, tables)
     e.load_tables(T, Tn)
-    e.params = {p: e.b.load(e.b.gep(P, [ir.Constant(I64, i)])) for i, p in enumerate(params)}
+    e.params = {p: e.b.load(e.b.gep(P, [ir.Constant(IRT.I64, i)])) for i, p in enumerate(params)}
     position = {c.name: k for k, c in enumerate(columns)}
 
     def store(v, i):
         base = e.b.mul(i, n_cols)
         for name, k in position.items():
-            e.b.store(v[name], e.b.gep(out, [e.b.add(base, ir.Constant(I64, k))]))
+            e.b.store(v[name], e.b.gep(out, [e.b.add(base, ir.Constant(IRT.I64, k))]))
 
     v = e.row(True)
-    store(v, ir.Constant(I64, 0))
+    store(v, ir.Constant(IRT.I64, 0))
     e.keep_lagged(v)
-    with e.counted_loop(ir.Constant(I64, 1), lambda i: e.b.icmp_signed("<", i, n_rows)) as i:
+    with e.counted_loop(ir.Constant(IRT.I64, 1), lambda i: e.b.icmp_signed("<", i, n_rows)) as i:
         v = e.row(False)
         store(v, i)
         e.keep_lagged(v)
@@ -92,7 +118,7 @@ def _intrinsic(b, name, *args, result=None):
 def _suffix(ty):
     if isinstance(ty, ir.VectorType):
         return f"v{ty.count}{_suffix(ty.element)}"
-    return "f64" if ty == F64 else f"i{ty.width}"
+    return "f64" if ty == IRT.F64 else f"i{ty.width}"
 
 
 class _Loop:
@@ -110,7 +136,7 @@ class _Loop:
         before = b.block
         b.branch(self.head)
         b.position_at_end(self.head)
-        self.i = b.phi(I64)
+        self.i = b.phi(IRT.I64)
         self.i.add_incoming(self.start, before)
         b.cbranch(self.test(self.i), self.body, self.exit)
         b.position_at_end(self.body)
@@ -119,17 +145,16 @@ class _Loop:
     def __exit__(self, *exc):
         if exc[0] is None:
             b = self.e.b
-            self.i.add_incoming(b.add(self.i, ir.Constant(I64, 1)), b.block)
+            self.i.add_incoming(b.add(self.i, ir.Constant(IRT.I64, 1)), b.block)
             b.branch(self.head)
             b.position_at_end(self.exit)
         return False
 
 
 class _Emitter:
-    ty = F64                                  # a value's type (lanes.Lanes: a vector of doubles)
-
-    def __init__(self, module, fn, columns, order, tables):
+    def __init__(self, module, fn, columns, order, tables, ty=None):
         self.module, self.fn, self.columns, self.order = module, fn, columns, order
+        self.ty = ty or IRT.F64                   # a value's type (lanes.Lanes: a vector of doubles)
         # the entry block holds the stack slots only (where mem2reg looks for them); the
         # code starts in the next block, branched to when the function is done
         self.allocas = ir.IRBuilder(fn.entry_basic_block)
@@ -158,7 +183,7 @@ class _Emitter:
 
     def load_tables(self, T, Tn):
         b = self.b
-        self.tables = [(b.load(b.gep(T, [ir.Constant(I64, i)])), b.load(b.gep(Tn, [ir.Constant(I64, i)])))
+        self.tables = [(b.load(b.gep(T, [ir.Constant(IRT.I64, i)])), b.load(b.gep(Tn, [ir.Constant(IRT.I64, i)])))
                        for i in range(len(self.table_index))]
 
     def when(self, cond, make, otherwise, ty):
@@ -240,12 +265,12 @@ class _Emitter:
             return b.call(self.match_fn(), [key, n, self.expr(node.x, v)])
         if isinstance(node, TableAt):
             data, n = self.table(node.table, node.field)
-            index = b.sub(b.fptosi(self.expr(node.index, v), I64), ir.Constant(I64, 1))
+            index = b.sub(b.fptosi(self.expr(node.index, v), IRT.I64), ir.Constant(IRT.I64, 1))
             # a negative index counts from the end, as in Python
-            index = b.select(b.icmp_signed("<", index, ir.Constant(I64, 0)), b.add(index, n), index)
+            index = b.select(b.icmp_signed("<", index, ir.Constant(IRT.I64, 0)), b.add(index, n), index)
             return b.load(b.gep(data, [index]))
         if isinstance(node, TableRows):
-            return b.sitofp(self.table(node.table, node.field)[1], F64)
+            return b.sitofp(self.table(node.table, node.field)[1], IRT.F64)
         raise ExprError(f"the LLVM back end cannot express {type(node).__name__}: {node!r}")
 
     def func(self, node: Func, v: dict):
@@ -260,7 +285,7 @@ class _Emitter:
                 results.append((self.expr(arg, v), b.block))
                 b.branch(merge)
             b.position_at_end(merge)
-            phi = b.phi(F64)
+            phi = b.phi(IRT.F64)
             for value, block in results:
                 phi.add_incoming(value, block)
             return phi
@@ -295,7 +320,7 @@ class _Emitter:
         symbol = libm_symbol(cname)
         fn = self.module.globals.get(symbol)
         if fn is None:
-            fn = ir.Function(self.module, ir.FunctionType(F64, [F64] * arity), name=symbol)
+            fn = ir.Function(self.module, ir.FunctionType(IRT.F64, [IRT.F64] * arity), name=symbol)
             fn.attributes.add("nounwind")
         return self.b.call(fn, args)
 
@@ -304,7 +329,7 @@ class _Emitter:
         key[i] > x (linear scan from 1), clamped to n - 1; as a double."""
         if self._match is not None:
             return self._match
-        fn = ir.Function(self.module, ir.FunctionType(F64, [PF64, I64, F64]), name="sheetsim_match")
+        fn = ir.Function(self.module, ir.FunctionType(IRT.F64, [IRT.PF64, IRT.I64, IRT.F64]), name="sheetsim_match")
         fn.linkage = "internal"
         key, n, x = fn.args
         entry, head, test, step, done = (fn.append_basic_block(x) for x in ("entry", "head", "test", "step", "done"))
@@ -313,16 +338,16 @@ class _Emitter:
         x1 = b.select(b.fcmp_ordered("<", x, k0), k0, x)
         b.branch(head)
         b.position_at_end(head)
-        i = b.phi(I64)
-        i.add_incoming(ir.Constant(I64, 1), entry)
+        i = b.phi(IRT.I64)
+        i.add_incoming(ir.Constant(IRT.I64, 1), entry)
         b.cbranch(b.icmp_signed("<", i, n), test, done)
         b.position_at_end(test)
         b.cbranch(b.fcmp_ordered("<=", b.load(b.gep(key, [i])), x1), step, done)
         b.position_at_end(step)
-        i.add_incoming(b.add(i, ir.Constant(I64, 1)), step)
+        i.add_incoming(b.add(i, ir.Constant(IRT.I64, 1)), step)
         b.branch(head)
         b.position_at_end(done)
-        last = b.sub(n, ir.Constant(I64, 1))
-        b.ret(b.sitofp(b.select(b.icmp_signed("<", last, i), last, i), F64))
+        last = b.sub(n, ir.Constant(IRT.I64, 1))
+        b.ret(b.sitofp(b.select(b.icmp_signed("<", last, i), last, i), IRT.F64))
         self._match = fn
         return fn

@@ -25,13 +25,10 @@ from __future__ import annotations
 
 import math
 
-import llvmlite.ir as ir
-
 from .finite import checked_columns
 from .nodes import Func, Match, TableAt, TableRows, walk
-from .to_llvm import F64, I1, I64, LIBM, PF64, PI64, _Emitter, _intrinsic, _module, constant
+from .to_llvm import IRT, LIBM, _Emitter, _intrinsic, _module, constant, ir
 
-I32 = ir.IntType(32)
 # a branch of at most this many nodes, with no call and no table read, is computed for
 # every lane without a test (the mask test and branch cost about as much); in the
 # convertible's kernel 7 of 186 IF sides are larger (the contact forces: skipped while no
@@ -50,23 +47,24 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
     i64* Tn, double* S, i64 n_items, i64* status, double* O, i64 n_rows)``:
     ``to_python.kernel_source``'s summaries (PM, S and O row-major; O variants x n_rows x
     len(record)), n_variants a multiple of ``width``."""
-    module, fn = _module("summaries", [PF64, I64, I64, PI64, PF64.as_pointer(), PI64, PF64, I64, PI64, PF64, I64])
+    module, fn = _module("summaries", [IRT.PF64, IRT.I64, IRT.I64, IRT.PI64, IRT.PF64.as_pointer(), IRT.PI64, IRT.PF64,
+                                       IRT.I64, IRT.PI64, IRT.PF64, IRT.I64])
     PM, n_var, n_par, R, T, Tn, S, n_items, status, O, O_rows = fn.args
     e = Lanes(module, fn, columns, order, tables, width)
     e.load_tables(T, Tn)
     b = e.b
-    VI64 = ir.VectorType(I64, width)
+    VI64 = ir.VectorType(IRT.I64, width)
     firsts = [k for k, (kind, _, _) in enumerate(items) if kind != "last"]
     s_slot = {k: e.slot(e.ty) for k in firsts}
     f_slot = {k: e.slot(e.mask_ty) for k in firsts}
     last_slot = {k: e.slot(e.ty) for k, (kind, _, _) in enumerate(items) if kind == "last"}
     active_slot, status_slot = e.slot(e.mask_ty), e.slot(VI64)
     every = constant(e.mask_ty, 1)
-    n_groups = b.sdiv(n_var, ir.Constant(I64, width))
-    with e.counted_loop(ir.Constant(I64, 0), lambda g: b.icmp_signed("<", g, n_groups)) as g:
-        j = b.mul(g, ir.Constant(I64, width))
-        lanes = [b.add(j, ir.Constant(I64, lane)) for lane in range(width)]
-        e.params = {p: e.gather([b.load(b.gep(PM, [b.add(b.mul(x, n_par), ir.Constant(I64, i))])) for x in lanes])
+    n_groups = b.sdiv(n_var, ir.Constant(IRT.I64, width))
+    with e.counted_loop(ir.Constant(IRT.I64, 0), lambda g: b.icmp_signed("<", g, n_groups)) as g:
+        j = b.mul(g, ir.Constant(IRT.I64, width))
+        lanes = [b.add(j, ir.Constant(IRT.I64, lane)) for lane in range(width)]
+        e.params = {p: e.gather([b.load(b.gep(PM, [b.add(b.mul(x, n_par), ir.Constant(IRT.I64, i))])) for x in lanes])
                     for i, p in enumerate(params)}
         e.live = every
         for name, expr in derived:
@@ -89,11 +87,11 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
             values = [e.lanes(v[name]) for name in record]
             for lane, x in enumerate(lanes):
                 store, go_on = fn.append_basic_block("keep_row"), fn.append_basic_block("kept_row")
-                b.cbranch(b.extract_element(mask, ir.Constant(I32, lane)), store, go_on)
+                b.cbranch(b.extract_element(mask, ir.Constant(IRT.I32, lane)), store, go_on)
                 b.position_at_end(store)
-                base = b.mul(b.add(b.mul(x, O_rows), i), ir.Constant(I64, len(record)))
+                base = b.mul(b.add(b.mul(x, O_rows), i), ir.Constant(IRT.I64, len(record)))
                 for k, lane_values in enumerate(values):
-                    b.store(lane_values[lane], b.gep(O, [b.add(base, ir.Constant(I64, k))]))
+                    b.store(lane_values[lane], b.gep(O, [b.add(base, ir.Constant(IRT.I64, k))]))
                 b.branch(go_on)
                 b.position_at_end(go_on)
 
@@ -106,19 +104,19 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
                 b.store(b.or_(done, rises), f_slot[k])
 
         v = e.row(True, keep_last(every))
-        keep_rows(v, ir.Constant(I64, 0), every)
+        keep_rows(v, ir.Constant(IRT.I64, 0), every)
         finite = e.total_finite(v)
         b.store(b.select(finite, constant(VI64, 0), constant(VI64, 1)), status_slot)
         rises(v, every)
         e.keep_lagged(v)
         b.store(b.and_(finite, b.icmp_signed("<", constant(VI64, 1), rows_of)), active_slot)
         finish = fn.append_basic_block("group_done")
-        with e.counted_loop(ir.Constant(I64, 1), lambda i: e.any(b.load(active_slot)), exit_to=finish) as i:
+        with e.counted_loop(ir.Constant(IRT.I64, 1), lambda i: e.any(b.load(active_slot)), exit_to=finish) as i:
             active = e.live = b.load(active_slot)
             v = e.row(False, keep_last(active))
             keep_rows(v, i, active)
             finite = e.total_finite(v)
-            next_i = e.splat(b.add(i, ir.Constant(I64, 1)), VI64)
+            next_i = e.splat(b.add(i, ir.Constant(IRT.I64, 1)), VI64)
             # a row past the window (stop falls to 0) ends the run before it is looked at: its
             # values count neither as a breakdown nor as an event (engine.breakdown)
             inside = b.and_(active, b.not_(b.fcmp_ordered("==", v[stop], e.const(0.0)))) if stop else active
@@ -133,12 +131,12 @@ def kernel_ir(columns, order, params, tables, items, stop: str | None = None, de
         b.position_at_end(finish)
         done_status = b.load(status_slot)
         for lane, x in enumerate(lanes):
-            b.store(b.extract_element(done_status, ir.Constant(I32, lane)), b.gep(status, [x]))
+            b.store(b.extract_element(done_status, ir.Constant(IRT.I32, lane)), b.gep(status, [x]))
             row_s = b.mul(x, n_items)
             for k in range(len(items)):
                 value = b.load(last_slot[k] if k in last_slot else s_slot[k])
-                b.store(b.extract_element(value, ir.Constant(I32, lane)),
-                        b.gep(S, [b.add(row_s, ir.Constant(I64, k))]))
+                b.store(b.extract_element(value, ir.Constant(IRT.I32, lane)),
+                        b.gep(S, [b.add(row_s, ir.Constant(IRT.I64, k))]))
     return e.done()
 
 
@@ -147,23 +145,22 @@ class Lanes(_Emitter):
 
     def __init__(self, module, fn, columns, order, tables, width):
         self.width = width
-        self.ty = ir.VectorType(F64, width)
-        self.mask_ty = ir.VectorType(I1, width)
+        self.mask_ty = ir.VectorType(IRT.I1, width)
         self.live = constant(self.mask_ty, 1)      # the lanes whose values matter here
-        super().__init__(module, fn, columns, order, tables)
+        super().__init__(module, fn, columns, order, tables, ir.VectorType(IRT.F64, width))
         self.checked = {first: checked_columns(columns, first) for first in (True, False)}
 
     def gather(self, scalars, ty=None):
         vec = ir.Constant(ty or self.ty, None)
         for lane, x in enumerate(scalars):
-            vec = self.b.insert_element(vec, x, ir.Constant(I32, lane))
+            vec = self.b.insert_element(vec, x, ir.Constant(IRT.I32, lane))
         return vec
 
     def splat(self, x, ty=None):
         return self.gather([x] * self.width, ty)
 
     def lanes(self, vec):
-        return [self.b.extract_element(vec, ir.Constant(I32, lane)) for lane in range(self.width)]
+        return [self.b.extract_element(vec, ir.Constant(IRT.I32, lane)) for lane in range(self.width)]
 
     def any(self, mask):
         return self.b.icmp_unsigned("!=", self.b.bitcast(mask, ir.IntType(self.width)),
@@ -190,12 +187,12 @@ class Lanes(_Emitter):
     def expr(self, node, v):
         b = self.b
         if isinstance(node, TableRows):
-            return self.splat(b.sitofp(self.table(node.table, node.field)[1], F64))
+            return self.splat(b.sitofp(self.table(node.table, node.field)[1], IRT.F64))
         if isinstance(node, Match):
             return self.match(node, v)
         if isinstance(node, TableAt):
             data, n = self.table(node.table, node.field)
-            VI64 = ir.VectorType(I64, self.width)
+            VI64 = ir.VectorType(IRT.I64, self.width)
             index = _intrinsic(b, "llvm.fptosi.sat", self.expr(node.index, v), result=VI64)
             index = b.sub(index, constant(VI64, 1))
             n_vec = self.splat(n, VI64)
@@ -213,7 +210,7 @@ class Lanes(_Emitter):
         """The scalar ``match_fn`` in every lane: x raised to key[0]; then i from 1, each
         lane counting while key[i] <= its x (its scan's step), until no lane counts or
         the key ends; clamped to n - 1."""
-        b, VI64 = self.b, ir.VectorType(I64, self.width)
+        b, VI64 = self.b, ir.VectorType(IRT.I64, self.width)
         key, n = self.table(node.table, node.key)
         x = self.expr(node.x, v)
         k0 = self.splat(b.load(key))
@@ -222,19 +219,19 @@ class Lanes(_Emitter):
         head, body, done = (self.fn.append_basic_block(name) for name in ("match", "match_step", "matched"))
         b.branch(head)
         b.position_at_end(head)
-        i, at, scanning = b.phi(I64), b.phi(VI64), b.phi(self.mask_ty)
-        i.add_incoming(ir.Constant(I64, 1), before)
+        i, at, scanning = b.phi(IRT.I64), b.phi(VI64), b.phi(self.mask_ty)
+        i.add_incoming(ir.Constant(IRT.I64, 1), before)
         at.add_incoming(constant(VI64, 1), before)
         scanning.add_incoming(constant(self.mask_ty, 1), before)
         b.cbranch(b.and_(b.icmp_signed("<", i, n), self.any(scanning)), body, done)
         b.position_at_end(body)
         still = b.and_(scanning, b.fcmp_ordered("<=", self.splat(b.load(b.gep(key, [i]))), x))
-        i.add_incoming(b.add(i, ir.Constant(I64, 1)), body)
+        i.add_incoming(b.add(i, ir.Constant(IRT.I64, 1)), body)
         at.add_incoming(b.add(at, b.zext(still, VI64)), body)
         scanning.add_incoming(still, body)
         b.branch(head)
         b.position_at_end(done)
-        last = self.splat(b.sub(n, ir.Constant(I64, 1)), VI64)
+        last = self.splat(b.sub(n, ir.Constant(IRT.I64, 1)), VI64)
         return b.sitofp(b.select(b.icmp_signed("<", last, at), last, at), self.ty)
 
     def func(self, node: Func, v: dict):
