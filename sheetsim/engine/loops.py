@@ -189,7 +189,7 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
                    for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
     return Loops(model, switches, columns, source, param_names, tables, model_derived_code(model),
-                 python_function(source))
+                 _python_rows(source))
 
 
 def loops_of(params, model: Model | None = None, varied=()) -> Loops:
@@ -254,13 +254,27 @@ def _summary_closure(columns, model: Model, record=()):
 ARITHMETIC_ERRORS = (ValueError, OverflowError, ZeroDivisionError)
 
 
+def _python_rows(source: str):
+    """The Python row loop of ``source``, compiled at its first call: a run on the compiled
+    engine never calls it (compiling the generated Python takes 50-70 ms)."""
+    plain = None
+
+    def rows(P, T, out):
+        nonlocal plain
+        plain = plain or python_function(source)
+        return plain(P, T, out)
+    return rows
+
+
 def _python_kernel(source: str):
-    """The Python batch kernel; should it raise, it is run again over IEEE_MATH (as
-    ``Loops.run``), so its statuses are the compiled kernel's."""
-    plain, ieee = python_function(source, "summaries"), None
+    """The Python batch kernel, compiled at its first call (as ``_python_rows``); should it
+    raise, it is run again over IEEE_MATH (as ``Loops.run``), so its statuses are the
+    compiled kernel's."""
+    plain, ieee = None, None
 
     def summaries(PM, R, T, S, status, O=None):
-        nonlocal ieee
+        nonlocal plain, ieee
+        plain = plain or python_function(source, "summaries")
         with np.errstate(all="ignore"):
             try:
                 return plain(PM, R, T, S, status, O)
