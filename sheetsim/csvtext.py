@@ -11,11 +11,15 @@ repr does every value (about 1 us each for 17-digit numbers).
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 import numpy as np
 
 HAS_ARROW = importlib.util.find_spec("pyarrow") is not None
 ARROW_FROM = 20_000                        # values in a table, for pyarrow to pay
+# values in an array, for pyarrow to pay when pandas is not loaded: pyarrow imports pandas
+# (where it is installed) at its first array, 0.3-0.6 s; repr writes about a million a second
+ARROW_WITH_PANDAS_FROM = 2_000_000
 SPECIAL = (",", '"', "\n", "\r")           # a field holding one is quoted (csv.QUOTE_MINIMAL)
 
 
@@ -34,21 +38,34 @@ def table_text(table) -> str | None:
         if texts is None:
             return None
         columns.append(texts)
-    header = [_quoted(str(c)) for c in table.columns]
+    return _joined([_quoted(str(c)) for c in table.columns], columns, len(table), arrow)
+
+
+def array_text(values: np.ndarray, names) -> str:
+    """The CSV text of a rows x columns float array under ``names``: ``table_text`` of the
+    DataFrame it makes, to the byte, without pandas (a run's rows, ``run --csv``)."""
+    values = np.asarray(values, dtype=float)
+    arrow = HAS_ARROW and values.size >= (ARROW_FROM if "pandas" in sys.modules else ARROW_WITH_PANDAS_FROM)
+    columns = [_number_texts(values[:, k], arrow) for k in range(values.shape[1])]
+    return _joined([_quoted(str(n)) for n in names], columns, values.shape[0], arrow)
+
+
+def _joined(header: list[str], columns: list, n_rows: int, arrow: bool) -> str:
+    """The header line, then a line a row of the columns' fields."""
     if len(columns) == 1:                  # an empty field alone on its line is written ""
         header = ['""' if h == "" else h for h in header]
         columns = [['""' if t == "" else t for t in _listed(columns[0])]]
-    if not len(table):
-        rows = []
+    if not n_rows:
+        lines = []
     elif arrow:                            # the lines joined in Arrow, not a Python call a line
         import pyarrow as pa
         import pyarrow.compute as pc
 
-        rows = pc.binary_join_element_wise(*[c if isinstance(c, pa.Array) else pa.array(c, pa.string())
-                                             for c in columns], ",").to_pylist()
+        lines = pc.binary_join_element_wise(*[c if isinstance(c, pa.Array) else pa.array(c, pa.string())
+                                              for c in columns], ",").to_pylist()
     else:
-        rows = list(map(",".join, zip(*columns)))
-    return "\n".join([",".join(header)] + rows) + "\n"
+        lines = list(map(",".join, zip(*columns)))
+    return "\n".join([",".join(header)] + lines) + "\n"
 
 
 def _listed(texts) -> list[str]:

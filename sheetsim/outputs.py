@@ -9,7 +9,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .csvtext import table_text
+from .csvtext import array_text, table_text
 from .errors import CannotWrite, SheetsimError
 
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")          # report.plots.save (matplotlib) writes these
@@ -183,4 +183,11 @@ def write_table(path, table) -> Path:
     text = table_text(table)
     if text is None:                      # a column kind the fast path does not know: pandas
         return atomic_write(path, lambda tmp: table.to_csv(tmp, index=False, float_format=number_text))
+    return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8", newline=""))
+
+
+def write_array(path, values, names) -> Path:
+    """A rows x columns float array under ``names`` as ``write_table`` writes its DataFrame,
+    to the byte, without pandas (csvtext.array_text)."""
+    text = array_text(values, names)
     return atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8", newline=""))

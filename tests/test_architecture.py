@@ -1,14 +1,13 @@
 """The architecture written down (pyproject's import-linter contracts, docs/architecture.md)
 and kept: every arrow points down, no module circle, local imports only in the face, each name
 imported from the one module that defines it (no module only re-exports another, and the
-removed re-export paths stay gone), and the start-up loads no heavy library."""
+removed re-export paths stay gone); the start-up's libraries: test_startup.py."""
 import ast
 import importlib
 import json
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import grimp
@@ -268,17 +267,6 @@ def test_no_module_only_re_exports_another():
     assert not _only_re_exports('"""A module."""\nfrom .engine import simulate\n\n\ndef run(ps):\n'
                                 '    return simulate(ps)\n')
     assert not _only_re_exports('"""Nothing yet."""\n')
-
-
-def test_start_up_loads_no_heavy_library():
-    # what `sheetsim --help` and a single `sheetsim run` import before they run anything
-    code = ("import sys, sheetsim, sheetsim.cli, sheetsim.cli.run, sheetsim.cli.common\n"
-            "print(','.join(m for m in ('numba', 'scipy', 'matplotlib', 'SALib', 'jinja2', 'openpyxl', 'dask',"
-            " 'nptdms', 'asammdf')"
-            " if m in sys.modules))")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == ""
 
 
 # the lab's readers: each a row of sheetsim.lab.readers.READERS, and only that table calls them

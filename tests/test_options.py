@@ -64,7 +64,7 @@ def refused(draw):
 def _main(argv):
     """main(argv) in this process, on one parser built once (building it takes 50 ms)."""
     out, err = io.StringIO(), io.StringIO()
-    with mock.patch("sheetsim.cli.build_parser", lambda: PARSER), contextlib.redirect_stdout(out), \
+    with mock.patch("sheetsim.cli.build_parser", lambda *a, **k: PARSER), contextlib.redirect_stdout(out), \
             contextlib.redirect_stderr(err):
         code = main(argv)
     return code, out, err.getvalue()

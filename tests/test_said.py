@@ -234,3 +234,23 @@ def test_write_table_is_pandas_text_to_the_byte_and_reads_back_exactly(tmp_path,
     for one in (pd.DataFrame({"z": [np.nan, 1.0]}), pd.DataFrame({"z": ["", "a"]}), pd.DataFrame({"a": []}),
                 pd.DataFrame({"d": pd.to_datetime(["2020-01-01"]), "v": [0.1]})):     # the last by pandas
         assert write_table(tmp_path / "o.csv", one).read_text() == _pandas_table_text(one)
+
+
+@pytest.mark.parametrize("arrow", [True, False])
+def test_write_array_is_write_tables_text_of_its_frame_to_the_byte(tmp_path, monkeypatch, arrow):
+    # `run --csv` writes a run's rows from their array, without pandas: the bytes the
+    # DataFrame of the same array gets (pyarrow's digits, and repr's, where it is not used)
+    from sheetsim import csvtext
+    from sheetsim.outputs import write_array, write_table
+
+    monkeypatch.setattr(csvtext, "HAS_ARROW", arrow)
+    monkeypatch.setattr(csvtext, "ARROW_WITH_PANDAS_FROM", csvtext.ARROW_FROM)      # pandas is loaded here anyway
+    rng = np.random.default_rng(11)
+    x = rng.integers(0, 2 ** 63, 30000, dtype=np.uint64).view(np.float64).reshape(-1, 3)
+    x[:5] = [[-0.0, 0.0, np.nan], [1e16, 1e-5, 5e-324], [np.inf, -np.inf, 0.52], [123.0, -5.0, 1 / 3],
+             [2.0 ** 53 + 2, 1e15, 1.7976931348623157e308]]
+    names = ["t", "a,b", 'say "x"']
+    for values in (x, x[:3], x[:0], x[:4, :1]):
+        frame = pd.DataFrame(values, columns=names[:values.shape[1]])
+        assert (write_array(tmp_path / "a.csv", values, frame.columns).read_bytes()
+                == write_table(tmp_path / "t.csv", frame).read_bytes())

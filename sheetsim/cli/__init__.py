@@ -1,5 +1,8 @@
 """The command line: a thin layer over the package's functions, one module per command
-group (run, workbook, studies, tune, explain, report); each module's ``register`` adds its subcommands.
+group (run, workbook, studies, tune, uq, lab, fleet, explain, report).  ``COMMANDS`` names
+each command's module and the function there that adds its arguments; a command's module
+(and what it imports) is loaded only when that command is parsed, so ``--version``,
+``--help`` and each command start without the others' libraries.
 
 Exit codes: 0 ok, 1 a check failed (verify), 2 bad input (one-line message, no traceback),
 130 interrupted (Ctrl-C or SIGHUP; a study says what it kept and how to resume), 143
@@ -9,6 +12,7 @@ from __future__ import annotations
 
 import errno
 import gc
+import importlib
 import os
 import sys
 
@@ -16,22 +20,63 @@ from .. import signals
 from .._version import __version__
 from ..errors import CannotWrite, Interrupted, SheetsimError
 from ..outputs import reason, remove_temporaries
-from . import explain, fleet, lab, report, run, studies, tune, uq, workbook
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, Parser
 
 EXIT_INTERRUPTED = 130             # and 143 for SIGTERM (sheetsim.signals)
-GROUPS = (run, workbook, studies, tune, uq, lab, fleet, explain, report)
 
-__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_OK", "build_parser", "main"]
+# command -> (its module in sheetsim.cli, the function there that adds its arguments, its
+# line in --help), in the order --help lists them
+COMMANDS = {
+    "templates": ("run", "templates_arguments", "list bundled vehicles and ramps"),
+    "params": ("run", "params_arguments", "print parameters (name, value, unit, note)"),
+    "run": ("run", "run_arguments", "run the evaluator and print the summary"),
+    "workbook": ("workbook", "workbook_arguments", "write the live-formula workbook"),
+    "regen": ("workbook", "regen_arguments",
+              "write a fresh workbook from an edited one (parameters, notes, TestData kept)"),
+    "verify": ("workbook", "verify_arguments", "recalculate a workbook in LibreOffice and compare with the evaluator"),
+    "sweep": ("studies", "sweep_arguments", "headline results against one parameter (table and figure)"),
+    "speed-for-roll": ("studies", "speed_for_roll_arguments",
+                       "entry speed for a target roll angle at first ground contact"),
+    "corridor": ("studies", "corridor_arguments", "envelope of each channel over varied estimated parameters"),
+    "sensitivity": ("studies", "sensitivity_arguments", "which inputs matter: oat tornado (-X%%/+X%%), or Sobol' "
+                                                        "indices / Morris screening over the uncertain inputs"),
+    "plot": ("studies", "plot_arguments", "the paper's figure set with matplotlib"),
+    "tune": ("tune", "tune_arguments",
+             "fit free parameters to test data (global sample, local least squares, intervals)"),
+    "uq": ("uq", "uq_arguments", "propagate the uncertain inputs to the headline outputs (sampling)"),
+    "lab": ("lab", "lab_arguments", "crash-lab test data (ISO-MME): channels, codes, mapping"),
+    "fleet": ("fleet", "fleet_arguments",
+              "search NHTSA's measured fleet (mass, tracks, c.g., inertias of 495 measured configurations)"),
+    "vehicle": ("fleet", "vehicle_arguments",
+                "a new vehicle's parameter file from what you know, the rest from the measured fleet"),
+    "explain": ("explain", "explain_arguments", "what a column, parameter or summary value is, computes and reads"),
+    "report": ("report", "report_arguments",
+               "the run as one self-contained HTML report (figures, parameters, provenance)"),
+    "animate": ("report", "animate_arguments", "the roll as an animation (.gif, or .mp4 with sheetsim[mp4])"),
+}
+
+__all__ = ["COMMANDS", "EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_OK", "build_parser", "main"]
 
 
-def build_parser() -> Parser:
+def build_parser(argv=None) -> Parser:
+    """The parser: every command listed with its help line, and the arguments of every
+    command (each module imported), or, given a command line ``argv``, of the command it
+    names alone (its first word not an option; its module alone imported)."""
     parser = Parser(prog="sheetsim", description="Corkscrew-rollover model: live-formula workbook and evaluator")
     parser.add_argument("--version", action="version", version=f"sheetsim {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for group in GROUPS:
-        group.register(sub)
+    chosen = None if argv is None else command_of(argv)
+    for name, (module, arguments, text) in COMMANDS.items():
+        p = sub.add_parser(name, help=text)
+        if argv is None or name == chosen:
+            getattr(importlib.import_module(f"{__name__}.{module}"), arguments)(p)
     return parser
+
+
+def command_of(argv) -> str | None:
+    """The command a command line names: its first word not an option (the top level's
+    options, --help and --version, take no value), or None."""
+    return next((str(a) for a in argv if not str(a).startswith("-")), None)
 
 
 def main(argv=None) -> int:
@@ -77,7 +122,8 @@ def _quiet_close(hook):
 
 def _main(argv) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else argv
+        args = build_parser(argv).parse_args(argv)
         return args.func(args)
     except SystemExit as exc:            # a refused option (exit 2) or --help (0): the code, in process too
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT

@@ -2,9 +2,15 @@
 words for the text output and as the object for JSON."""
 from __future__ import annotations
 
-from ..compare import Window, compared
-from ..compare.window import MODEL_APPLIES
+from typing import TYPE_CHECKING
+
 from ..errors import SheetsimError
+
+if TYPE_CHECKING:
+    from ..compare import Window
+
+# sheetsim.compare (and the lab readers below it) imported where a test is compared: a
+# command without test data starts without them
 
 
 def check_window(args, test) -> None:
@@ -17,11 +23,17 @@ def check_window(args, test) -> None:
 def compared_window(args, frame, test) -> Window | None:
     """The window of the comparison (None without test data)."""
     check_window(args, test)
-    return None if test is None else compared(frame, test, args.window)[1]
+    if test is None:
+        return None
+    from ..compare import compared
+
+    return compared(frame, test, args.window)[1]
 
 
 def window_text(window: Window) -> str:
     """'over 0-1.056 s, while the model applies (the test's 291 rows past it left out; ...)'."""
+    from ..compare.window import MODEL_APPLIES
+
     text = window.words()
     if window.left_out and window.why == MODEL_APPLIES:
         text += f" (the test's {window.left_out} rows past it left out; --window all compares the whole test)"

@@ -9,8 +9,7 @@ from .common import EXIT_OK, add_params_args, json_text, params_from
 from .options import Number
 
 
-def register(sub):
-    p = sub.add_parser("explain", help="what a column, parameter or summary value is, computes and reads")
+def explain_arguments(p):
     p.add_argument("name", nargs="?", help="a Simulation column, parameter, derived parameter, summary key or table")
     add_params_args(p)
     p.add_argument("--at", type=Number(0, 1e4, why="seconds"), metavar="T", help="its value at time T (s) and the values it was computed from")

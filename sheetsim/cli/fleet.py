@@ -14,9 +14,7 @@ from .options import Number
 POSITIVE = Number(0, None, lo_open=True)
 
 
-def register(sub):
-    p = sub.add_parser("fleet", help="search NHTSA's measured fleet (mass, tracks, c.g., inertias of 495 "
-                                     "measured configurations)")
+def fleet_arguments(p):
     p.add_argument("query", nargs="?", default="", help="words of the model year and name, e.g. \"mustang\", "
                                                        "\"1988 ford\" (none: every row)")
     p.add_argument("--body", help="only this body: a code (2S 4S 2C 3H 5H SW MP PU VN) or a word (sedan, "
@@ -26,8 +24,8 @@ def register(sub):
     p.add_argument("--json", action="store_true", help="a JSON list of the rows")
     p.set_defaults(func=cmd_fleet)
 
-    p = sub.add_parser("vehicle", help="a new vehicle's parameter file from what you know, the rest from the "
-                                       "measured fleet")
+
+def vehicle_arguments(p):
     vehicle_sub = p.add_subparsers(dest="vehicle_command", required=True, parser_class=Parser, metavar="new")
     q = vehicle_sub.add_parser("new", help="write a partial parameter file over the nearest template: the values "
                                            "given, inertias and c.g. from the fleet's regression with their spreads")

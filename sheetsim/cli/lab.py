@@ -13,8 +13,7 @@ ROLLOVER_FIELDS = (("test configuration", "configuration"), ("impact angle IMPAN
                    ("cart angle CARANG (deg)", "CARANG (deg)"), ("orientation on cart VEHOR (deg)", "VEHOR (deg)"))
 
 
-def register(sub):
-    p = sub.add_parser("lab", help="crash-lab test data (ISO-MME): channels, codes, mapping")
+def lab_arguments(p):
     lab_sub = p.add_subparsers(dest="lab_command", required=True, parser_class=Parser, metavar="info")
     q = lab_sub.add_parser("info", help="list a test's channels and the model column each maps to")
     q.add_argument("test", type=Path, help="ISO-MME test (folder, .mme, .zip, or any channel file or .chn of it); "

@@ -10,7 +10,6 @@ import math
 import os
 import re
 
-from ..compare.window import parse_window
 from ..errors import SheetsimError
 
 # A type's message starts with this mark; Parser.error then prints it as it is, named by the
@@ -147,6 +146,8 @@ def address_problem(address: str) -> str | None:
 
 def window_type(text):
     """argparse ``type`` of --window (compare.window: T0:T1 or all), refused while parsing."""
+    from ..compare.window import parse_window       # here: a command without --window needs no compare
+
     try:
         return parse_window(text)
     except SheetsimError as exc:

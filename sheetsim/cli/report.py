@@ -11,8 +11,7 @@ from .compared import check_window
 from .options import Number, add_window_arg
 
 
-def register(sub):
-    p = sub.add_parser("report", help="the run as one self-contained HTML report (figures, parameters, provenance)")
+def report_arguments(p):
     _run_args(p)
     p.add_test_data_args()                        # --test-data TEST and the lab options (cli/common.py)
     add_window_arg(p)
@@ -25,7 +24,9 @@ def register(sub):
     p.add_argument("--no-animation", action="store_true", help="leave out the rear-view animation (faster)")
     p.add_argument("--force", action="store_true", help="overwrite existing output files")
     p.set_defaults(func=cmd_report)
-    p = sub.add_parser("animate", help="the roll as an animation (.gif, or .mp4 with sheetsim[mp4])")
+
+
+def animate_arguments(p):
     _run_args(p)
     p.add_argument("-o", "--output", type=Path, required=True, metavar="ROLL.gif|ROLL.mp4")
     p.add_argument("--view", default="rear", help="rear (default), side, top or all")

@@ -5,10 +5,9 @@ import math
 import sys
 from pathlib import Path
 
-from ..compare import errors
 from ..errors import SheetsimError
 from ..model.labels import error_text, event_times, value_text
-from ..outputs import check_output, write_table, wrote
+from ..outputs import check_output, write_array, wrote
 from ..params import PARAMS, TABLES, available
 from ..params.templates import template_differences
 from .budget import add_budget_args, add_no_budget_arg, budget_for, budget_lines, check_budget_args, timestep_parts
@@ -17,10 +16,11 @@ from .compared import compared_window, window_text
 from .options import add_window_arg
 
 
-def register(sub):
-    p = sub.add_parser("templates", help="list bundled vehicles and ramps")
+def templates_arguments(p):
     p.set_defaults(func=cmd_templates)
-    p = sub.add_parser("params", help="print parameters (name, value, unit, note)")
+
+
+def params_arguments(p):
     add_params_args(p)
     p.add_argument("--toml", action="store_true", help="print a template-shaped TOML to edit and pass to --params")
     p.add_argument("--fleet", action="store_true", help="each mass, inertia and c.g. value in the measured fleet's "
@@ -28,7 +28,9 @@ def register(sub):
     p.add_argument("--body", help="with --fleet: the body group to hold it against (default: the vehicle's, e.g. "
                                   "suv -> MP)")
     p.set_defaults(func=cmd_params)
-    p = sub.add_parser("run", help="run the evaluator and print the summary")
+
+
+def run_arguments(p):
     p.add_argument("workbook", nargs="?", type=Path, help="an (edited) sheetsim workbook to run instead of a template")
     add_params_args(p)
     p.add_test_data_args()                        # --test-data TEST and the lab options (cli/common.py)
@@ -81,7 +83,11 @@ def cmd_params(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from ..engine import simulate, summarize
+    # the run's numbers from its rows as an array (engine.run.run_rows, as simulate runs
+    # them): a DataFrame (pandas) only to compare with test data
+    from ..engine.run import as_frame, run_rows
+    from ..engine.summary import summarize_array
+    from ..model import model_of
 
     if args.dt_study:
         for flag, given in (("--csv", args.csv), ("--test-data", args.test_data)):
@@ -104,24 +110,28 @@ def cmd_run(args) -> int:
         test = test_data_from(args.test_data, ps)
     if args.csv is not None:
         check_output(args.csv, args.force)
-    frame = simulate(ps)
-    summary = summarize(frame)
+    model = model_of(ps)
+    values, broke = run_rows(ps, model)
+    summary = summarize_array(values, model)
+    frame = None if test is None else as_frame(values, model, broke)
     window = compared_window(args, frame, test)
     if test is not None:
+        from ..compare import errors
+
         for ch, e in errors(frame, test, args.window).items():
             summary[f"test_rms_{ch}"], summary[f"test_peak_{ch}"] = e["rms"], e["peak"]
     if args.csv is not None:
-        wrote(write_table(args.csv, frame), f"{len(frame)} rows x {frame.shape[1]} columns")
+        wrote(write_array(args.csv, values, model.column_names()),
+              f"{values.shape[0]} rows x {values.shape[1]} columns")
     if args.json:
         row_events = ps["step_events"] == 0 or (ps["step_events"] == 2 and ps["tyre_limit"] == 0)
-        out = _public(event_times(summary, frame.attrs["model"], ps["dt"], row_events))
+        out = _public(event_times(summary, model, ps["dt"], row_events))
         if budget is not None:
             out["budget"] = budget[0]
         elif timestep is not None:
             out["timestep"] = timestep
         if changed is not None:
             out["differs_from_template"] = changed
-        broke = frame.attrs["breakdown"]
         if broke is not None:
             out["breakdown"] = {"row": broke.row, "t_s": broke.t, "column": broke.column,
                                 "window_closed_s": broke.window_closed_s, "message": broke.message()}
@@ -130,8 +140,8 @@ def cmd_run(args) -> int:
         print(json_text(out, indent=2))
     else:
         print(format_summary(summary, ps, timestep))
-        if frame.attrs["breakdown"] is not None:
-            print(f"  note: {frame.attrs['breakdown'].message()}")
+        if broke is not None:
+            print(f"  note: {broke.message()}")
         if budget is not None:
             print("\n".join(budget_lines(*budget)))
         if window is not None:
@@ -139,7 +149,7 @@ def cmd_run(args) -> int:
         for key in (k for k in summary if k.startswith("test_rms_")):
             ch = key[len("test_rms_"):]
             rms, peak = summary[key], summary[f"test_peak_{ch}"]
-            unit = frame.attrs["model"].column(ch).unit
+            unit = model.column(ch).unit
             print(f"  test {ch:<28} " + ("no overlap with the run" if rms is None else
                                          f"RMS error {error_text(rms, unit)}, peak error {error_text(peak, unit)}"))
     return EXIT_OK

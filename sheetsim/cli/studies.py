@@ -10,8 +10,7 @@ from .common import add_params_args, json_text, outputs_free, params_from, progr
 from .options import ROLL, SEED_MAX, SPEED, Number, samples_type
 
 
-def register(sub):
-    p = sub.add_parser("sweep", help="headline results against one parameter (table and figure)")
+def sweep_arguments(p):
     add_params_args(p)
     p.add_argument("range", nargs="?", metavar="NAME=START:STOP:COUNT",
                    help="e.g. speed_kmh=60:100:41 (or give it as --set speed_kmh=60:100:41)")
@@ -20,14 +19,18 @@ def register(sub):
     p.add_argument("--json", action="store_true")
     p.add_argument("--force", action="store_true")
     p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser("speed-for-roll", help="entry speed for a target roll angle at first ground contact")
+
+
+def speed_for_roll_arguments(p):
     add_params_args(p)
     p.add_argument("--roll", type=Number(**ROLL), required=True, help="target roll at first ground contact (deg)")
     p.add_argument("--min", dest="lo", type=Number(**SPEED), default=50.0, help="lowest speed tried (km/h, default 50)")
     p.add_argument("--max", dest="hi", type=Number(**SPEED), default=110.0, help="highest speed tried (km/h, default 110)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_speed_for_roll)
-    p = sub.add_parser("corridor", help="envelope of each channel over varied estimated parameters")
+
+
+def corridor_arguments(p):
     add_params_args(p)
     p.add_argument("--vary", action="append", required=True, metavar="NAME=LOW,HIGH",
                    help="e.g. I_pitch=-15%%,+15%% (repeatable)")
@@ -37,8 +40,9 @@ def register(sub):
     p.add_argument("--workbook", type=Path, help="write the nominal workbook with a Corridor sheet")
     p.add_argument("--force", action="store_true")
     p.set_defaults(func=cmd_corridor)
-    p = sub.add_parser("sensitivity", help="which inputs matter: oat tornado (-X%%/+X%%), or Sobol' indices / "
-                                           "Morris screening over the uncertain inputs")
+
+
+def sensitivity_arguments(p):
     add_params_args(p)
     p.add_argument("--method", default="oat", choices=("oat", "sobol", "morris"),
                    help="oat: each parameter -X%% and +X%% (default); sobol: first-order and total indices; "
@@ -61,7 +65,9 @@ def register(sub):
 
     add_executor_args(p)
     p.set_defaults(func=cmd_sensitivity)
-    p = sub.add_parser("plot", help="the paper's figure set with matplotlib")
+
+
+def plot_arguments(p):
     add_params_args(p)
     p.add_test_data_args()                        # overlay measurements; lab options
     p.add_argument("-o", "--output", type=Path, required=True, help=".png, .svg or .pdf")

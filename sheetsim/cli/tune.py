@@ -10,8 +10,7 @@ from .common import add_params_args, json_text, outputs_free, params_from, progr
 from .options import SEED_MAX, Number, add_window_arg
 
 
-def register(sub):
-    p = sub.add_parser("tune", help="fit free parameters to test data (global sample, local least squares, intervals)")
+def tune_arguments(p):
     add_params_args(p)
     p.add_test_data_args(required=True)           # --test-data TEST and the lab options (cli/common.py)
     p.add_argument("--free", required=True,

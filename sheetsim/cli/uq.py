@@ -26,8 +26,7 @@ def add_executor_args(p):
                         "least 64 each, the last ones a quarter of that)")
 
 
-def register(sub):
-    p = sub.add_parser("uq", help="propagate the uncertain inputs to the headline outputs (sampling)")
+def uq_arguments(p):
     add_params_args(p)
     p.add_argument("--init", action="store_true", help="write a starting [uncertain] file from the template to -o")
     p.add_argument("--uncertain", type=Path, metavar="U.toml", help="the uncertain inputs ([uncertain] section)")

@@ -11,8 +11,7 @@ from .common import EXIT_FAILED, EXIT_OK, add_params_args, load_param_file, para
 from .options import Number
 
 
-def register(sub):
-    p = sub.add_parser("workbook", help="write the live-formula workbook")
+def workbook_arguments(p):
     add_params_args(p)
     p.add_test_data_args()                        # TestData sheet, overlays, errors; lab options
     p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx")
@@ -21,7 +20,9 @@ def register(sub):
                        "error budget")
     add_no_budget_arg(p)
     p.set_defaults(func=cmd_workbook)
-    p = sub.add_parser("regen", help="write a fresh workbook from an edited one (parameters, notes, TestData kept)")
+
+
+def regen_arguments(p):
     p.add_argument("workbook", type=Path, help="the edited sheetsim workbook")
     p.add_argument("--params", type=Path, metavar="FILE",
                    help="take the parameters from this TOML file or workbook instead (notes and TestData kept)")
@@ -29,7 +30,9 @@ def register(sub):
     p.add_argument("-o", "--output", type=Path, required=True, help="output .xlsx (never the input)")
     p.add_argument("--force", action="store_true", help="overwrite an existing output file")
     p.set_defaults(func=cmd_regen)
-    p = sub.add_parser("verify", help="recalculate a workbook in LibreOffice and compare with the evaluator")
+
+
+def verify_arguments(p):
     p.add_argument("workbook", type=Path)
     p.add_argument("--rtol", type=Number(0, 1), default=1e-9, help="relative tolerance (default 1e-9)")
     p.add_argument("--verbose", "-v", action="store_true",
