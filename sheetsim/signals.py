@@ -70,9 +70,23 @@ def install() -> dict:
     return old
 
 
+def ignore() -> None:
+    """SIGTERM, SIGHUP and Ctrl-C ignored from here: the command has done its work, and one
+    arriving now would cut its clean-up short (a traceback), or end a finished command with
+    143 after its output was written; ``restore`` then puts back the caller's handlers."""
+    for s in _installed:
+        try:
+            signal.signal(s, signal.SIG_IGN)
+        except (ValueError, OSError):        # not the main thread: install changed nothing either
+            pass
+
+
 def restore(old: dict) -> None:
+    """The handlers ``install`` replaced, back: a Python caller's (a test's); the console
+    script's handlers of its imports (``install_early``) stay ignored, their time past."""
     for s, handler in old.items():
-        signal.signal(s, handler if handler is not None else signal.SIG_DFL)
+        if handler is not _exit_now:
+            signal.signal(s, handler if handler is not None else signal.SIG_DFL)
 
 
 def received() -> int | None:

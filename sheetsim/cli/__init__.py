@@ -89,6 +89,7 @@ def main(argv=None) -> int:
     try:
         return _main(argv)
     finally:
+        signals.ignore()                 # done: a signal now would only cut the clean-up short
         remove_temporaries()
         _cache_leftovers()
         gc.collect()                     # a library's half-written file object, closed now, quietly
