@@ -2,7 +2,8 @@
 process from its start to its exit, against two baselines measured in the same run:
 
 - ``python -c pass`` (the interpreter alone) and ``python -c "import numpy"`` (what every
-  command needs at least);
+  command needs at least); beside them ``import scipy.stats``, what ``uq`` needs before its
+  first runs (its distributions and Sobol design);
 - ``sheetsim --version``, ``sheetsim --help`` (the start-up and the parser);
 - ``sheetsim run --no-budget`` (one run) and ``sheetsim run`` (with its timestep parts: dt/2
   and dt/4 in one batch-kernel call);
@@ -13,11 +14,16 @@ Each round runs every command once, in turn (this machine's speed drifts: a roun
 it), after one warm-up round (the compiled loops are in the cache by then); the figures are
 the medians of ``--repeats`` rounds (default 9), in seconds, then each median over the two
 baselines'.  Also printed: the heavy libraries each command leaves in ``sys.modules``.
+sheetsim's bytecode is compiled first, as ``pip install`` and a first import do: with
+PYTHONDONTWRITEBYTECODE set (as here) a checkout's modules would be compiled from source at
+every start, a cost no installed sheetsim has.
 Run:  .venv/bin/python benchmarks/bench_startup.py  [--repeats N]
 """
 from __future__ import annotations
 
 import argparse
+import compileall
+import importlib.util
 import os
 import statistics
 import subprocess
@@ -41,6 +47,7 @@ def commands(tmp: Path) -> dict[str, list[str]]:
     return {
         "python -c pass": [python, "-c", "pass"],
         "python -c 'import numpy'": [python, "-c", "import numpy"],
+        "python -c 'import scipy.stats'": [python, "-c", "import numpy, scipy.stats"],
         "sheetsim --version": [script, "--version"],
         "sheetsim --help": [script, "--help"],
         "sheetsim run --no-budget": [script, "run", "--no-budget"],
@@ -73,6 +80,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=9, help="rounds counted (default 9, at least 7 for a median)")
     args = parser.parse_args()
+    package = importlib.util.find_spec("sheetsim").submodule_search_locations[0]
+    compileall.compile_dir(package, quiet=1)
     with tempfile.TemporaryDirectory() as folder:
         tmp = Path(folder)
         cmds = commands(tmp)
@@ -87,10 +96,12 @@ def main():
         loaded = {name: heavy(argv, tmp) for name, argv in cmds.items() if name.startswith("sheetsim")}
     med = {name: statistics.median(ts) for name, ts in times.items()}
     bare, numpy = med["python -c pass"], med["python -c 'import numpy'"]
-    print(f"start-up, whole processes, median of {args.repeats} rounds (min-max), {os.cpu_count()} cores:")
-    print(f"  {'command':<28}{'seconds':>9}  {'min-max':<13}{'/ python':>9}{'/ numpy':>9}  heavy libraries loaded")
+    print(f"start-up, whole processes, median of {args.repeats} rounds (min-max), {os.cpu_count()} cores; "
+          f"PYTHONDONTWRITEBYTECODE {'set' if os.environ.get('PYTHONDONTWRITEBYTECODE') else 'unset'}, "
+          f"sheetsim's bytecode compiled ({package}):")
+    print(f"  {'command':<32}{'seconds':>9}  {'min-max':<13}{'/ python':>9}{'/ numpy':>9}  heavy libraries loaded")
     for name, ts in times.items():
-        print(f"  {name:<28}{med[name]:>9.3f}  {min(ts):.3f}-{max(ts):.3f}  {med[name] / bare:>8.2f}x"
+        print(f"  {name:<32}{med[name]:>9.3f}  {min(ts):.3f}-{max(ts):.3f}  {med[name] / bare:>8.2f}x"
               f"{med[name] / numpy:>8.2f}x  {loaded.get(name, '')}")
     # pair by pair within a round too: the ratio keeps when the machine's speed drifts
     for name in ("sheetsim --version", "sheetsim run", "sheetsim uq --samples 64"):
