@@ -44,7 +44,7 @@ def write_timestep_parts(ws, params: ParamSet, model, lay, parts: dict, fmt):
                      "Timestep parts: the value at dt -> 0 less the value, computed by sheetsim (runs at dt, dt/2, "
                      "dt/4) for these parameters")
     # as tall as the longer note needs (Stale: with a count of two digits)
-    fit_row(ws, 1, [(f"Stale: 99 parameter(s) differ from those the timestep parts were computed for (parameter cells "
+    fit_row(ws, 1, [("Stale: 99 parameter(s) differ from those the timestep parts were computed for (parameter cells "
                      "and table columns): run sheetsim workbook again", 13 + 12)])
     units = {item.key: item.unit for item in model.summary}
     for key, part in parts.items():
