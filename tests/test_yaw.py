@@ -54,7 +54,7 @@ def test_a_friction_couple_turns_the_car_at_m_over_i_yaw_on_its_roof(convertible
 
 
 # the mirrored ramp gives the mirrored run to the bit: with an extension force the corner
-# sums add left and right first (corkscrew._msum), so swapping sides is exact; a left-to-right
+# sums add left and right first (reductions.mirror_sum), so swapping sides is exact; a left-to-right
 # sum rounded differently once mirrored, and the both-on run amplified that 1 ulp to 1e-6 of
 # the drift (docs/model.md §10.5)
 @pytest.mark.parametrize("vehicle,switches", [("convertible", {"friction_on": 1.0}), ("convertible", {"yaw_on": 1.0}),

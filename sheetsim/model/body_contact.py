@@ -12,16 +12,16 @@ ends a run there).
 from __future__ import annotations
 
 from ..expr import Col, If, Max, flag
+from .reductions import extreme, first_at
 
 
 def columns(m, n_body_points: int):
     depths = [Col(f"bp_pen_{k}") for k in range(1, n_body_points + 1)]
-    deepest = m.col("body_max_pen", Max(*depths), "m",
-                    "Depth below the ground of the lowest hull point (+ below; table body_points)")
-    lowest = 1.0 * n_body_points
-    for k in range(n_body_points - 1, 0, -1):   # the first point that reaches the maximum depth
-        lowest = If(depths[k - 1] >= deepest, float(k), lowest)
-    m.col("body_lowest", lowest, "-", "Number of the lowest hull point (body_points row)")
+    deepest = extreme(m, "body_max_pen", Max, depths, "m",
+                      "Depth below the ground of the lowest hull point (+ below; table body_points)")
+    # the first point that reaches the maximum depth (lowest number on ties)
+    first_at(m, "body_lowest", depths, deepest, lambda d, most: d >= most,
+             "Number of the lowest hull point (body_points row)")
     touching = flag(deepest >= 0)
     prev = Col("body_contact", 1)
     m.state("body_contact", touching, If(Col("model_valid") > 0, Max(prev, touching), prev), "-",

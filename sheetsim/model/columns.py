@@ -96,6 +96,7 @@ class ModelBuilder:
 
     def __init__(self):
         self.columns: list[Column] = []
+        self._names: set[str] = set()
         self.derived: list[Derived] = []
         self.summary: list[SummaryItem] = []
         self.tables: dict[str, tuple[str, ...]] = {}
@@ -103,8 +104,9 @@ class ModelBuilder:
         self.summary_final_when_zero: str | None = None
 
     def col(self, name, expr, unit, description, init=None) -> Col:
-        if any(c.name == name for c in self.columns):
+        if name in self._names:
             raise ExprError(f"column {name} defined twice")
+        self._names.add(name)
         expr = lift(expr)
         self.columns.append(Column(name, expr, unit, description, self.step,
                                    None if init is None else lift(init)))

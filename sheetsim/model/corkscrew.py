@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from ..expr import Abs, And, Col, Cos, If, Match, Max, Min, Or, Param, Sin, Sqrt, TableAt, flag
 from . import body_contact
+from .reductions import extreme, first_at, left_sum, mirror_sum
 from .derived import derived as _derived
 from . import extensions as ext
 from . import friction
@@ -187,10 +188,10 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         fby = m.col(f"fby_{c}", net * ez_y, "N", f"Force on body from corner {c}, Y")
         fbz = m.col(f"fbz_{c}", net * ez_z + fz, "N", f"Force on body from corner {c}, Z")
         body_f[c] = (fbx, fby, fbz)
-    f_axial = m.col("f_axial", _sum(susp[c] for c in CORNERS), "N", "Sum of suspension forces (along the body axis)")
-    fx = m.col("f_x", _sum(body_f[c][0] for c in CORNERS), "N", "Total force on body, X")
-    fy = m.col("f_y", _sum(body_f[c][1] for c in CORNERS), "N", "Total force on body, Y")
-    fz_tot = m.col("f_z", _sum(body_f[c][2] for c in CORNERS), "N", "Total force on body, Z")
+    f_axial = m.col("f_axial", left_sum(susp[c] for c in CORNERS), "N", "Sum of suspension forces (along the body axis)")
+    fx = m.col("f_x", left_sum(body_f[c][0] for c in CORNERS), "N", "Total force on body, X")
+    fy = m.col("f_y", left_sum(body_f[c][1] for c in CORNERS), "N", "Total force on body, Y")
+    fz_tot = m.col("f_z", left_sum(body_f[c][2] for c in CORNERS), "N", "Total force on body, Z")
     # extensions (off in the paper configuration): rolling resistance and aerodynamics act
     # on the body from outside; each total is the paper's sum when they are off
     rolling = {c: ext.rolling_resistance(m, c, contact[c]["fz"], wheel[c]["vwx"]) for c in CORNERS}
@@ -201,29 +202,30 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     arm = {c: ext.arm_contact(m, c, x, y, z, att, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     ground = [ext.body_ground(m, k, x, y, z, att, p_prev, q_prev, omega, d["init_p"], d["init_q"])
               for k in range(1, n_body_points + 1)]
+    g_fx, g_fy, g_n, g_mx, g_my, g_mz = ext.ground_sums(m, ground)
     # through the parts they act on (docs/model.md §10): along the suspension path a force
     # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
     ez = (ez_x, ez_y, ez_z)
     parts = {c: ext.path_parts(m, c, rolling[c], fric[c], arm[c][:2] if c in arm else None, ez) for c in CORNERS}
     along = {c: parts[c][0] if parts[c][1] is None else parts[c][0] + parts[c][1] for c in CORNERS}
-    body_fa = m.col("body_ext_fa", If(ext.on_body(), (aero_fx + _sum(g[3] for g in ground)) * ez_x
-                                      + _sum(g[4] for g in ground) * ez_y
-                                      + (aero_fz + _sum(g[5] for g in ground)) * ez_z, 0), "N",
+    body_fa = m.col("body_ext_fa", If(ext.on_body(), (aero_fx + g_fx) * ez_x
+                                      + g_fy * ez_y
+                                      + (aero_fz + g_n) * ez_z, 0), "N",
                     "Aerodynamic and ground forces on the body, component along its axis (extensions)")
     any_f = ext.any_force()
-    # with an extension force the corner sums are mirror-exact (_msum); the paper's stay _sum
-    f_axial = m.col("f_axial_total", If(any_f, _msum(susp[c] for c in CORNERS) + body_fa, f_axial), "N",
+    # with an extension force the corner sums are mirror-exact (mirror_sum); the paper's stay left_sum
+    f_axial = m.col("f_axial_total", If(any_f, mirror_sum(susp[c] for c in CORNERS) + body_fa, f_axial), "N",
                     "Force along the body axis on the body alone: suspension, and the extensions' on the body")
-    off_path = [_msum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
-    fy = m.col("f_y_total", If(any_f, _msum(body_f[c][1] for c in CORNERS) + _msum(fric[c][1] for c in CORNERS) + _sum(g[4] for g in ground) - off_path[1],
+    off_path = [mirror_sum(along[c] * e for c in CORNERS) for e in ez]     # leave the body: the wheels carry them
+    fy = m.col("f_y_total", If(any_f, mirror_sum(body_f[c][1] for c in CORNERS) + mirror_sum(fric[c][1] for c in CORNERS) + g_fy - off_path[1],
                                fy), "N",
                "Total force on body, Y, with tyre friction and ground friction (extensions)")
-    fx = m.col("f_x_total", If(any_f, _msum(body_f[c][0] for c in CORNERS) + aero_fx + _msum(rolling[c] + fric[c][0] for c in CORNERS)
-                               + _sum(a[0] for a in arm.values())
-                               + _sum(g[3] for g in ground) - off_path[0], fx), "N",
+    fx = m.col("f_x_total", If(any_f, mirror_sum(body_f[c][0] for c in CORNERS) + aero_fx + mirror_sum(rolling[c] + fric[c][0] for c in CORNERS)
+                               + left_sum(a[0] for a in arm.values())
+                               + g_fx - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
-    fz_tot = m.col("f_z_total", If(any_f, _msum(body_f[c][2] for c in CORNERS) + aero_fz + _msum(fric[c][2] for c in CORNERS)
-                                   + _sum(a[1] for a in arm.values()) + _sum(g[5] for g in ground)
+    fz_tot = m.col("f_z_total", If(any_f, mirror_sum(body_f[c][2] for c in CORNERS) + aero_fz + mirror_sum(fric[c][2] for c in CORNERS)
+                                   + left_sum(a[1] for a in arm.values()) + g_n
                                    - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
@@ -234,11 +236,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     arms = {c: (wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]) for c in CORNERS}
     corner_m = [[r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]]
                 for r, f in ((arms[c], body_f[c]) for c in CORNERS)]
-    m_x = m.col("moment_x", _sum(t[0] for t in corner_m),
+    m_x = m.col("moment_x", left_sum(t[0] for t in corner_m),
                 "N m", "Moment about the c.g., ground X (roll)")
-    m_y = m.col("moment_y", _sum(t[1] for t in corner_m),
+    m_y = m.col("moment_y", left_sum(t[1] for t in corner_m),
                 "N m", "Moment about the c.g., ground Y (+ nose down)")
-    m_z = m.col("moment_z", _sum(t[2] for t in corner_m),
+    m_z = m.col("moment_z", left_sum(t[2] for t in corner_m),
                 "N m", "Moment about the c.g., ground Z")
     # arm forces (Fx, 0, Fz) at (rx, ry, rz): M = (ry Fz, rz Fx - rx Fz, -ry Fx)
     # ground points (Fx, Fy, N) at (rx, ry, rz): M = (ry N - rz Fy, rz Fx - rx N, rx Fy - ry Fx)
@@ -247,18 +249,18 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
     # tyre friction (Fx, Fy, Fz) at the contact point (rx, ry, fric_rz): its moment there
     fm = {c: ext.moment_of_force((wheel[c]["rx"], wheel[c]["ry"], fric[c][3]), fric[c][:3]) for c in CORNERS}
-    m_x = m.col("moment_x_total", If(any_f, _msum(t[0] for t in corner_m) + _msum(fm[c][0] for c in CORNERS)
-                                     + _sum(a[3] * a[1] for a in arm.values())
-                                     + _sum(g[1] * g[5] - g[2] * g[4] for g in ground) - _msum(o[0] for o in off), m_x),
+    m_x = m.col("moment_x_total", If(any_f, mirror_sum(t[0] for t in corner_m) + mirror_sum(fm[c][0] for c in CORNERS)
+                                     + left_sum(a[3] * a[1] for a in arm.values())
+                                     + g_mx - mirror_sum(o[0] for o in off), m_x),
                 "N m", "Moment about ground X with the extensions")
-    m_y = m.col("moment_y_total", If(any_f, _msum(t[1] for t in corner_m) + aero_my + _msum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
-                                     + _sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
-                                     + _sum(g[2] * g[3] - g[0] * g[5] for g in ground) - _msum(o[1] for o in off), m_y),
+    m_y = m.col("moment_y_total", If(any_f, mirror_sum(t[1] for t in corner_m) + aero_my + mirror_sum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
+                                     + left_sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
+                                     + g_my - mirror_sum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
-    m_z = m.col("moment_z_total", If(any_f, _msum(t[2] for t in corner_m) - _msum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
-                                     + _msum(fm[c][2] for c in CORNERS)
-                                     - _sum(a[3] * a[0] for a in arm.values())
-                                     + _sum(g[0] * g[4] - g[1] * g[3] for g in ground) - _msum(o[2] for o in off), m_z),
+    m_z = m.col("moment_z_total", If(any_f, mirror_sum(t[2] for t in corner_m) - mirror_sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
+                                     + mirror_sum(fm[c][2] for c in CORNERS)
+                                     - left_sum(a[3] * a[0] for a in arm.values())
+                                     + g_mz - mirror_sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
     # the paper's: roll about the pitched body x axis (cos pitch, 0, sin pitch), pitch about
@@ -319,11 +321,9 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
         m.col(f"rear_y_{k}", If(yaw_dof.on(), y + yaw_dof.turn(bx * cp - z1 * sp, by * cr - bz * sr, sy, cy)[1],
                                 y + (by * cr - bz * sr)), "m", f"Rear point {k}, ground Y (cross-section)")
         heights.append(m.col(f"rear_z_{k}", z + (bx * sp + z1 * cp), "m", f"Rear point {k} height"))
-    lowest_z = m.col("rear_min_z", Min(*heights), "m", "Lowest rear point height")
-    lowest = 1.0 * n_rear_points
-    for k in range(n_rear_points - 1, 0, -1):   # first point that reaches the minimum
-        lowest = If(heights[k - 1] <= lowest_z, float(k), lowest)
-    m.col("rear_lowest", lowest, "-", "Number of the lowest rear point")
+    lowest_z = extreme(m, "rear_min_z", Min, heights, "m", "Lowest rear point height")
+    # the first point that reaches the minimum (lowest number on ties)
+    first_at(m, "rear_lowest", heights, lowest_z, lambda h, low: h <= low, "Number of the lowest rear point")
     side = P("ramp_side")
     front_x = m.col("ramp_front_x", If(side > 0, wheel["fl"]["wx"], wheel["fr"]["wx"]), "m",
                     "Front ramp-side wheel centre X")
@@ -350,7 +350,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # airborne (the paper's stage 2): the front ramp-side wheel has left the ramp and no
     # tyre touches anything; a rear corner grazing the floor while a wheel is still down
     # (at launch) is part of the ramp phase, not the first ground contact
-    no_tyre_force = _sum(contact[c]["fz"] for c in CORNERS) <= 0
+    no_tyre_force = left_sum(contact[c]["fz"] for c in CORNERS) <= 0
     airborne = m.state("airborne", 0, Max(m_prev("airborne"), flag(And(exited > 0, no_tyre_force))), "-",
                        "1 once the front ramp-side wheel has left the ramp and no tyre touches anything")
     m.state("ground_contact", 0,
@@ -361,7 +361,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
             If(m_prev("exited") > 0, m_prev("peak_roll_rate_ramp"),
                Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
             "deg/s", "Highest roll rate (in the ramp's roll direction) up to the row the front ramp-side wheel leaves the ramp")
-    slide_phase.columns(m, x, y, _sum(g[5] for g in ground), no_tyre_force)
+    slide_phase.columns(m, x, y, g_n, no_tyre_force)
     m.state("max_wheel_speed", 0,
             If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
                Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),
@@ -394,21 +394,3 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     m.summary_final_when_zero = "model_valid"
     return m.build()
 
-
-def _sum(terms):
-    terms = list(terms)
-    total = terms[0]
-    for t in terms[1:]:
-        total = total + t
-    return total
-
-
-def _msum(terms):
-    """A sum over corners (fl, fr, rl, rr, then the arms fl, fr) that the mirrored ramp
-    gives to the bit: left and right added first, ((fl + fr) + (rl + rr)) + ..., so swapping
-    the sides swaps only the operands of each first addition, which is exact.  _sum's
-    ((fl + fr) + rl) + rr rounds differently once mirrored (docs/model.md §10.5); the paper's
-    own sums keep it (its columns to the bit)."""
-    terms = list(terms)
-    pairs = [terms[k] + terms[k + 1] for k in range(0, len(terms) - 1, 2)] + terms[len(terms) - len(terms) % 2:]
-    return _sum(pairs)

@@ -9,6 +9,7 @@ from __future__ import annotations
 from ..expr import Abs, And, If, Match, Max, Or, Param, Sqrt, TableAt
 from . import yaw as yaw_dof
 from .columns import m_prev
+from .reductions import total
 
 P = Param
 
@@ -162,3 +163,20 @@ def body_ground(m, k: int, x, y, z, att, p_prev, q_prev, omega, init_p, init_q):
     fx = m.col(f"bp_fx_{k}", -(scale * vx), "N", f"Ground friction on body point {k}, X")
     fy = m.col(f"bp_fy_{k}", -(scale * vy), "N", f"Ground friction on body point {k}, Y")
     return rx, ry, rz, fx, fy, n
+
+
+def ground_sums(m, ground):
+    """The body points' ground forces summed over the points, each left to right (a column,
+    and its running parts, for a long table: model.reductions): X, Y, the normal force, and
+    their moments about the c.g. about ground X, Y and Z."""
+    sums = (("bp_fx_sum", "N", "Ground friction on the body points, X", lambda g: g[3]),
+            ("bp_fy_sum", "N", "Ground friction on the body points, Y", lambda g: g[4]),
+            ("bp_n_sum", "N", "Ground normal force on the body points", lambda g: g[5]),
+            ("bp_mx_sum", "N m", "Moment of the ground forces on the body points, ground X",
+             lambda g: g[1] * g[5] - g[2] * g[4]),
+            ("bp_my_sum", "N m", "Moment of the ground forces on the body points, ground Y (+ nose down)",
+             lambda g: g[2] * g[3] - g[0] * g[5]),
+            ("bp_mz_sum", "N m", "Moment of the ground forces on the body points, ground Z",
+             lambda g: g[0] * g[4] - g[1] * g[3]))
+    return tuple(total(m, name, (term(g) for g in ground), unit, f"{what}, summed over the points (slide extension)")
+                 for name, unit, what, term in sums)
