@@ -14,6 +14,7 @@ import numpy as np
 from .finite import checked_columns
 from .functions import FUNCTIONS
 from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
+from .to_python import SUM_TERMS
 
 _CMP = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "=": "==", "<>": "!="}
 
@@ -83,7 +84,8 @@ def vector_loop_source(columns, order, params, tables, keep, check=()) -> str:
     columns expr.finite says cover them all are looked at)."""
     names = _Names()
     chosen = [columns[k] for k in check]
-    tested = {first: [c.name for c in chosen if c.name in checked_columns(chosen, first)] for first in (True, False)}
+    checked = {first: checked_columns(chosen, first) for first in (True, False)}
+    tested = {first: [c.name for c in chosen if c.name in checked[first]] for first in (True, False)}
     lines = ["def rows(P, T, out, bad=None):", "    with np.errstate(all='ignore'):"]
     ind = "        "
     for i, p in enumerate(params):
@@ -102,9 +104,12 @@ def vector_loop_source(columns, order, params, tables, keep, check=()) -> str:
         for j, k in enumerate(keep):
             out.append(f"{indent}out[i, {j}] = v_{columns[k].name}")
         if tested[first]:
-            finite = " & ".join(f"np.isfinite(v_{n})" for n in tested[first])
+            terms = [f"np.isfinite(v_{n})" for n in tested[first]]
+            # at most SUM_TERMS a statement: Python's compiler refuses a much longer chain
             out.append(f"{indent}if bad is not None:")
-            out.append(f"{indent}    bad[(bad < 0) & ~({finite})] = i")
+            out.append(f"{indent}    ok = {' & '.join(terms[:SUM_TERMS])}")
+            out += [f"{indent}    ok = ok & {' & '.join(terms[k:k + SUM_TERMS])}" for k in range(SUM_TERMS, len(terms), SUM_TERMS)]
+            out.append(f"{indent}    bad[(bad < 0) & ~ok] = i")
         for name in lagged:
             out.append(f"{indent}o_{name} = v_{name}")
         return out

@@ -184,7 +184,8 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     # a NaN, or finite values overflowing) is each looked at
     values = ", ".join(f"v_{c.name}" for c in columns)
     broke = f"if not math.isfinite(total) and not _all_finite(({values},)):"
-    check = ["total = " + " + ".join(f"v_{c.name}" for c in columns), broke, "    status[j] = i + 1", "    break"]
+    total = _total_lines([f"v_{c.name}" for c in columns])
+    check = total + [broke, "    status[j] = i + 1", "    break"]
     rises = []
     for k in firsts:
         kind, flag_, value = items[k]
@@ -194,7 +195,7 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
     ending = [f"if v_{stop} == 0.0:", "    break"] if stop else []
     keep = [f"O[j, i, {k}] = v_{name}" for k, name in enumerate(record)]
     lines.append(f"{ind}i = 0")
-    first_check = [check[0], broke, "    status[j] = 1"]
+    first_check = total + [broke, "    status[j] = 1"]
     lines += _row_body(columns, order, names, True, ind, keep + first_check + rises)
     lines.append(f"{ind}if status[j] == 0:")
     lines.append(f"{ind}    for i in range(1, R[j]):")
@@ -203,6 +204,18 @@ def kernel_source(columns, order, params, tables, items, stop: str | None = None
         lines.append(f"{ind}S[j, {k}] = {'v_' + value if kind == 'last' else f's_{k}'}")
     lines.append("    return S")
     return "\n".join(lines) + "\n"
+
+
+# terms a statement adds at most: Python's compiler refuses an expression nested much more
+# than about 3000 deep, and a sum of N terms is nested N deep
+SUM_TERMS = 500
+
+
+def _total_lines(terms: list[str]) -> list[str]:
+    """``total = t_1 + t_2 + ...`` left to right, SUM_TERMS terms a statement."""
+    lines = ["total = " + " + ".join(terms[:SUM_TERMS])]
+    lines += ["total = total + " + " + ".join(terms[k:k + SUM_TERMS]) for k in range(SUM_TERMS, len(terms), SUM_TERMS)]
+    return lines
 
 
 def _row_body(columns, order, names, first: bool, indent: str, after: list[str]) -> list[str]:
