@@ -29,6 +29,14 @@ from . import objcache
 # O3: the loops run as fast as at the fastest (O2 ran the row loop 30 % slower) for a compile of
 # a few seconds (benchmarks/bench_engine.py)
 OPT_LEVEL = 3
+# the code generator's own optimisation (instruction selection, scheduling, register
+# allocation) grows much faster than the function: at level 3 a row loop of 14,000 lines of IR
+# (the bundled cars) takes 1 s, one of 49,000 (50 rear and 100 body points) 6-12 s, one of
+# 530,000 (1000 of each) 270 s, where level 0 takes 5 s and runs it about 1.5 times slower.
+# A function larger than this is generated at level 0 (the IR is still optimised at
+# OPT_LEVEL): the same values to the bit, as no level changes a floating-point operation (no
+# fast-math, no contraction of a multiply and an add)
+BIG_IR_LINES = 50_000
 _P, _I = ctypes.c_void_p, ctypes.c_int64
 _ROWS = ctypes.CFUNCTYPE(None, _P, _P, _P, _P, _I, _I)
 _SUMMARIES = ctypes.CFUNCTYPE(None, _P, _I, _I, _P, _P, _P, _P, _I, _P, _P, _I)
@@ -50,8 +58,8 @@ def _machine():
     features = llvm.get_host_cpu_features().flatten()
     target = llvm.Target.from_default_triple()
 
-    def machine():
-        return target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=OPT_LEVEL,
+    def machine(opt=OPT_LEVEL):
+        return target.create_target_machine(cpu=llvm.get_host_cpu_name(), features=features, opt=opt,
                                             codemodel="jitdefault", jit=True)
 
     sources = (to_llvm.__file__, to_llvm_lanes.__file__, finite.__file__, __file__)
@@ -100,7 +108,8 @@ def jit_function(name: str, source: str, make_ir, lanes: int = 1):
     obj, damaged = objcache.read(path, cache_key)
     compiled = obj is None
     if compiled:
-        obj = _compile(llvm, tm, make_ir())
+        ir_text = make_ir()
+        obj = _compile(llvm, tm if ir_text.count("\n") <= BIG_IR_LINES else machine(opt=0), ir_text)
         objcache.notice(path, damaged, objcache.write(path, cache_key, obj))
     engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), tm)
     engine.add_object_file(llvm.ObjectFileRef.from_data(obj))
