@@ -20,6 +20,9 @@ CHART_DATA_SHEET = "ChartData"
 # the time axis of every time chart: its tick labels below the plot area ("low"), not beside
 # the axis line where it crosses y = 0, through the lines and beside the y tick labels
 TIME_AXIS = {"name": "Time (s)", "min": 0, "label_position": "low", "major_gridlines": {"visible": True}}
+# rear points charted one by one at most: a chart's event markers are the MIN and MAX of its
+# series' ranges, about 100 characters of formula a series (Excel allows 8192, and 255 series)
+POINT_SERIES = 50
 CHARTS_SHEET = "Charts"
 FRAMES = 8
 NO_MARKER = "not reached: no line"
@@ -111,8 +114,11 @@ def rear_point_count(model) -> int:
 
 
 def chart_specs(model):
-    """The time charts, with the rear point heights appended (their number is structural)."""
+    """The time charts, with the rear point heights appended (their number is structural):
+    each point's, or with more than POINT_SERIES points the lowest's."""
     n = rear_point_count(model)
+    if n > POINT_SERIES:
+        return TIME_CHARTS + [("Lowest rear point height", "Height (m)", [("rear_min_z", "lowest rear point")])]
     return TIME_CHARTS + [("Rear point heights", "Height (m)", [(f"rear_z_{k}", f"point {k}") for k in range(1, n + 1)])]
 
 
