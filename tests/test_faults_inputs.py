@@ -99,8 +99,9 @@ def _points(n):
 
 
 @pytest.mark.parametrize("text, said", [
-    (_points(300), "table rear_points (p.toml:3): 300 rows; at most 200"),
-    (_points(2000).replace("rear_points", "body_points"), "table body_points (p.toml:3): 2000 rows; at most 200"),
+    (_points(1001), "table rear_points (p.toml:3): 1001 rows; at most 1000"),
+    (_points(2000).replace("rear_points", "body_points"), "table body_points (p.toml:3): 2000 rows; at most 1000"),
+    (_points(5000), "table rear_points (p.toml:3): 5000 rows; at most 1000"),
     ("x = " + "[" * 3000 + "]" * 3000 + "\n", "p.toml:3: arrays or tables nested more than 50 levels deep"),
     ("[tables.ramp_profile]\ndistance = [0, 1" + "0" * 400 + "]\nheight = [0, 1]\n", "row 2 distance = 1000"),
     ("mass = 1400\n[params]\nmass = 1500\n", "mass is given twice (p.toml:3 at the top level and p.toml:5 under"),

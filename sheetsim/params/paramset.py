@@ -127,10 +127,11 @@ def _check_rule(spec, value, where):
         raise ParamError(f"{spec.name} = {value:g} ({where}): expected {want} ({spec.unit}; {spec.description})")
 
 
-# rows a table may have: a point table becomes one nested formula per point (the lowest
-# point's choice), which Python's compiler refuses past about 250 levels
+# rows a table may have; a point table's points are columns (about 10 a body point, 2 a rear
+# point: 1000 of each is some 12,500 columns, of Excel's 16,384), its sums and lowest point
+# formulas over 50 points at a time (model.reductions)
 MAX_TABLE_ROWS = 1000
-MAX_ROWS = {"rear_points": 200, "body_points": 200}
+MAX_ROWS = {"rear_points": 1000, "body_points": 1000}
 TABLE_LIMIT = 1e12                     # any table value's magnitude (forces in N, lengths in m)
 
 
