@@ -20,12 +20,13 @@ import sheetsim
 from sheetsim.engine import derived_values, n_rows
 from sheetsim.engine import jit
 from sheetsim.engine.jit import jit_function
-from sheetsim.engine.loops import loops_of
+from sheetsim.engine.loops import _summary_closure, loops_for, loops_of, switches_of
 from sheetsim.engine.run import loop_inputs
 from sheetsim.expr import Col, Const, If, Max, Min, Param, to_excel, to_python, walk
 from sheetsim.expr.finite import carried
 from sheetsim.expr.fold import fold
 from sheetsim.expr.to_llvm import loop_ir
+from sheetsim.expr.to_llvm_lanes import kernel_ir
 from sheetsim.expr.to_numpy import compile_vector_loop, to_numpy, vector_loop_source
 from sheetsim.expr.to_python import kernel_source, loop_source, python_function
 from sheetsim.model import model_for, model_of
@@ -176,6 +177,20 @@ def test_a_loop_generated_at_code_generation_level_0_gives_the_same_bits(convert
     loops.run(loops.python, p_vec, tables, want)
     level0(p_vec, tables, got)
     assert want.tobytes() == got.tobytes()
+
+
+def test_the_bundled_cars_loops_are_generated_at_level_3(convertible):
+    # their row loop and batch kernel, specialised on the paper's switches and generic (a study
+    # varying a switch), stay below BIG_IR_LINES: their code is generated for speed
+    model = model_of(convertible)
+    for switches in (switches_of(convertible, model), ()):
+        loops = loops_for(model, switches)
+        rows = loop_ir(loops.columns, model.order, list(loops.param_names), list(loops.tables))
+        columns, order = _summary_closure(loops.columns, model, ("roll_deg", "pitch_deg"))
+        kernel = kernel_ir(columns, order, list(loops.input_names), list(loops.tables),
+                           [(it.kind, it.flag, it.value) for it in model.summary], stop=model.summary_final_when_zero,
+                           derived=[(d.name, d.expr) for d in model.derived], record=["roll_deg", "pitch_deg"])
+        assert max(rows.count("\n"), kernel.count("\n")) < jit.BIG_IR_LINES * 0.8
 
 
 # -- the model over 1000 points ---------------------------------------------------------
