@@ -19,6 +19,7 @@ import pytest
 import sheetsim
 from sheetsim.engine import derived_values, n_rows
 from sheetsim.engine import jit
+from sheetsim.engine.batch import simulate_batch
 from sheetsim.engine.jit import jit_function
 from sheetsim.engine.loops import _summary_closure, loops_for, loops_of, switches_of
 from sheetsim.engine.run import loop_inputs
@@ -295,6 +296,18 @@ def test_a_long_rear_table_is_charted_by_its_lowest_point():
     assert each == ("Rear point heights", "Height (m)", [(f"rear_z_{k}", f"point {k}") for k in range(1, POINT_SERIES + 1)])
     assert chart_specs(model_for(POINT_SERIES + 1, 12))[-1] == ("Lowest rear point height", "Height (m)",
                                                               [("rear_min_z", "lowest rear point")])
+
+
+@pytest.mark.parametrize("engine", ["numpy", "python"])
+def test_a_batch_of_1000_points_gives_the_runs_summary(long_tables, frames, engine):
+    # numpy: every variant in arrays (expr.to_numpy); python: the batch kernel (to_python)
+    got = simulate_batch([{}], base=long_tables, engine=engine).summaries.iloc[0]
+    want = sheetsim.summarize(frames["python"])
+    assert want["first_body_contact_point"] == 100 and want["first_body_contact_time_s"] == 0.0
+    numbers = {k: v for k, v in want.items() if v is None or isinstance(v, float)}    # not the stops' list
+    assert len(numbers) > 20
+    for key, value in numbers.items():
+        assert (got[key] == value) or (value is None and got[key] != got[key]), key
 
 
 def test_1000_points_make_formulas_within_excels_limits(long_tables):
