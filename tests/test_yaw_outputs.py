@@ -29,7 +29,7 @@ def test_yaw_and_drift_items_read_the_row_of_the_event(turning):
     exit_row = int(np.argmax(df.exited.to_numpy() == 1))
     contact = int(np.argmax(df.ground_contact.to_numpy() == 1))
     assert s["yaw_at_exit_deg"] == df.yaw_deg.iloc[exit_row] != 0           # step_events row: the row's value
-    assert s["yaw_at_contact_deg"] == df.yaw_deg.iloc[contact] > 10
+    assert s["yaw_at_contact_deg"] == df.yaw_deg.iloc[contact] < -10            # nose right, as the reference
     assert s["y_at_contact_m"] == df.y.iloc[contact] < 0                     # drifts right, as the reference
 
 
