@@ -38,15 +38,12 @@ def total(m, name: str, terms, unit: str, description: str):
     terms = list(terms)
     if len(terms) <= PART:
         return left_sum(terms)
-    chunks = _chunks(len(terms))
-    running = None
-    for j, chunk in enumerate(chunks, 1):
-        part = left_sum(([running] if running is not None else []) + [terms[k] for k in chunk])
-        if j == len(chunks):
-            return m.col(name, part, unit, description)
-        running = m.col(f"{name}_part_{j}", part, unit,
-                        f"{description}: the running sum over points 1-{chunk.stop} (a part of {name})")
-    raise AssertionError("unreachable")
+    *first, last = _chunks(len(terms))
+    running = []                    # the running sum so far, as the first term of the next part
+    for j, chunk in enumerate(first, 1):
+        running = [m.col(f"{name}_part_{j}", left_sum(running + [terms[k] for k in chunk]), unit,
+                         f"{description}: the running sum over points 1-{chunk.stop} (a part of {name})")]
+    return m.col(name, left_sum(running + [terms[k] for k in last]), unit, description)
 
 
 def extreme(m, name: str, fn, values, unit: str, description: str) -> Col:
