@@ -68,8 +68,14 @@ def axle_terms(v, tables, axle: str) -> dict:
         c_lines = v["c_n_r"]
     c = np.where(v["damper_tables_on"] > 0, table_c, c_lines)
     # the rim's damper (tyre_limit = stiff) acts on the wheel beside the suspension's
-    c = c + np.where(v["tyre_limit"] > 0, 2 * v["rim_damping_ratio"] * np.sqrt(v[f"k_rim_{axle}"] * v[f"m_wheel_{axle}"]), 0.0)
-    return {"k_spring": k_spring, "k_tyre": k_tyre, "rim": rim, "c": c, "mass": v[f"m_wheel_{axle}"], "dt": v["dt"]}
+    c_rim = np.where(v["tyre_limit"] > 0, rim_damping(v, axle), 0.0)
+    return {"k_spring": k_spring, "k_tyre": k_tyre, "rim": rim, "c": c + c_rim, "c_rim": c_rim,
+            "mass": v[f"m_wheel_{axle}"], "dt": v["dt"]}
+
+
+def rim_damping(v, axle: str):
+    """The stiff tyre's rim damper, N s/m: rim_damping_ratio of critical on the wheel."""
+    return 2 * v["rim_damping_ratio"] * np.sqrt(v[f"k_rim_{axle}"] * v[f"m_wheel_{axle}"])
 
 
 def physics_conditions(v, tables) -> list[tuple[str, object]]:
@@ -198,10 +204,11 @@ def _largest_damping(ps, axle: str) -> tuple[str, str]:
     label, culprit = _suspension_damping(ps, axle)
     if v["tyre_limit"] <= 0:
         return label, culprit
-    c_rim = 2 * v["rim_damping_ratio"] * math.sqrt(v[f"k_rim_{axle}"] * v[f"m_wheel_{axle}"])
+    w = axle_terms(v, ps.tables, axle)
+    c_rim = float(w["c_rim"])
     rim = f"rim_damping_ratio = {v['rim_damping_ratio']:g} ({ps.where('rim_damping_ratio')})"
     label += f" plus the rim's {c_rim:.4g} N s/m ({rim})"
-    return label, (culprit if axle_terms(v, ps.tables, axle)["c"] - c_rim > c_rim else "rim_damping_ratio")
+    return label, (culprit if float(w["c"]) - c_rim > c_rim else "rim_damping_ratio")
 
 
 def _suspension_damping(ps, axle: str) -> tuple[str, str]:
