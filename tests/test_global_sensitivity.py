@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 from SALib.sample import morris as morris_sample
 from SALib.sample import sobol as sobol_sample
-from scipy import stats
 
 import sheetsim
 from sheetsim.cli import main
 from sheetsim.errors import SheetsimError
 from sheetsim.studies.global_sensitivity import ISHIGAMI_INDICES, analyse, ishigami, model_evaluator
+from sheetsim.studies import marginals
 from sheetsim.studies.uncertain import Uncertain, columns_of, load_uncertain, transform
 
 
 def _uniform(name, lo, hi):
-    return Uncertain(name, "uniform", {"low": lo, "high": hi}, frozen=stats.uniform(loc=lo, scale=hi - lo))
+    return Uncertain(name, "uniform", {"low": lo, "high": hi}, marginal=marginals.uniform(lo, hi))
 
 
 def test_ishigami_indices_match_their_known_values():

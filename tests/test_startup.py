@@ -85,8 +85,9 @@ def test_each_command_parses_alone_as_in_the_whole_command_line():
 
 
 def test_uq_runs_its_first_chunk_without_pandas(tmp_path):
-    # what a study needs before its first runs (the distributions and the Sobol design:
-    # scipy.stats; the kernel), and no pandas: its tables are made after its last chunk
+    # what a study needs before its first runs (the distributions and the Sobol design, the
+    # kernel), and neither scipy.stats (0.8-1 s to import; scipy's own bits without it,
+    # test_sobol_points) nor pandas: its tables are made after its last chunk
     (tmp_path / "u.toml").write_text("[uncertain]\nmass = { pct = 5 }\nI_pitch = { pct = 15 }\n")
     code = ("import sys\n"
             "import sheetsim.studies.executors as ex, sheetsim.studies.uq as uq\n"
@@ -94,7 +95,7 @@ def test_uq_runs_its_first_chunk_without_pandas(tmp_path):
             "seen = []\n"
             "def first(fn):\n"
             "    def f(*a, **k):\n"
-            "        seen.append(sorted(m for m in ('pandas', 'pyarrow', 'matplotlib') if m in sys.modules))\n"
+            "        seen.append(sorted(m for m in ('pandas', 'pyarrow', 'matplotlib', 'scipy.stats') if m in sys.modules))\n"
             "        return fn(*a, **k)\n"
             "    return f\n"
             "ex._chunk_task, uq.kernel_series = first(ex._chunk_task), first(uq.kernel_series)\n"

@@ -49,7 +49,7 @@ def test_samples_follow_the_declared_marginals_and_repeat_with_the_seed(tmp_path
     assert x.I_pitch.min() >= 2150 * 0.85 and x.I_pitch.max() <= 2150 * 1.15
     assert abs(x.I_pitch.mean() - 2150) < 2150 * 0.005                   # pct centres on the base value
     for e in entries:
-        assert stats.kstest(x[e.name], e.frozen.cdf).pvalue > 0.01, e.name
+        assert stats.kstest(x[e.name], e.marginal.scipy().cdf).pvalue > 0.01, e.name
     assert x.mass.min() >= 1250                                           # truncated
     for method in ("lhs", "random"):
         y = pd.DataFrame(sample(entries, 500, method, seed=1))

@@ -47,9 +47,9 @@ class Joint:
 
     def transform(self, u: np.ndarray) -> dict[str, np.ndarray]:
         """Uniforms (n x dim, the study's own design) -> {name: values}."""
-        from scipy.stats import norm
+        from scipy.special import ndtri          # norm.ppf's own, without importing scipy.stats
 
-        z = norm.ppf(np.clip(np.asarray(u, dtype=float), 1e-12, 1 - 1e-12))
+        z = ndtri(np.clip(np.asarray(u, dtype=float), 1e-12, 1 - 1e-12)) + 0.0      # as norm.ppf: no -0.0
         x = z @ self.factor.T
         return {n: self.median[j] * np.exp(self.sigma[j] * x[:, j]) for j, n in enumerate(self.names)}
 

@@ -1,5 +1,6 @@
 """Uncertain inputs as data: a TOML file with one distribution per parameter, sampled with
-scipy.stats.qmc (scrambled Sobol by default) and mapped through scipy.stats marginals.
+scrambled Sobol' points by default (``sobol_points``: scipy.stats.qmc's, without importing
+it) and mapped through the marginals' quantiles (``marginals``: scipy.stats', the same bits).
 
     [uncertain]
     I_pitch = { pct = 15 }                                   # uniform +-15 % around the base value
@@ -33,7 +34,9 @@ from ..errors import SheetsimError
 from ..params import PARAM_BY_NAME, ParamSet
 from ..params.paramset import unknown_message
 from ..params.toml import line_of, read_toml
+from . import marginals
 from .joint import Joint, is_joint, parse_joint
+from .sobol_points import scrambled_sobol
 
 DISTS = ("uniform", "normal", "triangular", "lognormal")
 _KEYS = {"uniform": ("low", "high"), "normal": ("mean", "sd"), "triangular": ("low", "mode", "high"),
@@ -44,17 +47,17 @@ METHODS = ("sobol", "lhs", "random")
 
 @dataclass(frozen=True)
 class Uncertain:
-    """One parameter's distribution (scipy.stats frozen distribution in ``frozen``)."""
+    """One parameter's distribution (its quantile function in ``marginal``)."""
 
     name: str
     dist: str
     args: dict
     source: str = ""
     where: str = ""
-    frozen: object = field(default=None, compare=False, repr=False)
+    marginal: marginals.Marginal = field(default=None, compare=False, repr=False)
 
     def ppf(self, u):
-        return self.frozen.ppf(u)
+        return self.marginal.ppf(u)
 
     def spec(self) -> dict:
         return {"dist": self.dist, **self.args}
@@ -117,8 +120,6 @@ def transform(entries, u: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def parse_entry(name: str, entry, base: ParamSet, where: str) -> Uncertain:
-    from scipy import stats
-
     if name not in PARAM_BY_NAME:
         raise SheetsimError(unknown_message("parameter", name, PARAM_BY_NAME) + f" ({where})")
     rule = PARAM_BY_NAME[name].rule
@@ -152,8 +153,7 @@ def parse_entry(name: str, entry, base: ParamSet, where: str) -> Uncertain:
                                 + (f"; missing {', '.join(missing)}" if missing else "")
                                 + (f"; unknown {', '.join(extra)}" if extra else ""))
         args = {k: _number(name, k, entry[k], where) for k in need + optional if k in entry}
-    frozen = _frozen(stats, name, dist, args, where)
-    entry_ = Uncertain(name, dist, args, source, where, frozen)
+    entry_ = Uncertain(name, dist, args, source, where, _marginal(name, dist, args, where))
     _check_physical(entry_, rule, where)
     return entry_
 
@@ -164,27 +164,25 @@ def _number(name, key, value, where):
     return float(value)
 
 
-def _frozen(stats, name, dist, a, where):
+def _marginal(name, dist, a, where) -> marginals.Marginal:
     if dist == "uniform":
         if not a["low"] < a["high"]:
             raise SheetsimError(f"{name} ({where}): low = {a['low']:g} must be below high = {a['high']:g}")
-        return stats.uniform(loc=a["low"], scale=a["high"] - a["low"])
+        return marginals.uniform(a["low"], a["high"])
     if dist == "triangular":
         if not a["low"] <= a["mode"] <= a["high"] or not a["low"] < a["high"]:
             raise SheetsimError(f"{name} ({where}): expected low <= mode <= high and low < high")
-        return stats.triang(c=(a["mode"] - a["low"]) / (a["high"] - a["low"]), loc=a["low"], scale=a["high"] - a["low"])
+        return marginals.triangular(a["low"], a["mode"], a["high"])
     if dist == "lognormal":
         if not (a["median"] > 0 and a["sigma"] > 0):
             raise SheetsimError(f"{name} ({where}): a lognormal needs median > 0 and sigma > 0")
-        return stats.lognorm(s=a["sigma"], scale=a["median"])
+        return marginals.lognormal(a["median"], a["sigma"])
     if not a["sd"] > 0:
         raise SheetsimError(f"{name} ({where}): sd = {a['sd']:g}, expected greater than 0")
     lo, hi = a.get("low", -math.inf), a.get("high", math.inf)
     if not lo < hi:
         raise SheetsimError(f"{name} ({where}): low = {lo:g} must be below high = {hi:g}")
-    if math.isinf(lo) and math.isinf(hi):
-        return stats.norm(loc=a["mean"], scale=a["sd"])
-    return stats.truncnorm((lo - a["mean"]) / a["sd"], (hi - a["mean"]) / a["sd"], loc=a["mean"], scale=a["sd"])
+    return marginals.normal(a["mean"], a["sd"], lo, hi)
 
 
 def _check_physical(u: Uncertain, rule: str, where: str):
@@ -201,8 +199,6 @@ def _check_physical(u: Uncertain, rule: str, where: str):
 def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | None = 0) -> ColumnRows:
     """``n`` samples (dicts name -> value): independent marginals, and each joint entry with its
     correlation, all from one quasi-random design."""
-    from scipy.stats import qmc
-
     if method not in METHODS:
         raise SheetsimError(f"--method {method!r}: expected one of {', '.join(METHODS)}")
     if n < 2:
@@ -212,8 +208,10 @@ def sample(entries: list[Uncertain], n: int, method: str = "sobol", seed: int | 
         if n & (n - 1):
             raise SheetsimError(f"--samples {n}: a Sobol sample needs a power of 2 (e.g. {1 << n.bit_length() - 1} "
                                 f"or {1 << n.bit_length()}), or --method lhs/random")
-        u = qmc.Sobol(d, scramble=True, seed=seed).random(n)
+        u = scrambled_sobol(d, n, seed)
     elif method == "lhs":
+        from scipy.stats import qmc
+
         u = qmc.LatinHypercube(d, seed=seed).random(n)
     else:
         u = np.random.default_rng(seed).random((n, d))
