@@ -50,22 +50,46 @@ def array_text(values: np.ndarray, names) -> str:
     return _joined([_quoted(str(n)) for n in names], columns, values.shape[0], arrow)
 
 
+def header_text(names) -> str:
+    """A table's header line (no newline) as ``table_text`` writes it."""
+    return ",".join(_quoted(str(n)) for n in names)
+
+
+def rows_text(columns: list) -> str:
+    """The lines (no header, no last newline) of rows whose columns are float arrays, integer
+    arrays or lists of text, as ``table_text`` writes a DataFrame of them: a part of a table
+    made before the rest (a study's chunk), the whole the same bytes as the table's."""
+    n_rows = len(columns[0])
+    arrow = HAS_ARROW and n_rows * len(columns) >= ARROW_FROM
+    fields = []
+    for c in columns:
+        if isinstance(c, np.ndarray) and c.dtype.kind == "f":
+            fields.append(_number_texts(c, arrow))
+        elif isinstance(c, np.ndarray) and c.dtype.kind in "iub":
+            fields.append(list(map(str, c.tolist())))
+        else:
+            fields.append(["" if x is None else _quoted(str(x)) for x in c])
+    return "\n".join(_lines(fields, n_rows, arrow))
+
+
 def _joined(header: list[str], columns: list, n_rows: int, arrow: bool) -> str:
     """The header line, then a line a row of the columns' fields."""
     if len(columns) == 1:                  # an empty field alone on its line is written ""
         header = ['""' if h == "" else h for h in header]
         columns = [['""' if t == "" else t for t in _listed(columns[0])]]
+    return "\n".join([",".join(header)] + _lines(columns, n_rows, arrow)) + "\n"
+
+
+def _lines(columns: list, n_rows: int, arrow: bool) -> list[str]:
     if not n_rows:
-        lines = []
-    elif arrow:                            # the lines joined in Arrow, not a Python call a line
+        return []
+    if arrow:                              # the lines joined in Arrow, not a Python call a line
         import pyarrow as pa
         import pyarrow.compute as pc
 
-        lines = pc.binary_join_element_wise(*[c if isinstance(c, pa.Array) else pa.array(c, pa.string())
-                                              for c in columns], ",").to_pylist()
-    else:
-        lines = list(map(",".join, zip(*columns)))
-    return "\n".join([",".join(header)] + lines) + "\n"
+        return pc.binary_join_element_wise(*[c if isinstance(c, pa.Array) else pa.array(c, pa.string())
+                                             for c in columns], ",").to_pylist()
+    return list(map(",".join, zip(*columns)))
 
 
 def _listed(texts) -> list[str]:

@@ -103,6 +103,27 @@ def test_a_worker_whose_parent_is_gone_ends_by_itself():
     assert os.WEXITSTATUS(status) == 1
 
 
+def test_a_worker_ended_while_sending_a_result_does_not_keep_the_study_from_exiting():
+    # a worker ended mid-result (the study ended it while it sent a chunk this process had
+    # also run) left the pool's thread reading the rest for ever, and Python's exit hook
+    # joins that thread: the study printed its answer and never exited.  Here the half
+    # result is written by hand (a length, then 10 of its bytes), the same state every time.
+    code = ("import os, struct, time\n"
+            "from concurrent.futures import ProcessPoolExecutor\n"
+            "from sheetsim.studies.executors import _end_pool\n"
+            "pool = ProcessPoolExecutor(max_workers=1)\n"
+            "pool.submit(time.sleep, 60)\n"
+            "time.sleep(1)\n"
+            "os.write(pool._result_queue._writer.fileno(), struct.pack('!i', 1 << 20) + b'x' * 10)\n"
+            "time.sleep(0.5)\n"
+            "_end_pool(pool)\n"
+            "print('ended', flush=True)\n")
+    t0 = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stdout == "ended\n", done.stderr[-2000:]
+    assert time.perf_counter() - t0 < 30
+
+
 def test_a_numba_wrapped_ctrl_c_is_an_interrupt():
     try:
         try:

@@ -393,3 +393,26 @@ def test_a_study_kept_in_csv_chunks_before_resumes(tmp_path, short, monkeypatch)
     resumed = run_variants(short, rows, workers=1, chunk=4, parts=parts, resume=True, progress=False)
     assert calls == [8]
     pd.testing.assert_frame_equal(whole, resumed, check_exact=True)
+
+
+@pytest.mark.parametrize("arrow", [False, True], ids=["repr", "pyarrow"])
+def test_the_results_text_made_chunk_by_chunk_is_the_tables_bytes(tmp_path, short, monkeypatch, arrow):
+    # the CSV a study writes is made a chunk at a time as they come back (on 2 workers, and
+    # with chunks kept and resumed): the same bytes as the results table written whole,
+    # refusals' reasons (with their commas, quoted) among them
+    from sheetsim import csvtext
+
+    monkeypatch.setattr(csvtext, "HAS_ARROW", arrow)
+    monkeypatch.setattr(csvtext, "ARROW_FROM", 1)
+    text = U_TEXT + 'k_e_f = { dist = "uniform", low = 5e4, high = 3e8 }\n'
+    entries = load_uncertain(_u(tmp_path, text), short)
+    result = run_uq(short, entries, 256, seed=3, band_samples=0, workers=2, chunk=40, progress=False,
+                    results_csv=True, parts=tmp_path / "parts")
+    assert 0 < result.refused < 256 and any("," in r for r in result.results.refused_reason)
+    assert result.csv_text == csvtext.table_text(result.results)
+    monkeypatch.setattr(csvtext, "HAS_ARROW", False)
+    assert result.csv_text == csvtext.table_text(result.results)
+    resumed = run_uq(short, entries, 256, seed=3, band_samples=0, workers=1, chunk=40, progress=False,
+                     results_csv=True, parts=tmp_path / "parts", resume=True)          # every chunk read back
+    assert resumed.csv_text == result.csv_text
+    assert pd.read_csv(pd.io.common.StringIO(result.csv_text), keep_default_na=False).shape == (256, 3 + len(entries) + 10)

@@ -86,7 +86,8 @@ def cmd_uq(args):
             for tmp in (t for p in written for t in leftovers(p)):
                 tmp.unlink()
         result = run_uq(ps, entries, args.samples, method=args.method, seed=args.seed,
-                        band_samples=args.band_samples, **run)
+                        band_samples=args.band_samples,
+                        results_csv=args.output is not None and args.output.suffix.lower() == ".csv", **run)
         if args.output is not None:
             for path in write_results(result, args.output, force=args.force or args.resume):
                 wrote(path)

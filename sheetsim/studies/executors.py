@@ -39,7 +39,7 @@ CHUNK = 1000
 
 def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: int | None = 1, chunk: int | None = None,
                  parts: Path | None = None, resume: bool = False, progress: bool | None = None,
-                 engine: str = "auto", meanwhile=None) -> pd.DataFrame:
+                 engine: str = "auto", meanwhile=None, kept=None) -> pd.DataFrame:
     """Every variant's summary (``kernel_summaries`` columns), one row per variant in order.
 
     executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; else
@@ -48,7 +48,10 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     ``chunk_sizes(len(rows))`` (smaller chunks last, so the workers end together).  Local
     workers: this process and ``workers - 1`` more, this one taking the next chunk no worker
     has taken whenever it is free.  meanwhile: a function called once while the workers run
-    (the caller's own work, on this process's core), or before the chunks in this process."""
+    (the caller's own work, on this process's core), or before the chunks in this process.
+    kept: a function called here with (its first variant's index, its ``SummaryArrays``) as
+    each chunk is kept, resumed ones first, in no set order (the caller's own work on each
+    chunk, done while the rest run rather than after the last)."""
     if chunk is not None and chunk < 1:
         raise SheetsimError(f"chunk {chunk}: expected at least 1 variant a chunk")
     sizes = chunk_sizes(len(rows), chunk)
@@ -58,6 +61,10 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                    lambda: _fingerprint(base, list(rows), sizes)) if parts is not None else None
     done = {i: store.load(i) for i in range(len(chunks)) if store and store.has(i)}
     todo = [i for i in range(len(chunks)) if i not in done]
+    if kept is not None:
+        for i, arrays in done.items():
+            kept(starts[i], arrays)
+        store = _Kept(store, kept, starts)
     # the kernel keeps these as parameters
     varied = tuple(sorted(rows.names() if isinstance(rows, ColumnRows) else {k for row in rows for k in row}))
     engine = _engine_for(base, len(rows), engine, varied)
@@ -95,9 +102,9 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     except BaseException as exc:
         if not is_interrupt(exc):
             raise
-        kept = (f"; {len(done)} of {len(chunks)} chunks kept in {parts}, rerun the same command with --resume to "
-                "continue" if store else "; nothing kept (give -o RESULTS to keep finished chunks)")
-        raise Interrupted(f"interrupted{kept}") from None
+        saved = (f"; {len(done)} of {len(chunks)} chunks kept in {parts}, rerun the same command with --resume to "
+                 "continue" if parts is not None else "; nothing kept (give -o RESULTS to keep finished chunks)")
+        raise Interrupted(f"interrupted{saved}") from None
     finally:
         if own is not None:
             _end_pool(own, all(f.done() for f in futures.values()))
@@ -199,6 +206,7 @@ def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
     was not kept, or this process ran it too).  ``finished``: every chunk is back, the
     workers are idle and end by themselves (the pool's own thread joins them, not the study)."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    results = getattr(pool, "_result_queue", None)          # shutdown drops the pool's name for it
     pool.shutdown(wait=False, cancel_futures=True)
     if finished:
         return
@@ -207,6 +215,12 @@ def _end_pool(pool: ProcessPoolExecutor, finished: bool = False):
             p.terminate()
     for p in processes:
         p.join(5)
+    # a worker ended while it sent a result leaves the pool's thread reading the rest for
+    # ever (this process holds the pipe's other writing end), and Python's exit hook joins
+    # that thread: the process never exits.  With this end closed too the read ends (EOF).
+    writer = getattr(results, "_writer", None)
+    if writer is not None:
+        writer.close()
     # the pool's own thread closes its wake-up pipe as it ends; ended before this process
     # exits, or Python's exit hook may write to the pipe as it closes (EBADF, on stderr)
     thread = getattr(pool, "_executor_manager_thread", None)
@@ -258,6 +272,18 @@ def _fingerprint(base: ParamSet, rows, sizes: list[int]) -> str:
     text = json.dumps({"values": base.values, "tables": base.tables, **samples, "chunk": chunk}, sort_keys=True,
                       default=float)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+class _Kept:
+    """A study's store (or none) that also hands each chunk it keeps to the caller's ``kept``."""
+
+    def __init__(self, store, kept, starts):
+        self.store, self.kept, self.starts = store, kept, starts
+
+    def save(self, i: int, chunk: SummaryArrays):
+        if self.store is not None:
+            self.store.save(i, chunk)
+        self.kept(self.starts[i], chunk)
 
 
 class _Parts:

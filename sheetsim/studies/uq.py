@@ -9,6 +9,7 @@ samples, up to where each run's model applies (``model_valid``).
 """
 from __future__ import annotations
 
+import importlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -17,7 +18,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._version import __version__
+from .. import csvtext
 from ..engine import kernel_series, kernel_summaries, rows_of
+from ..engine.variants import ColumnRows
 from ..errors import SheetsimError
 from ..outputs import atomic_write, check_output, write_table
 from ..params import ParamSet
@@ -41,6 +44,7 @@ class UQResult:
     stats: dict                      # output -> {"mean", "sd", "p5", "p50", "p95", "n"}
     bands: pd.DataFrame | None       # t, <ch>_p5 .. <ch>_p95
     meta: dict = field(default_factory=dict)
+    csv_text: str | None = field(default=None, repr=False)   # ``results`` as CSV, made as the chunks came
 
     @property
     def refused(self) -> int:
@@ -51,10 +55,13 @@ class UQResult:
 
 
 def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: str = "sobol", seed: int | None = 0,
-           band_samples: int = 256, outputs=HEADLINE_OUTPUTS, **run) -> UQResult:
+           band_samples: int = 256, outputs=HEADLINE_OUTPUTS, results_csv: bool = False, **run) -> UQResult:
     """``run`` goes to ``executors.run_variants`` (executor, workers, chunk, parts, resume, progress).
-    Up to the last chunk the study is numpy arrays: its tables (pandas) are made after it."""
+    Up to the last chunk the study is numpy arrays: its tables (pandas) are made after it.
+    results_csv: also the results' CSV text (``csv_text``), each chunk's lines made as it comes
+    back, while the others run, rather than after the last."""
     rows = sample(entries, samples, method, seed)
+    text = _ResultsText(rows, columns_of(entries), outputs) if results_csv and isinstance(rows, ColumnRows) else None
     # the bands' runs while the workers run the study: the first samples, a few more than the
     # bands take in case some are refused (those that are come back all NaN), and the bands
     # of those that ran (kept if the study refuses the same ones)
@@ -66,7 +73,8 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
             early["chosen"] = chosen = np.flatnonzero(~np.isnan(series[:, 0, -1]))[:band_samples]
             if chosen.size == band_samples or len(head) == len(rows):
                 early["bands"] = band_columns(base, [head[i] for i in chosen], series[chosen])
-    table = run_variants(base, rows, meanwhile=meanwhile, **run)
+        importlib.import_module("pandas")           # the tables' library, loaded while the workers run
+    table = run_variants(base, rows, meanwhile=meanwhile, kept=text and text.add, **run)
     import pandas as pd
 
     inputs = pd.DataFrame({name: rows.columns[name] for name in columns_of(entries)})
@@ -94,7 +102,27 @@ def run_uq(base: ParamSet, entries: list[Uncertain], samples: int, *, method: st
             "uncertain": {e.name: e.spec() for e in entries}, "vehicle": base.vehicle, "ramp": base.ramp,
             "band_samples": 0 if bands is None else min(band_samples, int((results.refused == 0).sum()))}
     meta["sheetsim_version"] = __version__
-    return UQResult(results, stats, bands, meta)
+    return UQResult(results, stats, bands, meta, text and text.text())
+
+
+class _ResultsText:
+    """The results' CSV (``write_table``'s bytes of ``UQResult.results``), a chunk's lines at a
+    time: sample, refused, refused_reason, the inputs, the outputs."""
+
+    def __init__(self, rows: ColumnRows, inputs: list[str], outputs):
+        self.rows, self.inputs, self.outputs, self.parts = rows, inputs, list(outputs), {}
+
+    def add(self, first: int, chunk):
+        n = len(chunk.refused)
+        at = {key: k for k, key in enumerate(chunk.keys)}
+        self.parts[first] = csvtext.rows_text(
+            [np.arange(first, first + n), np.asarray(chunk.refused), list(chunk.reasons)]
+            + [self.rows.columns[name][first:first + n] for name in self.inputs]
+            + [chunk.values[:, at[key]] for key in self.outputs])
+
+    def text(self) -> str:
+        header = csvtext.header_text(["sample", "refused", "refused_reason", *self.inputs, *self.outputs])
+        return "\n".join([header] + [self.parts[k] for k in sorted(self.parts) if self.parts[k]]) + "\n"
 
 
 def describe(values) -> dict:
@@ -227,6 +255,8 @@ def write_results(result: UQResult, path, force: bool = False) -> list:
     try:
         if path.suffix.lower() == ".parquet":
             atomic_write(path, lambda tmp: result.results.to_parquet(tmp, index=False))
+        elif result.csv_text is not None:
+            atomic_write(path, lambda tmp: Path(tmp).write_text(result.csv_text, encoding="utf-8", newline=""))
         else:
             write_table(path, result.results)
         written.append(path)
