@@ -216,8 +216,9 @@ def cli(repeats: int = 3):
     in turn ``repeats`` times (interleaved: the machine's speed drifts), beside
     ``simulate_batch`` alone over 8192 of the same samples in this process, measured
     between them.  Ratios: the marginal cost a sample on 1 worker (32768 less 4096) over the
-    kernel's cost a run (goal <= 1.3); 2 workers against 1 at 32768 (goal >= 1.7); Dask
-    against 2 local workers (goal <= 1.15)."""
+    kernel's cost a run (goal <= 1.3); 2 workers against 1 at 32768 (goal >= 1.7), beside
+    this machine's own 2-core scaling measured after each round; Dask against 2 local
+    workers (goal <= 1.15)."""
     from dask.distributed import Client, LocalCluster
 
     script = str(Path(sys.executable).with_name("sheetsim"))
@@ -238,13 +239,14 @@ def cli(repeats: int = 3):
             configs[(32768, "dask")] = configs[(32768, 2)][:-3] + [
                 "--scheduler", cluster.scheduler_address, "-o", str(Path(tmp) / "rdask.csv"), "--force"]
             times = {key: [] for key in configs}
-            kernel = []
+            kernel, cores = [], []
             for _ in range(repeats):
                 for key, argv in configs.items():
                     times[key].append(_cli_time(argv, env))
                 t0 = time.perf_counter()
                 simulate_batch(rows, base)
                 kernel.append((time.perf_counter() - t0) / len(rows))
+                cores.append(two_core_scaling(base, rows[:4096], rounds=3))
         same = (Path(tmp) / "r32768_1.csv").read_bytes() == (Path(tmp) / "r32768_2.csv").read_bytes() == (
             Path(tmp) / "rdask.csv").read_bytes()
     print(f"sheetsim uq end to end (writing results), each {repeats} times interleaved; simulate_batch over 8192 "
@@ -260,6 +262,9 @@ def cli(repeats: int = 3):
     two = [a / b for a, b in zip(times[(32768, 1)], times[(32768, 2)])]
     print(f"  32768: 2 workers / 1: {' '.join(f'{r:.2f}x' for r in two)} (median {statistics.median(two):.2f}x; "
           "goal >= 1.7)")
+    print(f"  this machine's own 2-core scaling then (the kernel alone, 2 processes at once against 1): "
+          f"{' '.join(f'{c:.2f}x' for c in cores)}; uq reaches {' '.join(f'{r / c:.0%}' for r, c in zip(two, cores))} "
+          "of it")
     dask = [a / b for a, b in zip(times[(32768, "dask")], times[(32768, 2)])]
     print(f"  32768: Dask 2 processes / 2 local workers: {' '.join(f'{r:.2f}' for r in dask)} "
           f"(median {statistics.median(dask):.2f}; goal <= 1.15); results the same bytes: {same}")
