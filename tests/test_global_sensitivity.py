@@ -122,9 +122,9 @@ def test_a_missing_event_is_an_error_not_a_dropped_sample():
 
 @pytest.mark.parametrize("method", ["sobol", "morris"])
 def test_outputs_analysed_in_two_processes_give_the_same_indices(method):
-    """Each output's bootstrap has its own seeded generator: analysing in two local
-    processes (Sobol': SALib's parallel mode, each output's indices shared among them;
-    Morris: an output a process) changes nothing, to the last digit."""
+    """Each output's bootstrap has its own seeded generator: analysing two outputs at a
+    time (Sobol': in threads; Morris: an output a process), or one output in SALib's
+    parallel mode, changes nothing, to the last digit."""
     entries = [_uniform(n, -math.pi, math.pi) for n in ("x1", "x2", "x3")]
 
     def two(rows):
@@ -135,3 +135,5 @@ def test_outputs_analysed_in_two_processes_give_the_same_indices(method):
     both = analyse(entries, two, 256, method=method, seed=4, workers=2)
     assert one == both and set(one) == {"y", "y2", "y3"}
     assert one["y"] != one["y2"]
+    alone = analyse(entries, lambda rows: {"y": two(rows)["y"]}, 256, method=method, seed=4, workers=2)
+    assert alone["y"] == one["y"]

@@ -9,7 +9,7 @@ function (Ishigami, in the tests) and the corkscrew model.
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
@@ -30,11 +30,12 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     """{output: {parameter: indices}}: Sobol' {"S1", "S1_conf", "ST", "ST_conf"} or Morris
     {"mu_star", "mu_star_conf", "sigma"} (in output units per unit of the parameter's
     probability, u in [0, 1]).  ``evaluate(rows)`` returns {output: array}, one value per row;
-    every value must be finite (no sample is dropped).  ``workers`` > 1: the analysis runs
-    in that many local processes (SALib's Sobol' bootstrap of a 100,000-run study takes
-    about 1.5 s an output): Sobol' by SALib's own parallel mode, each output's indices
-    shared among the processes (3 outputs on 2 processes one per process took 2.9 s, this
-    2.4 s); Morris one output a process.  Each output's bootstrap has its own seeded
+    every value must be finite (no sample is dropped).  ``workers`` > 1: the outputs are
+    analysed ``workers`` at a time (SALib's Sobol' bootstrap of a 100,000-run study takes
+    about 0.7 s an output): Sobol' in threads of this process (SALib's bootstrap is numpy
+    indexing and reductions, which release the GIL; its own parallel mode starts a process
+    pool an output, 0.5 s an output on 2 processes where the threads take about half of
+    that); Morris one output a process.  Each output's bootstrap has its own seeded
     generator, so the indices are the same either way."""
     from SALib.sample import morris as morris_sample
     from SALib.sample import sobol as sobol_sample
@@ -72,13 +73,17 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
         with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), initializer=die_with_parent,
                                  initargs=(os.getpid(),)) as pool:
             found = list(pool.map(_indices, *zip(*jobs)))
+    elif workers > 1 and len(jobs) > 1:
+        with ThreadPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+            found = list(pool.map(lambda job: _indices(*job[:-1]), jobs))
     else:
         found = [_indices(*job) for job in jobs]
     return dict(zip(outputs, found))
 
 
 def _indices(problem, factors, method, u, y, num_resamples, levels, seed, workers=1) -> dict:
-    """One output's indices by SALib, {factor: indices} (Sobol': in ``workers`` processes)."""
+    """One output's indices by SALib, {factor: indices} (Sobol': in ``workers`` processes,
+    SALib's parallel mode, when it is the study's only output)."""
     from SALib.analyze import morris as morris_analyze
     from SALib.analyze import sobol as sobol_analyze
 
