@@ -139,6 +139,34 @@ def test_two_workers_and_a_dask_cluster_equal_one_process(short):
     assert one["roll_at_contact_deg"].nunique() == 24
 
 
+def test_a_study_runs_its_last_chunks_here_while_its_dask_client_connects(short, monkeypatch):
+    # the CLI's client is made in a thread (dask_connecting): until it is there this process
+    # runs chunks from the end; the rest go to the cluster; the same bits as one process
+    from concurrent.futures import Future
+
+    from dask.distributed import Client, LocalCluster
+
+    rows = [{"I_pitch": 1800.0 + 20 * i, "speed_kmh": 70 + 0.3 * i} for i in range(24)]
+    one = run_variants(short, rows, workers=1, chunk=5, progress=False)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                      host="127.0.0.1") as cluster, Client(cluster) as client:
+        pending, kept, finish = Future(), [], executors._finish
+
+        def keep(store, i, table, bar):          # the client comes once 2 chunks are kept
+            kept.append(i)
+            if len(kept) == 2:
+                pending.set_result(client)
+            return finish(store, i, table, bar)
+        monkeypatch.setattr(executors, "_finish", keep)
+        late = run_variants(short, rows, executor=pending, chunk=5, progress=False)
+    pd.testing.assert_frame_equal(one, late, check_exact=True)
+    assert kept[:2] == [4, 3] and sorted(kept) == [0, 1, 2, 3, 4]     # the last two here, then the cluster's
+    failed = Future()
+    failed.set_exception(SheetsimError("--scheduler tcp://x:1: cannot reach the Dask scheduler"))
+    with pytest.raises(SheetsimError, match="cannot reach"):
+        run_variants(short, rows, executor=failed, chunk=5, progress=False)
+
+
 def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, short, monkeypatch):
     rows = [{"I_pitch": 1800.0 + 15 * i} for i in range(20)]
     whole = run_variants(short, rows, workers=1, chunk=4, progress=False)

@@ -49,7 +49,7 @@ def uq_arguments(p):
 
 
 def executor_options(args) -> dict:
-    from ..studies.executors import dask_client
+    from ..studies.executors import dask_connecting
 
     if args.workers is not None and args.workers < 1:
         raise SheetsimError(f"--workers {args.workers}: expected at least 1")
@@ -57,7 +57,7 @@ def executor_options(args) -> dict:
     problem = address and address_problem(address)
     if problem:                          # --scheduler was checked while parsing; the variable is checked here
         raise SheetsimError(f"DASK_SCHEDULER_ADDRESS {address!r}: not a Dask scheduler address; {problem}")
-    client = dask_client(address)
+    client = dask_connecting(address)          # connects while the study samples and starts
     return {"executor": client, "workers": args.workers or os.cpu_count() or 1, "chunk": args.chunk}
 
 

@@ -12,11 +12,12 @@ can still cancel), and at the end the few queued for a worker.
 from __future__ import annotations
 
 import hashlib
+import importlib.util
 import json
 import os
 import sys
 from collections import deque
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
 from itertools import accumulate
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,7 +43,8 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                  engine: str = "auto", meanwhile=None, kept=None) -> pd.DataFrame:
     """Every variant's summary (``kernel_summaries`` columns), one row per variant in order.
 
-    executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client``; else
+    executor: a ``concurrent.futures.Executor`` or a ``dask.distributed.Client`` (or a future
+    of one, ``dask_connecting``: the last chunks run here until it is there); else
     ``workers`` local processes (1: this process).  parts: a folder keeping each finished
     chunk (resume=True takes the ones already there).  chunk: variants a task; None takes
     ``chunk_sizes(len(rows))`` (smaller chunks last, so the workers end together).  Local
@@ -76,6 +78,12 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
 
     try:
         with stops:
+            if isinstance(executor, Future):      # a Dask client still connecting: the last chunks here meanwhile
+                while todo and not executor.done():
+                    _stop_if_asked(stops)
+                    i = todo.pop()
+                    done[i] = _finish(store, i, run_here(i), bar)
+                executor = executor.result()
             if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
                 own = executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)) - 1, initializer=_warm,
                                                       initargs=(base, engine, varied, os.getpid()))
@@ -128,6 +136,24 @@ def dask_client(address: str | None):
         return Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as exc:
         raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+
+
+def dask_connecting(address: str | None) -> Future | None:
+    """``dask_client(address)`` made in a thread (importing dask.distributed alone takes
+    0.45 s here, longer than sampling and loading the kernel): ``run_variants`` takes the
+    future as its executor and runs the study's last chunks in this process until the client
+    is there.  Dask missing is refused at once; an unreachable scheduler when the study
+    first needs it."""
+    address = address or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if not address:
+        return None
+    if importlib.util.find_spec("distributed") is None:
+        raise SheetsimError("--scheduler needs Dask: pip install 'sheetsim[dask]'")
+    pool = ThreadPoolExecutor(1, thread_name_prefix="dask-connect")
+    try:
+        return pool.submit(dask_client, address)
+    finally:
+        pool.shutdown(wait=False)
 
 
 def _dask_submit(client, base: ParamSet):
