@@ -2,8 +2,9 @@
 process from its start to its exit, against two baselines measured in the same run:
 
 - ``python -c pass`` (the interpreter alone) and ``python -c "import numpy"`` (what every
-  command needs at least); beside them ``import scipy.stats``, what ``uq`` needs before its
-  first runs (its distributions and Sobol design);
+  command needs at least); beside them ``import scipy.stats``, what ``uq`` needed before its
+  first runs until its Sobol' design and quantiles were computed without it
+  (``studies.sobol_points``, ``studies.marginals``);
 - ``sheetsim --version``, ``sheetsim --help`` (the start-up and the parser);
 - ``sheetsim run --no-budget`` (one run) and ``sheetsim run`` (with its timestep parts: dt/2
   and dt/4 in one batch-kernel call);
