@@ -9,7 +9,8 @@ process from its start to its exit, against two baselines measured in the same r
 - ``sheetsim run --no-budget`` (one run) and ``sheetsim run`` (with its timestep parts: dt/2
   and dt/4 in one batch-kernel call);
 - ``sheetsim uq --uncertain U.toml --samples 64 -o RESULTS.csv --force`` over ``uq --init``'s
-  27 estimates (goal of issue 35 for run and uq: start in under 0.5 s).
+  27 estimates (goal of issue 35 for run and uq: start in under 0.5 s), and the time until
+  its first chunk of runs begins.
 
 Each round runs every command once, in turn (this machine's speed drifts: a round shares
 it), after one warm-up round (the compiled loops are in the cache by then); the figures are
@@ -58,6 +59,36 @@ def commands(tmp: Path) -> dict[str, list[str]]:
     }
 
 
+# uq as the console script runs it, its clock started as the interpreter starts its code: the
+# seconds until the study's first runs begin (what "uq starts in" means): the bands' series or
+# a chunk, whichever comes first
+FIRST_CHUNK = (
+    "import time; t0 = time.perf_counter()\n"
+    "import sys, sheetsim.studies.executors as ex, sheetsim.studies.uq as uq\n"
+    "from sheetsim.cli import main\n"
+    "seen, task, series = [], ex._chunk_task, uq.kernel_series\n"
+    "def mark():\n"
+    "    if not seen:\n"
+    "        seen.append(time.perf_counter() - t0)\n"
+    "def chunk(*a, **k):\n"                 # module-level: the workers' pool pickles it
+    "    mark()\n"
+    "    return task(*a, **k)\n"
+    "def bands(*a, **k):\n"
+    "    mark()\n"
+    "    return series(*a, **k)\n"
+    "ex._chunk_task, uq.kernel_series = chunk, bands\n"
+    "main(sys.argv[1:])\n"
+    "sys.stderr.write(f'first chunk: {seen[0]:.4f}\\n')\n")
+
+
+def first_chunk(argv) -> float:
+    """Seconds from the interpreter's start of ``argv``'s code (``sheetsim ...`` without the
+    script) to the study's first chunk, read from its stderr."""
+    done = subprocess.run([sys.executable, "-c", FIRST_CHUNK, *argv], capture_output=True, text=True, timeout=300,
+                          check=True)
+    return float(done.stderr.rsplit("first chunk: ", 1)[1].split()[0])
+
+
 def wall(argv, env=None) -> float:
     t0 = time.perf_counter()
     subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
@@ -91,9 +122,11 @@ def main():
         for argv in cmds.values():                     # warm-up: caches, the compiled loops
             wall(argv)
         times = {name: [] for name in cmds}
+        starts = []
         for _ in range(args.repeats):
             for name, argv in cmds.items():
                 times[name].append(wall(argv))
+            starts.append(first_chunk(cmds["sheetsim uq --samples 64"][1:]))
         loaded = {name: heavy(argv, tmp) for name, argv in cmds.items() if name.startswith("sheetsim")}
     med = {name: statistics.median(ts) for name, ts in times.items()}
     bare, numpy = med["python -c pass"], med["python -c 'import numpy'"]
@@ -109,6 +142,9 @@ def main():
         ratios = [a / b for a, b in zip(times[name], times["python -c 'import numpy'"])]
         print(f"  {name} / import numpy, round by round: median {statistics.median(ratios):.2f}x "
               f"({min(ratios):.2f}-{max(ratios):.2f})")
+    print(f"  uq --samples 64: its first chunk of runs starts {statistics.median(starts):.3f} s "
+          f"({min(starts):.3f}-{max(starts):.3f}) after the interpreter starts its code, plus the "
+          f"interpreter's own start ({bare:.3f} s): {statistics.median(starts) + bare:.3f} s (goal < 0.5)")
 
 
 if __name__ == "__main__":
