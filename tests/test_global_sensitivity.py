@@ -137,3 +137,19 @@ def test_outputs_analysed_in_two_processes_give_the_same_indices(method):
     assert one["y"] != one["y2"]
     alone = analyse(entries, lambda rows: {"y": two(rows)["y"]}, 256, method=method, seed=4, workers=2)
     assert alone["y"] == one["y"]
+
+
+@pytest.mark.parametrize("groups", [None, ["a", "b", "b", "c", "a"]], ids=["factors", "groups"])
+def test_the_saltelli_design_is_salibs_to_the_bit(groups):
+    from SALib.sample import sobol as sobol_sample
+
+    from sheetsim.studies.global_sensitivity import saltelli
+
+    problem = {"num_vars": 5, "names": list("vwxyz"), "bounds": [[0.0, 1.0]] * 5}
+    if groups:
+        problem["groups"] = groups
+    for n, seed in ((2, 0), (64, 1), (1024, 7)):
+        ours = saltelli(groups, 5, n, seed)
+        theirs = sobol_sample.sample(problem, n, calc_second_order=False, scramble=True, seed=seed)
+        assert ours.shape == theirs.shape == (n * ((3 if groups else 5) + 2), 5)
+        assert np.array_equal(ours, theirs), (n, seed)

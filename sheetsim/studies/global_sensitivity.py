@@ -17,6 +17,7 @@ import numpy as np
 from ..errors import SheetsimError
 from ..params import ParamSet
 from .executors import run_variants
+from .sobol_points import scrambled_sobol
 from .stopping import die_with_parent
 from .uncertain import Uncertain, as_rows, columns_of, transform
 
@@ -38,7 +39,6 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     that); Morris one output a process.  Each output's bootstrap has its own seeded
     generator, so the indices are the same either way."""
     from SALib.sample import morris as morris_sample
-    from SALib.sample import sobol as sobol_sample
 
     if method not in METHODS:
         raise SheetsimError(f"--method {method!r}: expected one of oat, {', '.join(METHODS)}")
@@ -53,7 +53,7 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     if len(factors) != len(names):
         problem["groups"] = [e.name for e in entries for _ in getattr(e, "names", (e.name,))]
     if method == "sobol":
-        u = sobol_sample.sample(problem, samples, calc_second_order=False, scramble=True, seed=seed)
+        u = saltelli(problem.get("groups"), len(names), samples, seed)
     else:
         u = morris_sample.sample(problem, samples, num_levels=levels, seed=seed)
     # Morris's levels include 0 and 1, where unbounded marginals have infinite ppf: keep
@@ -79,6 +79,20 @@ def analyse(entries: list[Uncertain], evaluate: Callable[[list[dict]], dict], sa
     else:
         found = [_indices(*job) for job in jobs]
     return dict(zip(outputs, found))
+
+
+def saltelli(groups, d: int, n: int, seed) -> np.ndarray:
+    """SALib's Saltelli design on the unit cube, ``SALib.sample.sobol.sample(problem, n,
+    calc_second_order=False, scramble=True, seed=seed)``, to the bit (tested), built at once:
+    SALib copies it a value at a time (0.25 s of a 98,304-run study).  Per base sample: A,
+    then A with each factor's columns (a group's together, in order of first appearance)
+    from B, then B."""
+    base = scrambled_sobol(2 * d, n, seed)
+    a, b = base[:, :d], base[:, d:]
+    columns = np.array(groups) if groups else np.arange(d)
+    factors = list(dict.fromkeys(groups)) if groups else list(range(d))
+    blocks = [a] + [np.where(columns == f, b, a) for f in factors] + [b]
+    return np.stack(blocks, axis=1).reshape(-1, d)
 
 
 def _indices(problem, factors, method, u, y, num_resamples, levels, seed, workers=1) -> dict:
