@@ -8,6 +8,7 @@ function (Ishigami, in the tests) and the corkscrew model.
 """
 from __future__ import annotations
 
+import importlib
 import os
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from typing import Callable
@@ -120,7 +121,7 @@ def model_evaluator(base: ParamSet, outputs=DEFAULT_OUTPUTS, **run) -> Callable[
     (``run`` goes to ``executors.run_variants``); an event time that did not happen by
     t_end is taken as t_end (later than any seen), so it stays finite."""
     def evaluate(rows):
-        table = run_variants(base, rows, **run)
+        table = run_variants(base, rows, **({"meanwhile": _load_analysis} | run))
         refused = table["refused"].to_numpy() > 0
         out = {}
         for key in outputs:
@@ -131,6 +132,13 @@ def model_evaluator(base: ParamSet, outputs=DEFAULT_OUTPUTS, **run) -> Callable[
         return out
 
     return evaluate
+
+
+def _load_analysis():
+    """SALib's analysis modules, loaded while the workers run (with scipy.stats and pandas
+    they take about a second, after the last run otherwise)."""
+    importlib.import_module("SALib.analyze.sobol")
+    importlib.import_module("SALib.analyze.morris")
 
 
 def ishigami(rows: list[dict], a: float = 7.0, b: float = 0.1) -> dict:
