@@ -19,10 +19,12 @@ variable ``SHEETSIM_ENGINE``, which wins over ``auto``.
 
 A loop is specialised on the run's switches (``switches_of``): the inputs that choose a
 law or an extension (rule switch, choice or side) and the derived values resting on them
-alone are fixed to their numbers and the branches they rule out are removed
-(``expr.fold``), and the batch kernel computes only the columns its summary rests on, so
-each compiles faster; each set of switches is its own loop (and cache entry), every value
-the same to the bit as the generic loop's.
+alone are fixed to their numbers, the comparisons of other inputs alone (``rr_coefficient >
+0``: rolling resistance on or off) to their outcomes, and the branches they rule out are
+removed (``expr.fold``), and the batch kernel computes only the columns its summary rests
+on, so each compiles faster and runs no work an extension that is off would throw away;
+each set of switches is its own loop (and cache entry), every value the same to the bit as
+the generic loop's.
 """
 from __future__ import annotations
 
@@ -33,8 +35,9 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
-from ..expr import Col, Match, Param, TableAt, TableRows, walk
+from ..expr import Col, Const, If, Match, Param, TableAt, TableRows, walk
 from ..expr.fold import fold
+from ..expr.nodes import Compare
 from ..expr.to_llvm import loop_ir
 from ..expr.to_llvm_lanes import WIDTH, kernel_ir
 from ..expr.to_python import cache_dir, kernel_source, loop_source, python_function
@@ -58,7 +61,7 @@ class Loops:
     quantities every call needs (parameter order, table order, derived-value code)."""
 
     model: Model
-    switches: tuple                 # ((name, value), ...) the loop is specialised on; () generic
+    switches: tuple                 # ((name or comparison, value or 1/0), ...) it is specialised on; () generic
     columns: list                   # the model's columns with those values folded in
     source: str
     param_names: tuple[str, ...]
@@ -185,8 +188,10 @@ def loops_for(model: Model, switches: tuple = ()) -> Loops:
     columns = model.columns
     if switches:
         values = dict(switches)
-        columns = [replace(c, expr=fold(c.expr, values), init=None if c.init is None else fold(c.init, values))
-                   for c in model.columns]
+        outcomes = {text: values.pop(text) == 1.0 for text in _comparisons(model) if text in values}
+        decided = {node: outcomes[text] for text in outcomes for node in _comparisons(model)[text]}
+        columns = [replace(c, expr=fold(c.expr, values, decided),
+                           init=None if c.init is None else fold(c.init, values, decided)) for c in model.columns]
     source = loop_source(columns, model.order, list(param_names), list(tables))
     return Loops(model, switches, columns, source, param_names, tables, model_derived_code(model),
                  _python_rows(source))
@@ -203,16 +208,24 @@ def switches_of(params, model: Model, varied=()) -> tuple:
     """The values a loop for ``params`` may be specialised on: each input whose rule is a
     switch, a choice or the ramp side, and each derived value that rests on such inputs
     alone (no table: editing a table needs no new loop), less the names ``varied`` (and
-    what rests on them)."""
-    inputs, derived, code = _switch_plan(model, frozenset(varied))
+    what rests on them); then the outcome (1 or 0) of each comparison of other inputs alone,
+    by its text: ``rr_coefficient > 0`` decides whether rolling resistance is on, and a loop
+    for each outcome serves every value (one loop per value would compile for each)."""
+    inputs, derived, code, comparisons = _switch_plan(model, frozenset(varied))
     values = {n: params.values[n] for n in inputs}
     exec(code, derived_env(), {"P": values, "T": {}})
-    return tuple((n, float(values[n])) for n in inputs + derived)
+    decided = []
+    for text, node in comparisons:
+        outcome = fold(If(node, 1, 0), {n: float(params.values[n]) for n in _names(node)})
+        if isinstance(outcome, Const):          # else (a division by 0, say) it stays a comparison
+            decided.append((text, outcome.value))
+    return tuple((n, float(values[n])) for n in inputs + derived) + tuple(decided)
 
 
 @lru_cache(maxsize=None)
 def _switch_plan(model: Model, varied: frozenset):
-    """(inputs, derived names, code computing those derived values from the inputs)."""
+    """(inputs, derived names, code computing those derived values from the inputs,
+    ((text, a node), ...) of the comparisons of inputs alone that are not all fixed, none varied)."""
     inputs = tuple(n for n in _switch_inputs() if n not in varied)
     chosen, derived = set(inputs), []
     for d in model.derived:
@@ -222,7 +235,32 @@ def _switch_plan(model: Model, varied: frozenset):
                 and not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in nodes)):
             chosen.add(d.name)
             derived.append(d)
-    return inputs, tuple(d.name for d in derived), derived_code(derived, "switches")
+    comparisons = tuple((text, nodes[0]) for text, nodes in sorted(_comparisons(model).items())
+                        if not _names(nodes[0]) & varied and not _names(nodes[0]) <= chosen)
+    return inputs, tuple(d.name for d in derived), derived_code(derived, "switches"), comparisons
+
+
+@lru_cache(maxsize=None)
+def _comparisons(model: Model) -> dict:
+    """{text: its nodes} of the model's comparisons of inputs alone (no column, no table, no
+    derived value), in its columns and their initial values."""
+    found = {}
+    for c in model.columns:
+        for e in (c.expr, c.init):
+            for n in walk(e) if e is not None else ():
+                if isinstance(n, Compare) and _inputs_alone(n):
+                    found.setdefault(repr(n), []).append(n)
+    return {text: tuple(nodes) for text, nodes in found.items()}
+
+
+def _inputs_alone(node) -> bool:
+    nodes = list(walk(node))
+    return (not any(isinstance(n, (TableAt, Match, TableRows, Col)) for n in nodes)
+            and all(n.name in PARAM_BY_NAME for n in nodes if isinstance(n, Param)))
+
+
+def _names(node) -> set:
+    return {n.name for n in walk(node) if isinstance(n, Param)}
 
 
 @lru_cache(maxsize=None)

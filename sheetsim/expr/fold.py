@@ -6,7 +6,9 @@ decided, AND/OR/NOT of decided conditions, and + - * / MIN MAX ABS and unary min
 numbers (IEEE arithmetic, as either back end would do it at run time; no other identity is
 used, so the folded tree computes every value to the bit).  The compiled back ends use it to
 specialise a loop on the switches of a run (docs/model.md §1): the extensions that are off
-leave no code to compile.
+leave no code to compile.  ``decided`` maps comparisons (the nodes) to their outcome, known
+though their operands stay parameters (``rr_coefficient > 0`` in a loop for every run
+without rolling resistance): each is then folded as a decided comparison of two numbers.
 """
 from __future__ import annotations
 
@@ -20,8 +22,9 @@ _CMP = {"<": lambda a, b: a < b, "<=": lambda a, b: a <= b, ">": lambda a, b: a 
 _ARITH = {"+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b}
 
 
-def fold(expr: Expr, values: dict[str, float]) -> Expr:
-    out = _fold(expr, values, {})
+def fold(expr: Expr, values: dict[str, float], decided: dict | None = None) -> Expr:
+    memo = {id(node): _TRUE if holds else _FALSE for node, holds in (decided or {}).items()}
+    out = _fold(expr, values, memo)
     if out is _TRUE or out is _FALSE:
         raise ValueError("fold: a condition is not an expression on its own")
     return out
