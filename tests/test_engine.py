@@ -195,17 +195,22 @@ def test_the_paper_configuration_leaves_less_code_and_varied_switches_stay_param
 
 def test_a_comparison_of_inputs_alone_is_decided_and_what_only_its_other_side_needs_is_left_out():
     """rr_coefficient > 0 (rolling resistance on) is an outcome, not a value: one loop for every
-    run without it, whose kernel leaves out what only an extension force adds to the body
-    (tyre friction's directions, the body points' ground friction); a batch varying it keeps it."""
+    run without it, whose kernel leaves out what only an extension force adds to the body (tyre
+    friction's directions); a batch varying it keeps it.  The hull points' ground friction and
+    the arms enter the totals with their own switch only, so no other extension computes them."""
     ps = sheetsim.load_params("convertible")
     model = model_of(ps)
     fixed = dict(engine.switches_of(ps, model))
     assert fixed["(rr_coefficient > 0.0)"] == 0.0 and "rr_coefficient" not in fixed
     assert engine.switches_of(ps.with_values(rr_coefficient=0.01), model)[-1] == ("(rr_coefficient > 0.0)", 1.0)
     assert "(rr_coefficient > 0.0)" not in dict(engine.switches_of(ps, model, varied=["rr_coefficient"]))
-    kernel = {model.columns[k].name for k in engine.loops_of(ps).core}
-    assert not {n for n in kernel if n.startswith(("fric_", "bp_fx_", "bp_rx_", "ext_fa_"))}
-    assert {"fric_lx_fl", "bp_fx_1"} <= {model.columns[k].name for k in engine.loops_of(ps.with_values(rr_coefficient=0.01)).core}
+
+    def core(**sets):
+        return {model.columns[k].name for k in engine.loops_of(ps.with_values(**sets)).core}
+    assert not {n for n in core() if n.startswith(("fric_", "bp_fx_", "bp_rx_", "arm_", "ext_fa_"))}
+    rolling = core(rr_coefficient=0.01)
+    assert "fric_lx_fl" in rolling and not {n for n in rolling if n.startswith(("bp_fx_", "bp_rx_", "arm_rx_"))}
+    assert {"bp_fx_1", "bp_rx_1"} <= core(slide_on=1) and "arm_rx_fl" in core(arm_on=1)
 
 
 def test_a_batch_takes_any_iterable_once_and_refuses_what_is_not_one():

@@ -47,10 +47,12 @@ GOLDEN = {
                   "max_f,k_tyre_f*BZ10,k_tyre_f*p_max_f+MAX(0,m_wheel_f*(BX10*AO10-AP10)/dt))))*CA10",
     "susp_fl": "=IF(arch_on>0,DF10+DM10+DN10,DF10+DM10)",
     # less the parts along the suspension paths, which the wheels carry (ext_fa_c, arm_fa_c)
-    # with an extension force on, the corners add left and right first (mirror-exact, model.md §10.2)
+    # with an extension force on, the corners add left and right first (mirror-exact, model.md §10.2);
+    # the arms' and the body points' shares only with their switch on (a loop without them skips them)
     "f_x_total": "=IF(OR(aero_on>0,rr_coefficient>0,arm_on>0,slide_on>0,friction_on>0),FD10+FG10+(FJ10+FM10)+HR10+"
-                 "(FT10+GD10+(FU10+GN10)+(FV10+GX10+(FW10+HH10)))+(IC10+IL10)+(IU10+JE10+JO10+JY10+KI10+KS10+LC10+"
-                 "LM10+LW10+MG10+MQ10+NA10)-((NC10+ND10)*V10+(NE10+NF10)*V10+(NG10*V10+NH10*V10)),FQ10)",
+                 "(FT10+GD10+(FU10+GN10)+(FV10+GX10+(FW10+HH10)))+IF(arm_on>0,IC10+IL10,0)+IF(slide_on>0,IU10+JE10+"
+                 "JO10+JY10+KI10+KS10+LC10+LM10+LW10+MG10+MQ10+NA10,0)-((NC10+ND10)*V10+(NE10+NF10)*V10+(NG10*V10+"
+                 "NH10*V10)),FQ10)",
     "aero_fx": "=IF(aero_on>0,-(HQ10*HN10*OR9*ABS(OR9)),0)",
     # the tables' lookups: MATCH/INDEX as the ramp's, in hinge form about the ride segment
     "spring_seg_fl": "=MIN(MATCH(MAX(H10,INDEX(spring_table_f_deflection,1)),spring_table_f_deflection,1),ROWS(spring_"

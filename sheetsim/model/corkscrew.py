@@ -202,7 +202,8 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     arm = {c: ext.arm_contact(m, c, x, y, z, att, d[f"bx_{c}"], d[f"by_{c}"]) for c in ("fl", "fr")}
     ground = [ext.body_ground(m, k, x, y, z, att, p_prev, q_prev, omega, d["init_p"], d["init_q"])
               for k in range(1, n_body_points + 1)]
-    g_fx, g_fy, g_n, g_mx, g_my, g_mz = ext.ground_sums(m, ground)
+    sums = ext.ground_sums(m, ground)
+    g_fx, g_fy, g_n, g_mx, g_my, g_mz = (ext.when_on("slide_on", g) for g in sums)
     # through the parts they act on (docs/model.md §10): along the suspension path a force
     # at a wheel or its arm is that wheel's, one on the body (aero, ground) the body's alone
     ez = (ez_x, ez_y, ez_z)
@@ -221,11 +222,11 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
                                fy), "N",
                "Total force on body, Y, with tyre friction and ground friction (extensions)")
     fx = m.col("f_x_total", If(any_f, mirror_sum(body_f[c][0] for c in CORNERS) + aero_fx + mirror_sum(rolling[c] + fric[c][0] for c in CORNERS)
-                               + left_sum(a[0] for a in arm.values())
+                               + ext.when_on("arm_on", left_sum(a[0] for a in arm.values()))
                                + g_fx - off_path[0], fx), "N",
                "Total force on body, X, with the extensions' external forces")
     fz_tot = m.col("f_z_total", If(any_f, mirror_sum(body_f[c][2] for c in CORNERS) + aero_fz + mirror_sum(fric[c][2] for c in CORNERS)
-                                   + left_sum(a[1] for a in arm.values()) + g_n
+                                   + ext.when_on("arm_on", left_sum(a[1] for a in arm.values())) + g_n
                                    - off_path[2], fz_tot), "N", "Total force on body, Z, with the extensions' external forces")
     # mass along the body axis: the body alone; across it: body and wheels (see docs)
     across = lambda comp, ez: (comp - f_axial * ez) / P("mass")  # noqa: E731
@@ -246,20 +247,20 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
     # ground points (Fx, Fy, N) at (rx, ry, rz): M = (ry N - rz Fy, rz Fx - rx N, rx Fy - ry Fx)
     # less the moments of the parts along the path the wheels carry, where they act
     off = [ext.moment_of((wheel[c]["rx"], wheel[c]["ry"], wheel[c]["rz"]), parts[c][0], ez) for c in CORNERS]
-    off += [ext.moment_of(arm[c][2:], parts[c][1], ez) for c in arm]
+    off += [[ext.when_on("arm_on", g) for g in ext.moment_of(arm[c][2:], parts[c][1], ez)] for c in arm]
     # tyre friction (Fx, Fy, Fz) at the contact point (rx, ry, fric_rz): its moment there
     fm = {c: ext.moment_of_force((wheel[c]["rx"], wheel[c]["ry"], fric[c][3]), fric[c][:3]) for c in CORNERS}
     m_x = m.col("moment_x_total", If(any_f, mirror_sum(t[0] for t in corner_m) + mirror_sum(fm[c][0] for c in CORNERS)
-                                     + left_sum(a[3] * a[1] for a in arm.values())
+                                     + ext.when_on("arm_on", left_sum(a[3] * a[1] for a in arm.values()))
                                      + g_mx - mirror_sum(o[0] for o in off), m_x),
                 "N m", "Moment about ground X with the extensions")
     m_y = m.col("moment_y_total", If(any_f, mirror_sum(t[1] for t in corner_m) + aero_my + mirror_sum(wheel[c]["rz"] * rolling[c] + fm[c][1] for c in CORNERS)
-                                     + left_sum(a[4] * a[0] - a[2] * a[1] for a in arm.values())
+                                     + ext.when_on("arm_on", left_sum(a[4] * a[0] - a[2] * a[1] for a in arm.values()))
                                      + g_my - mirror_sum(o[1] for o in off), m_y),
                 "N m", "Moment about ground Y with the extensions (+ nose down)")
     m_z = m.col("moment_z_total", If(any_f, mirror_sum(t[2] for t in corner_m) - mirror_sum(wheel[c]["ry"] * rolling[c] for c in CORNERS)
                                      + mirror_sum(fm[c][2] for c in CORNERS)
-                                     - left_sum(a[3] * a[0] for a in arm.values())
+                                     - ext.when_on("arm_on", left_sum(a[3] * a[0] for a in arm.values()))
                                      + g_mz - mirror_sum(o[2] for o in off), m_z),
                 "N m", "Moment about ground Z with the extensions")
     # roll turns about the pitched body x axis (cos pitch, 0, sin pitch): the moment about it
@@ -361,7 +362,7 @@ def build_model(n_rear_points: int = 6, n_body_points: int = 12) -> Model:
             If(m_prev("exited") > 0, m_prev("peak_roll_rate_ramp"),
                Max(m_prev("peak_roll_rate_ramp"), side * roll_rate_deg)),
             "deg/s", "Highest roll rate (in the ramp's roll direction) up to the row the front ramp-side wheel leaves the ramp")
-    slide_phase.columns(m, x, y, g_n, no_tyre_force)
+    slide_phase.columns(m, x, y, sums[2], no_tyre_force)
     m.state("max_wheel_speed", 0,
             If(m_prev("ground_contact") > 0, m_prev("max_wheel_speed"),
                Max(m_prev("max_wheel_speed"), *(Abs(sv[c]) for c in CORNERS))),

@@ -29,6 +29,14 @@ def on_body():
     return Or(P("aero_on") > 0, P("slide_on") > 0)
 
 
+def when_on(switch: str, value):
+    """``value`` while the extension ``switch`` is on, else 0: for its forces' share of a total
+    that other extensions also make, so that a loop specialised with the switch off computes
+    nothing the forces rest on (their geometry and velocities, a ramp lookup).  Off, its
+    forces are zeros: the total differs at most in the sign of a zero."""
+    return If(P(switch) > 0, value, 0)
+
+
 def path_parts(m, c: str, rolling, friction, arm, ez):
     """The components along the suspension path e_z of the forces at wheel c: rolling
     resistance and tyre friction (Fx, Fy, Fz) at its tyre, and (front) the arm/ramp contact,
