@@ -4,6 +4,7 @@ from __future__ import annotations
 import glob
 import math
 import os
+import signal
 import stat
 import sys
 import tempfile
@@ -16,6 +17,9 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")          # report.plots.save (matplot
 WORKBOOK_SUFFIXES = (".xlsx",)
 _checked: dict[str, bool] = {}      # output (absolute) -> the force check_output was given
 _live: dict[str, str] = {}          # temporary -> the output it is written for
+_placed: list[str] = []             # outputs put in place whole, in order (``placed``)
+# a signal between putting a file in place and noting it would leave a whole file unnamed
+_DEFERRED = {getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, n)}
 
 
 def check_output(path, force: bool = False, suffixes: tuple[str, ...] | None = None) -> Path:
@@ -116,7 +120,7 @@ def atomic_write(path, write, force: bool | None = None) -> Path:
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
-        _place(tmp, target, path, force)
+        _place_noted(tmp, target, path, force)
     except Exception as exc:
         cause = _os_cause(exc)
         if cause is None:
@@ -138,6 +142,25 @@ def _os_cause(exc: BaseException) -> OSError | None:
         chained = exc.__cause__ or (None if exc.__suppress_context__ else exc.__context__)
         exc, seen = inner or chained, seen + 1
     return None
+
+
+def placed(since: int = 0) -> list[str]:
+    """The outputs this process put in place whole (``since``: from that many on): what a
+    command stopped by a signal had finished, and says so."""
+    return _placed[since:]
+
+
+def _place_noted(tmp: str, target: Path, path: Path, force: bool):
+    """``_place`` and its note in ``_placed`` as one step: a signal arriving meanwhile is
+    held until both are done (then raised as ever), so no whole file goes unnamed."""
+    blocking = hasattr(signal, "pthread_sigmask")
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED) if blocking else None
+    try:
+        _place(tmp, target, path, force)
+        _placed.append(str(path))
+    finally:
+        if blocking:
+            signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def _place(tmp: str, target: Path, path: Path, force: bool):

@@ -127,11 +127,33 @@ def test_a_signal_at_any_moment_leaves_the_whole_file_or_nothing(tmp_path, edite
     time.sleep(delay)
     code, err = _stop(proc, signal.SIGTERM)
     assert code in (0, 143), err
-    if code == 143:
-        assert one_line(err) == "sheetsim: terminated (SIGTERM)"
+    if code == 143 and one_line(err) == "sheetsim: terminated (SIGTERM)":
         assert list(tmp_path.iterdir()) == []
+    elif code == 143:                                   # in place just before: whole, and the line says so
+        assert one_line(err) == f"sheetsim: terminated (SIGTERM); {out} written whole before it"
+        assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
     else:                                               # it ended first: the whole file, nothing else
         assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
+
+
+def test_a_signal_as_the_file_is_put_in_place_names_it_whole(tmp_path, monkeypatch, capsys):
+    # the signal arrives the instant the file is linked into place: held until it is noted
+    import zipfile
+    from sheetsim import outputs
+    from sheetsim.cli import main
+
+    link = os.link
+
+    def link_then_signal(src, dst):
+        link(src, dst)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(outputs.os, "link", link_then_signal)
+    out = tmp_path / "w.xlsx"
+    assert main(["workbook", "--set", "t_end=0.2", "-o", str(out)]) == 143
+    assert capsys.readouterr().err.strip().splitlines()[-1] == \
+        f"sheetsim: terminated (SIGTERM); {out} written whole before it"
+    assert [p.name for p in tmp_path.iterdir()] == ["w.xlsx"] and zipfile.ZipFile(out).testzip() is None
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])

@@ -19,7 +19,7 @@ import sys
 from .. import signals
 from .._version import __version__
 from ..errors import CannotWrite, Interrupted, SheetsimError
-from ..outputs import reason, remove_temporaries
+from ..outputs import placed, reason, remove_temporaries
 from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, Parser
 
 EXIT_INTERRUPTED = 130             # and 143 for SIGTERM (sheetsim.signals)
@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     hook = sys.unraisablehook
     sys.unraisablehook = _quiet_close(hook)
     try:
-        return _main(argv)
+        return _main(argv, len(placed()))
     finally:
         signals.ignore()                 # done: a signal now would only cut the clean-up short
         remove_temporaries()
@@ -121,7 +121,7 @@ def _quiet_close(hook):
     return quiet
 
 
-def _main(argv) -> int:
+def _main(argv, before: int = 0) -> int:
     try:
         argv = sys.argv[1:] if argv is None else argv
         args = build_parser(argv).parse_args(argv)
@@ -141,11 +141,11 @@ def _main(argv) -> int:
         print(f"sheetsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:
-        return _stopped(getattr(exc, "signum", None))
+        return _stopped(getattr(exc, "signum", None), placed(before))
     except SystemError as exc:            # a C extension's wrapper around a Ctrl-C (is_interrupt)
         if not _interrupted(exc):
             raise
-        return _stopped(signals.received())
+        return _stopped(signals.received(), placed(before))
     except BrokenPipeError:              # e.g. `sheetsim run | head`: the reader left, say nothing
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
@@ -158,8 +158,11 @@ def _main(argv) -> int:
         return EXIT_BAD_INPUT
 
 
-def _stopped(signum) -> int:
-    print(f"sheetsim: {signals.message(signum)}", file=sys.stderr)
+def _stopped(signum, written=()) -> int:
+    """One line; a file the command had put in place whole before the signal is named (it
+    stays: a whole file, and with --force the one it replaced is gone already)."""
+    done = f"; {', '.join(written)} written whole before it" if written else ""
+    print(f"sheetsim: {signals.message(signum)}{done}", file=sys.stderr)
     return signals.exit_code(signum)
 
 
