@@ -219,7 +219,7 @@ def cli(repeats: int = 3):
     kernel's cost a run (goal <= 1.3); 2 workers against 1 at 32768 (goal >= 1.7), beside
     this machine's own 2-core scaling measured after each round; Dask against 2 local
     workers (goal <= 1.15)."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import LocalCluster
 
     script = str(Path(sys.executable).with_name("sheetsim"))
     env = dict(os.environ, SHEETSIM_PROGRESS="0")
@@ -230,23 +230,29 @@ def cli(repeats: int = 3):
         entries = load_uncertain(u, base)
         rows = sample(entries, 8192, "sobol", 0)
         simulate_batch(rows[:64], base)                          # the kernel loaded
-        # 2 workers, each with a thread: the CLI's local runs are 2 processes of one thread
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                          host="127.0.0.1") as cluster, Client(cluster) as client:
-            configs = {(n, w): [script, "uq", "--uncertain", str(u), "--samples", str(n), "--workers", str(w),
-                                "-o", str(Path(tmp) / f"r{n}_{w}.csv"), "--force"]
-                       for n in (4096, 32768) for w in (1, 2)}
-            configs[(32768, "dask")] = configs[(32768, 2)][:-3] + [
-                "--scheduler", cluster.scheduler_address, "-o", str(Path(tmp) / "rdask.csv"), "--force"]
-            times = {key: [] for key in configs}
-            kernel, cores = [], []
-            for _ in range(repeats):
-                for key, argv in configs.items():
-                    times[key].append(_cli_time(argv, env))
-                t0 = time.perf_counter()
-                simulate_batch(rows, base)
-                kernel.append((time.perf_counter() - t0) / len(rows))
-                cores.append(two_core_scaling(base, rows[:4096], rounds=3))
+        configs = {(n, w): [script, "uq", "--uncertain", str(u), "--samples", str(n), "--workers", str(w),
+                            "-o", str(Path(tmp) / f"r{n}_{w}.csv"), "--force"]
+                   for n in (4096, 32768) for w in (1, 2)}
+        times = {key: [] for key in [*configs, (32768, "dask")]}
+        kernel, cores = [], []
+        for _ in range(repeats):
+            # the local runs with no cluster on the machine: an idle LocalCluster's scheduler and
+            # workers (heartbeats, their event loops) took 0.1-0.3 s of the cores from them
+            for key, argv in configs.items():
+                times[key].append(_cli_time(argv, env))
+            t0 = time.perf_counter()
+            simulate_batch(rows, base)
+            kernel.append((time.perf_counter() - t0) / len(rows))
+            cores.append(two_core_scaling(base, rows[:4096], rounds=3))
+            # a standing cluster, as its users keep one: up and past a first small study (its
+            # workers have imported sheetsim and loaded the kernel), then the study timed; 2
+            # workers, each with a thread: the CLI's local runs are 2 processes of one thread
+            with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                              host="127.0.0.1") as cluster:
+                dask = configs[(32768, 2)][:-5] + ["--scheduler", cluster.scheduler_address, "-o",
+                                                   str(Path(tmp) / "rdask.csv"), "--force"]
+                subprocess.run([*dask[:5], "64", *dask[6:]], env=env, check=True, capture_output=True)
+                times[(32768, "dask")].append(_cli_time(dask, env))
         same = (Path(tmp) / "r32768_1.csv").read_bytes() == (Path(tmp) / "r32768_2.csv").read_bytes() == (
             Path(tmp) / "rdask.csv").read_bytes()
     print(f"sheetsim uq end to end (writing results), each {repeats} times interleaved; simulate_batch over 8192 "

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..expr import finite, to_llvm, to_llvm_lanes
-from ..expr.to_llvm import LIBM, libm_symbol
+from ..expr.to_llvm import LIBM, PAIRED_TRIG, SINCOS, libm_symbol
 from ..expr.to_python import cache_dir
 from . import objcache
 
@@ -53,7 +53,7 @@ def _machine():
     llvm.initialize_native_target()
     llvm.initialize_native_asmprinter()
     libm = _libm()
-    for cname, _ in LIBM.values():
+    for cname in [c for c, _ in LIBM.values()] + ([SINCOS] if PAIRED_TRIG else []):
         llvm.add_symbol(libm_symbol(cname), ctypes.cast(getattr(libm, cname), ctypes.c_void_p).value)
     features = llvm.get_host_cpu_features().flatten()
     target = llvm.Target.from_default_triple()

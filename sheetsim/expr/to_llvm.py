@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import os
 from functools import cached_property
 
 from .nodes import BinOp, Col, Compare, Const, Expr, ExprError, Func, Match, Neg, Param, TableAt, TableRows, walk
@@ -55,6 +56,20 @@ ir = _Module("llvmlite.ir")
 IRT = _Types()
 # the C library's functions, by the names the JIT maps to their addresses (engine.jit)
 LIBM = {"SIN": ("sin", 1), "COS": ("cos", 1), "ATAN2": ("atan2", 2), "^": ("pow", 2)}
+# glibc's sincos(x) is its sin(x) and cos(x) to the bit (its own code, one range reduction:
+# 40 % cheaper than the two; tests/test_llvm_sincos.py holds it to them): a column SIN(c) and
+# a column COS(c) of the same column c are one call, where the C library is glibc
+SINCOS = "sincos"
+
+
+def _glibc() -> bool:
+    try:
+        return (os.confstr("CS_GNU_LIBC_VERSION") or "").startswith("glibc")
+    except (AttributeError, ValueError, OSError):      # no confstr (Windows), or not that name
+        return False
+
+
+PAIRED_TRIG = _glibc()
 _ORDERED = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "=": "=="}
 _ARITH = {"+": "fadd", "-": "fsub", "*": "fmul", "/": "fdiv"}
 
@@ -169,6 +184,8 @@ class _Emitter:
         for slot in self.lagged.values():
             self.b.store(self.const(math.nan), slot)
         self._match = None
+        self.trig_pairs = _trig_pairs(columns, order) if PAIRED_TRIG else {}
+        self._sincos_slots = None
 
     def slot(self, ty):
         return self.allocas.alloca(ty)
@@ -211,10 +228,17 @@ class _Emitter:
         """One row's values by column name, in evaluation order (then ``after(values)``)."""
         self.prev = {name: self.b.load(slot) for name, slot in self.lagged.items()}
         self.begin_row(first)
-        v = {}
+        v, paired = {}, {}
         for k in self.order:
             c = self.columns[k]
-            v[c.name] = self.expr(c.init if (first and c.init is not None) else c.expr, v)
+            if c.name in paired:                # its partner's sincos gave it
+                v[c.name] = paired.pop(c.name)
+            elif c.name in self.trig_pairs:
+                partner, is_sin = self.trig_pairs[c.name]
+                sin, cos = self.sincos(self.expr(c.expr.args[0], v))
+                v[c.name], paired[partner] = (sin, cos) if is_sin else (cos, sin)
+            else:
+                v[c.name] = self.expr(c.init if (first and c.init is not None) else c.expr, v)
             self.computed(c.name, v[c.name])
         if after is not None:
             after(v)
@@ -324,6 +348,19 @@ class _Emitter:
             fn.attributes.add("nounwind")
         return self.b.call(fn, args)
 
+    def sincos(self, x):
+        """(sin x, cos x) of one call of the C library's sincos (``SINCOS``)."""
+        symbol = libm_symbol(SINCOS)
+        fn = self.module.globals.get(symbol)
+        if fn is None:
+            fn = ir.Function(self.module, ir.FunctionType(ir.VoidType(), [IRT.F64, IRT.PF64, IRT.PF64]), name=symbol)
+            fn.attributes.add("nounwind")
+        if self._sincos_slots is None:
+            self._sincos_slots = (self.slot(IRT.F64), self.slot(IRT.F64))
+        s, c = self._sincos_slots
+        self.b.call(fn, [x, s, c])
+        return self.b.load(s), self.b.load(c)
+
     def match_fn(self):
         """``_match(key, x)`` of the generated Python: x raised to key[0], the first i with
         key[i] > x (linear scan from 1), clamped to n - 1; as a double."""
@@ -351,3 +388,21 @@ class _Emitter:
         b.ret(b.sitofp(b.select(b.icmp_signed("<", last, i), last, i), IRT.F64))
         self._match = fn
         return fn
+
+
+def _trig_pairs(columns, order) -> dict:
+    """{column: (its partner, whether it is the SIN)} for each column SIN(c) with a column
+    COS(c) of the same column c, neither with a first-row formula of its own (whole columns:
+    computed at the row's top level, so the first of the two dominates the second)."""
+    found = {}
+    for k in order:
+        c = columns[k]
+        e = c.expr
+        if (c.init is None and isinstance(e, Func) and e.name in ("SIN", "COS") and isinstance(e.args[0], Col)):
+            found.setdefault((e.args[0].name, e.args[0].lag), {})[e.name] = c.name
+    pairs = {}
+    for both in found.values():
+        if len(both) == 2:
+            pairs[both["SIN"]] = (both["COS"], True)
+            pairs[both["COS"]] = (both["SIN"], False)
+    return pairs

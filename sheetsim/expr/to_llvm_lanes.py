@@ -258,6 +258,10 @@ class Lanes(_Emitter):
         scalar = super().libm
         return self.gather([scalar(name, *xs) for xs in zip(*(self.lanes(a) for a in args))])
 
+    def sincos(self, x):
+        pairs = [super(Lanes, self).sincos(lane) for lane in self.lanes(x)]
+        return self.gather([s for s, _ in pairs]), self.gather([c for _, c in pairs])
+
 
 def _small(node) -> bool:
     nodes = list(walk(node))
