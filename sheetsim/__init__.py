@@ -4,9 +4,11 @@ One definition of the columns (``sheetsim.model``) drives both a live-formula wo
 (``write_workbook``) and a fast evaluator (``simulate``); tests prove the two agree
 through LibreOffice.
 """
+from . import console as _console
 from . import signals as _signals
 
 _signals.install_early()        # the console script: a Ctrl-C during the imports below is one line
+_console.one_blas_thread()      # and its linear algebra on one thread (the workers are the parallelism)
 from ._version import __version__  # noqa: E402
 from .engine import BatchResult, derived_values, simulate, simulate_batch, summarize  # noqa: E402
 from .errors import ParamError, SheetsimError, SimulationError  # noqa: E402

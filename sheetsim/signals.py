@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import os
 import signal
-import sys
+
+from .console import is_console_script
 
 # what each signal exits with: 130 as Ctrl-C for a hang-up (a closed terminal), 143 for SIGTERM
 EXIT_CODES = {signal.SIGINT: 130, signal.SIGHUP: 130, signal.SIGTERM: 143}
@@ -45,8 +46,7 @@ def _exit_now(signum, frame):
 def install_early() -> None:
     """In the console script only (its ``__main__`` is the ``sheetsim`` script): a signal
     during the imports ends the program in one line, not a KeyboardInterrupt traceback."""
-    main = sys.modules.get("__main__")
-    if os.path.basename(getattr(main, "__file__", None) or "") not in ("sheetsim", "sheetsim.exe", "sheetsim-script.py"):
+    if not is_console_script():
         return
     for s in (signal.SIGTERM, signal.SIGHUP, signal.SIGINT):
         if signal.getsignal(s) is not signal.SIG_IGN:
