@@ -1,6 +1,6 @@
-"""What the console script's own process sets before the libraries load (importing sheetsim
-as a library changes neither): the signals' first handlers (``signals.install_early``) and
-one thread for the linear algebra.
+"""What the console script's own process sets for itself (importing sheetsim as a library
+changes none of it): the signals' first handlers (``signals.install_early``), one thread for
+the linear algebra, and the collector's long-lived objects set aside (``settled``).
 
 One BLAS thread: a study's parallelism is its worker processes, one a core.  OpenBLAS's
 threads, started for one matrix product of the sampling (the correlated inputs' Cholesky
@@ -9,6 +9,7 @@ two-worker ``uq``'s processor time here, the results the same bytes.  A variable
 set is kept."""
 from __future__ import annotations
 
+import gc
 import os
 import sys
 
@@ -27,3 +28,13 @@ def one_blas_thread() -> None:
     if is_console_script() and "numpy" not in sys.modules:
         for name in BLAS_THREADS:
             os.environ.setdefault(name, "1")
+
+
+def settled() -> None:
+    """In the console script only: every object alive now lives to the exit (the modules, their
+    functions, the parser), so the cyclic collector stops walking them (``gc.freeze``).  Called
+    once the command's modules are imported and again after the last collection: each full
+    collection had walked the libraries' 80,000 objects (0.03 s here, 2 % of a ``uq``), and
+    the interpreter's own collections at exit took 0.14 s of a 3 s study."""
+    if is_console_script():
+        gc.freeze()

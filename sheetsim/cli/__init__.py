@@ -16,7 +16,7 @@ import importlib
 import os
 import sys
 
-from .. import signals
+from .. import console, signals
 from .._version import __version__
 from ..errors import CannotWrite, Interrupted, SheetsimError
 from ..outputs import placed, reason, remove_temporaries
@@ -93,6 +93,7 @@ def main(argv=None) -> int:
         remove_temporaries()
         _cache_leftovers()
         gc.collect()                     # a library's half-written file object, closed now, quietly
+        console.settled()                # the exit's own collections: nothing left to walk
         sys.unraisablehook = hook
         signals.restore(old)
 
@@ -125,6 +126,7 @@ def _main(argv, before: int = 0) -> int:
     try:
         argv = sys.argv[1:] if argv is None else argv
         args = build_parser(argv).parse_args(argv)
+        console.settled()                # the command's modules are in: the collector leaves them be
         return args.func(args)
     except SystemExit as exc:            # a refused option (exit 2) or --help (0): the code, in process too
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
