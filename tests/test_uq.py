@@ -167,6 +167,31 @@ def test_a_study_runs_its_last_chunks_here_while_its_dask_client_connects(short,
         run_variants(short, rows, executor=failed, chunk=5, progress=False)
 
 
+def test_the_dask_connection_begins_at_the_study_s_first_look_and_once(monkeypatch):
+    # begun with the command, the import's Python had slowed the sampling fivefold
+    import time
+
+    calls = []
+
+    def client(address):
+        calls.append(address)
+        if address.endswith(":2"):
+            raise SheetsimError(f"--scheduler {address}: cannot reach the Dask scheduler")
+        return "the client"
+    monkeypatch.setattr(executors, "dask_client", client)
+    pending = executors.dask_connecting("tcp://127.0.0.1:1")
+    time.sleep(0.1)
+    assert calls == []                                      # nothing until the study looks
+    assert pending.result(timeout=10) == "the client" and pending.done()
+    assert calls == ["tcp://127.0.0.1:1"]
+    failing = executors.dask_connecting("tcp://127.0.0.1:2")
+    while not failing.done():
+        time.sleep(0.01)
+    with pytest.raises(SheetsimError, match="cannot reach"):
+        failing.result()
+    assert calls == ["tcp://127.0.0.1:1", "tcp://127.0.0.1:2"]
+
+
 def test_an_interrupted_study_resumes_without_redoing_finished_chunks(tmp_path, short, monkeypatch):
     rows = [{"I_pitch": 1800.0 + 15 * i} for i in range(20)]
     whole = run_variants(short, rows, workers=1, chunk=4, progress=False)

@@ -57,7 +57,7 @@ def executor_options(args) -> dict:
     problem = address and address_problem(address)
     if problem:                          # --scheduler was checked while parsing; the variable is checked here
         raise SheetsimError(f"DASK_SCHEDULER_ADDRESS {address!r}: not a Dask scheduler address; {problem}")
-    client = dask_connecting(address)          # connects while the study samples and starts
+    client = dask_connecting(address)          # connects once the study is sampled, beside its first runs
     return {"executor": client, "workers": args.workers or os.cpu_count() or 1, "chunk": args.chunk}
 
 

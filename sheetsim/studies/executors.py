@@ -16,8 +16,9 @@ import importlib.util
 import json
 import os
 import sys
+import threading
 from collections import deque
-from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from itertools import accumulate
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -139,21 +140,45 @@ def dask_client(address: str | None):
 
 
 def dask_connecting(address: str | None) -> Future | None:
-    """``dask_client(address)`` made in a thread (importing dask.distributed alone takes
-    0.45 s here, longer than sampling and loading the kernel): ``run_variants`` takes the
-    future as its executor and runs the study's last chunks in this process until the client
-    is there.  Dask missing is refused at once; an unreachable scheduler when the study
-    first needs it."""
+    """``dask_client(address)`` as a future, made in a thread from the first look at it
+    (``run_variants``, once the study is sampled and its kernel loaded): it takes the future
+    as its executor and runs the study's last chunks in this process until the client is
+    there.  Importing dask.distributed takes 0.45 s of Python here: begun with the study, it
+    had slowed the sampling and the kernel's loading fivefold and twofold (one interpreter
+    lock); begun after them it runs beside this process's runs, which hold no lock.  Dask
+    missing is refused at once; an unreachable scheduler when the study first needs it."""
     address = address or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if not address:
         return None
     if importlib.util.find_spec("distributed") is None:
         raise SheetsimError("--scheduler needs Dask: pip install 'sheetsim[dask]'")
-    pool = ThreadPoolExecutor(1, thread_name_prefix="dask-connect")
-    try:
-        return pool.submit(dask_client, address)
-    finally:
-        pool.shutdown(wait=False)
+    return _Connecting(address)
+
+
+class _Connecting(Future):
+    """A Dask client's future whose connection begins at the first ``done`` or ``result``."""
+
+    def __init__(self, address: str):
+        super().__init__()
+        self._address, self._begun = address, threading.Lock()
+
+    def _begin(self):
+        if self._begun.acquire(blocking=False):        # once: the lock is never released
+            threading.Thread(target=self._connect, name="dask-connect", daemon=True).start()
+
+    def _connect(self):
+        try:
+            self.set_result(dask_client(self._address))
+        except BaseException as exc:                    # the study raises it where it waits for the client
+            self.set_exception(exc)
+
+    def done(self):
+        self._begin()
+        return super().done()
+
+    def result(self, timeout=None):
+        self._begin()
+        return super().result(timeout)
 
 
 def _dask_submit(client, base: ParamSet):
