@@ -12,7 +12,7 @@
   compiled kernel alone, the same runs in 2 processes at once against 1 (its two cores
   are virtual: with both busy each runs slower);
 - a 100,000-run study (Sobol' indices over 10 parameters, N = 8192 base samples, so
-  8192 x 12 = 98,304 runs) on 2 local workers (goal: at most 20 s), 3 times, each beside its
+  8192 x 12 = 98,304 runs) on 2 local workers (goal: at most 7 s, issue 35), 3 times, each beside its
   physical limit measured just before it: the runs over the cores' rates, one compiled run's
   cost measured on each core (this machine's speed drifts by a third, and its two cores
   differ); peak memory.
@@ -192,7 +192,7 @@ def main():
         figures.append((t_big, 98_304 / sum(1 / c for c in costs), costs))
     peak_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     peak_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-    print("Sobol' over 10 parameters, 98,304 runs on 2 workers (goal <= 20 s), 3 times:")
+    print("Sobol' over 10 parameters, 98,304 runs on 2 workers (goal <= 7 s), 3 times:")
     for t_big, limit, costs in figures:
         print(f"  {t_big:6.1f} s; physical limit 98,304 runs at {' and '.join(f'{c * 1e3:.3f}' for c in costs)} ms a "
               f"run on the 2 cores = {limit:.1f} s ({t_big / limit:.2f}x it)")

@@ -73,9 +73,18 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
     engine = _engine_for(base, len(rows), engine, varied)
     bar = _bar(len(rows), progress, initial=sum(len(chunks[i][1]) for i in done))
     own, stops, futures = None, Stops(), {}
+    # chunks run here while a Dask client connects, kept once the cluster has the rest (or on
+    # the way out): keeping one is Python (its save, its text), and the connecting thread's
+    # import holds the interpreter lock, which a save's every write gave it for 5 ms (a 12 ms
+    # save took 0.28 s, the cluster waiting); the kernel's calls hold no lock
+    ran = {}
 
     def run_here(i):
         return _chunk_task(base, chunks[i][1], chunks[i][0], engine, varied)
+
+    def keep_ran():
+        for i in sorted(ran):
+            done[i] = _finish(store, i, ran.pop(i), bar)
 
     try:
         with stops:
@@ -83,7 +92,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                 while todo and not executor.done():
                     _stop_if_asked(stops)
                     i = todo.pop()
-                    done[i] = _finish(store, i, run_here(i), bar)
+                    ran[i] = run_here(i)
                 executor = executor.result()
             if len(todo) > 1 and executor is None and (workers or 1) > 1:      # one chunk: this process alone
                 own = executor = ProcessPoolExecutor(max_workers=min(workers, len(todo)) - 1, initializer=_warm,
@@ -100,6 +109,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                     done[i] = _finish(store, i, run_here(i), bar)
             else:
                 futures = {i: submit(_chunk_task, base, chunks[i][1], chunks[i][0], engine, varied) for i in todo}
+                keep_ran()
                 if meanwhile is not None:
                     meanwhile()
                 if own is not None:
@@ -109,6 +119,7 @@ def run_variants(base: ParamSet, rows: list[dict], *, executor=None, workers: in
                     if i not in done:
                         done[i] = _finish(store, i, futures[i].result(), bar)
     except BaseException as exc:
+        keep_ran()
         if not is_interrupt(exc):
             raise
         saved = (f"; {len(done)} of {len(chunks)} chunks kept in {parts}, rerun the same command with --resume to "
