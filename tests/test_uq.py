@@ -150,17 +150,25 @@ def test_a_study_runs_its_last_chunks_here_while_its_dask_client_connects(short,
     one = run_variants(short, rows, workers=1, chunk=5, progress=False)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
                       host="127.0.0.1") as cluster, Client(cluster) as client:
-        pending, kept, finish = Future(), [], executors._finish
+        pending, ran, kept = Future(), [], []
+        arrays, finish = executors.summary_arrays, executors._finish
 
-        def keep(store, i, table, bar):          # the client comes once 2 chunks are kept
-            kept.append(i)
-            if len(kept) == 2:
+        def run(base, rows, first_index, **kw):  # here (the cluster's workers run the real one):
+            ran.append(first_index // 5)          # the client comes once 2 chunks have run
+            if len(ran) == 2:
                 pending.set_result(client)
+            return arrays(base, rows, first_index=first_index, **kw)
+
+        def keep(store, i, table, bar):
+            kept.append(i)
             return finish(store, i, table, bar)
+        monkeypatch.setattr(executors, "summary_arrays", run)
         monkeypatch.setattr(executors, "_finish", keep)
         late = run_variants(short, rows, executor=pending, chunk=5, progress=False)
     pd.testing.assert_frame_equal(one, late, check_exact=True)
-    assert kept[:2] == [4, 3] and sorted(kept) == [0, 1, 2, 3, 4]     # the last two here, then the cluster's
+    assert ran == [4, 3]                                    # the last two here, then the cluster's
+    # kept once the cluster has the rest: saving is Python, against the connecting import's lock
+    assert kept[:2] == [3, 4] and sorted(kept) == [0, 1, 2, 3, 4]
     failed = Future()
     failed.set_exception(SheetsimError("--scheduler tcp://x:1: cannot reach the Dask scheduler"))
     with pytest.raises(SheetsimError, match="cannot reach"):
