@@ -249,10 +249,11 @@ def cli(repeats: int = 3):
             # workers, each with a thread: the CLI's local runs are 2 processes of one thread
             with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                               host="127.0.0.1") as cluster:
-                dask = configs[(32768, 2)][:-5] + ["--scheduler", cluster.scheduler_address, "-o",
-                                                   str(Path(tmp) / "rdask.csv"), "--force"]
-                subprocess.run([*dask[:5], "64", *dask[6:]], env=env, check=True, capture_output=True)
-                times[(32768, "dask")].append(_cli_time(dask, env))
+                def dask(n):
+                    return [script, "uq", "--uncertain", str(u), "--samples", str(n), "--scheduler",
+                            cluster.scheduler_address, "-o", str(Path(tmp) / "rdask.csv"), "--force"]
+                subprocess.run(dask(64), env=env, check=True, capture_output=True)
+                times[(32768, "dask")].append(_cli_time(dask(32768), env))
         same = (Path(tmp) / "r32768_1.csv").read_bytes() == (Path(tmp) / "r32768_2.csv").read_bytes() == (
             Path(tmp) / "rdask.csv").read_bytes()
     print(f"sheetsim uq end to end (writing results), each {repeats} times interleaved; simulate_batch over 8192 "

@@ -35,6 +35,6 @@ def settled() -> None:
     functions, the parser), so the cyclic collector stops walking them (``gc.freeze``).  Called
     once the command's modules are imported and again after the last collection: each full
     collection had walked the libraries' 80,000 objects (0.03 s here, 2 % of a ``uq``), and
-    the interpreter's own collections at exit took 0.14 s of a 3 s study."""
+    the interpreter's own collections at exit took 0.13 s of a 3 s study."""
     if is_console_script():
         gc.freeze()
